@@ -1,0 +1,13 @@
+# Command-line tools: launcher, renderer, benchmark, fault injector.
+file(GLOB TOOL_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
+add_library(pitwall_tools STATIC ${TOOL_LIB_SOURCES})
+target_compile_options(pitwall_tools PRIVATE ${PITWALL_WARNINGS})
+target_link_libraries(pitwall_tools PUBLIC pitwall_common)
+
+file(GLOB TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pitwall-*.cpp)
+foreach(src ${TOOL_MAINS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${PITWALL_WARNINGS})
+  target_link_libraries(${name} PRIVATE pitwall_tools pitwall_sim "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>" CLI11::CLI11)
+endforeach()
