@@ -1,6 +1,6 @@
 # Physics (Box2D) and the simulation library (referee + race simulation)
 # shared by the server, the benchmarks and headless training; and the server.
-add_library(pitwall_physics STATIC physics.cpp)
+add_library(pitwall_physics STATIC ${CMAKE_CURRENT_SOURCE_DIR}/physics.cpp)
 target_compile_options(pitwall_physics PRIVATE ${PITWALL_WARNINGS})
 target_link_libraries(pitwall_physics PUBLIC pitwall_common box2d::box2d)
 

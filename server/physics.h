@@ -48,6 +48,9 @@ class PhysicsWorld {
   int num_karts() const;
 
   void set_command(int kart, const KartCommand& cmd);  // held until changed
+  // An inactive kart (finished, retired) leaves the world: it neither moves
+  // nor collides. Its last state stays readable.
+  void set_active(int kart, bool active);
   void step(double dt);
 
   KartDynamics state(int kart) const;
