@@ -1,1 +1,19 @@
-// Implementation in progress (track helper).
+// The paper's rule functions: "behind", the collision-avoidance gap and the
+// recent-lane-change counter l.
+#include "common/rules.h"
+
+namespace pitwall {
+
+bool behind(double progress_i, double progress_j, double margin) { return progress_j - progress_i > margin; }
+
+double required_gap(double progress_i, double progress_j, double margin, double s0, double s1) {
+  return behind(progress_i, progress_j, margin) ? s1 : s0;
+}
+
+int next_lane_changes(int l_prev, bool straight_prev, bool straight_now, int lane_prev, int lane_now) {
+  if (straight_prev != straight_now) return 0;  // entered a new contiguous section
+  if (lane_prev != lane_now) return l_prev + 1;
+  return l_prev;
+}
+
+}  // namespace pitwall

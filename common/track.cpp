@@ -1,1 +1,492 @@
-// Implementation in progress (track helper).
+// Track model: building and validating the centre line, checkpoints and lanes
+// from the protobuf description, and the geometric queries on it.
+#include "common/track.h"
+
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
+#include <google/protobuf/text_format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+namespace pitwall {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << v;
+  return os.str();
+}
+
+Eigen::Vector2d dir(double h) { return {std::cos(h), std::sin(h)}; }
+Eigen::Vector2d left_of(double h) { return {-std::sin(h), std::cos(h)}; }
+
+// Angle wrapped into [0, 2 pi).
+double wrap_2pi(double a) {
+  double r = std::fmod(a, kTwoPi);
+  if (r < 0) r += kTwoPi;
+  if (r >= kTwoPi) r = 0.0;
+  return r;
+}
+
+// Angle wrapped into [-pi, pi].
+double wrap_pi(double a) { return std::remainder(a, kTwoPi); }
+
+double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Proper intersection of segments [a, b] and [c, d] (touching at a shared
+// end point does not count; collinear overlap does).
+bool segments_cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                    const Eigen::Vector2d& d) {
+  const Eigen::Vector2d r = b - a, q = d - c;
+  const double denom = cross(r, q);
+  const Eigen::Vector2d ac = c - a;
+  constexpr double eps = 1e-12;
+  if (std::abs(denom) < eps) {
+    if (std::abs(cross(ac, r)) > 1e-9) return false;  // parallel, not collinear
+    const double rr = r.squaredNorm();
+    if (rr < eps) return false;
+    const double t0 = ac.dot(r) / rr, t1 = (d - a).dot(r) / rr;
+    return std::max(std::min(t0, t1), 0.0) < std::min(std::max(t0, t1), 1.0) - 1e-9;
+  }
+  const double t = cross(ac, q) / denom, u = cross(ac, r) / denom;
+  constexpr double tol = 1e-9;
+  return t > tol && t < 1.0 - tol && u > tol && u < 1.0 - tol;
+}
+
+struct WallSample {
+  std::vector<Eigen::Vector2d> pts;
+  std::vector<double> s;
+};
+
+class CollectErrors : public google::protobuf::io::ErrorCollector {
+ public:
+  explicit CollectErrors(std::string path) : path_(std::move(path)) {}
+  void AddError(int line, google::protobuf::io::ColumnNumber column, const std::string& message) override {
+    if (!first_.empty()) return;
+    std::ostringstream os;
+    os << path_ << ':' << (line + 1) << ':' << (column + 1) << ": " << message;
+    first_ = os.str();
+  }
+  void AddWarning(int, google::protobuf::io::ColumnNumber, const std::string&) override {}
+  const std::string& first() const { return first_; }
+
+ private:
+  std::string path_;
+  std::string first_;
+};
+
+[[noreturn]] void fail(const std::string& msg) { throw TrackError(msg); }
+
+bool finite(double v) { return std::isfinite(v); }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Construction
+
+Track Track::from_proto(const proto::Track& spec) {
+  Track t;
+  t.spec_ = spec;
+
+  if (!spec.has_name() || spec.name().empty()) fail("name: required");
+  if (!finite(spec.width()) || spec.width() <= 0)
+    fail("width: " + fmt(spec.width()) + " must be positive");
+  const double half = spec.width() / 2.0;
+  if (!finite(spec.checkpoint_spacing()) || spec.checkpoint_spacing() <= 0)
+    fail("checkpoint_spacing: " + fmt(spec.checkpoint_spacing()) + " must be positive");
+  if (!finite(spec.closure_tolerance()) || spec.closure_tolerance() < 0)
+    fail("closure_tolerance: " + fmt(spec.closure_tolerance()) + " must not be negative");
+  if (!finite(spec.start_x())) fail("start_x: must be finite");
+  if (!finite(spec.start_y())) fail("start_y: must be finite");
+  if (!finite(spec.start_heading_deg())) fail("start_heading_deg: must be finite");
+
+  // Lanes.
+  if (spec.lane_offsets_size() == 0) {
+    t.lane_offsets_ = {-3.5, -1.25, 1.25, 3.5};
+    for (double o : t.lane_offsets_)
+      if (std::abs(o) >= half)
+        fail("lane_offsets: the default lanes (-3.5, -1.25, 1.25, 3.5) do not fit inside the width " +
+             fmt(spec.width()) + "; list the lanes explicitly");
+  } else {
+    for (int i = 0; i < spec.lane_offsets_size(); ++i) {
+      const double o = spec.lane_offsets(i);
+      const std::string f = "lane_offsets[" + std::to_string(i) + "]: ";
+      if (!finite(o)) fail(f + "must be finite");
+      if (std::abs(o) >= half)
+        fail(f + fmt(o) + " is outside the track (half width " + fmt(half) + ")");
+      if (i > 0 && o <= spec.lane_offsets(i - 1))
+        fail(f + fmt(o) + " must be greater than lane_offsets[" + std::to_string(i - 1) + "] (" +
+             fmt(spec.lane_offsets(i - 1)) + ")");
+      t.lane_offsets_.push_back(o);
+    }
+  }
+
+  // Pieces and checkpoints.
+  if (spec.segments_size() == 0) fail("segments: at least one segment is required");
+  Eigen::Vector2d p(spec.start_x(), spec.start_y());
+  const double h_start = spec.start_heading_deg() * kPi / 180.0;
+  double h = h_start;
+  double s = 0.0;
+  double turned = 0.0;
+  for (int i = 0; i < spec.segments_size(); ++i) {
+    const proto::Segment& seg = spec.segments(i);
+    const std::string f = "segments[" + std::to_string(i) + "]";
+    Piece piece;
+    piece.s0 = s;
+    piece.p0 = p;
+    piece.heading0 = h;
+    int n = 1;
+    double angle = 0.0, radius = 0.0;
+    if (seg.has_straight()) {
+      const proto::Straight& st = seg.straight();
+      if (!st.has_length()) fail(f + ".straight.length: required");
+      if (!finite(st.length()) || st.length() <= 0)
+        fail(f + ".straight.length: " + fmt(st.length()) + " must be positive");
+      if (st.has_checkpoints()) {
+        if (st.checkpoints() < 1) fail(f + ".straight.checkpoints: must be at least 1");
+        n = static_cast<int>(st.checkpoints());
+      } else {
+        n = std::max(1, static_cast<int>(std::lround(st.length() / spec.checkpoint_spacing())));
+      }
+      piece.length = st.length();
+      piece.curvature = 0.0;
+    } else if (seg.has_arc()) {
+      const proto::Arc& arc = seg.arc();
+      if (!arc.has_radius()) fail(f + ".arc.radius: required");
+      if (!arc.has_angle_deg()) fail(f + ".arc.angle_deg: required");
+      if (!finite(arc.radius()) || arc.radius() <= half)
+        fail(f + ".arc.radius: " + fmt(arc.radius()) + " must exceed half the track width (" + fmt(half) + ")");
+      if (!finite(arc.angle_deg()) || arc.angle_deg() == 0.0 || std::abs(arc.angle_deg()) > 360.0)
+        fail(f + ".arc.angle_deg: " + fmt(arc.angle_deg()) + " must be non-zero and at most 360 in magnitude");
+      angle = arc.angle_deg() * kPi / 180.0;
+      radius = arc.radius();
+      if (arc.has_checkpoints()) {
+        if (arc.checkpoints() < 1) fail(f + ".arc.checkpoints: must be at least 1");
+        n = static_cast<int>(arc.checkpoints());
+      } else {
+        n = std::max(1, static_cast<int>(std::ceil(std::abs(arc.angle_deg()) / 45.0 - 1e-9)));
+      }
+      piece.length = radius * std::abs(angle);
+      piece.curvature = (angle > 0 ? 1.0 : -1.0) / radius;
+    } else {
+      fail(f + ": must be a straight or an arc");
+    }
+    t.pieces_.push_back(piece);
+
+    const double sec_len = piece.length / n;
+    for (int k = 0; k < n; ++k) {
+      Checkpoint cp;
+      cp.index = static_cast<int>(t.checkpoints_.size());
+      cp.s = s + k * sec_len;
+      cp.type = seg.has_straight() ? SectionType::Straight : SectionType::Curve;
+      cp.length = sec_len;
+      cp.angle = angle / n;
+      cp.radius = radius;
+      cp.lane_radius.reserve(t.lane_offsets_.size());
+      for (double o : t.lane_offsets_)
+        cp.lane_radius.push_back(seg.has_straight() ? 0.0 : (angle > 0 ? radius - o : radius + o));
+      t.checkpoints_.push_back(std::move(cp));
+    }
+
+    // Advance to the end of the piece.
+    if (seg.has_straight()) {
+      p += piece.length * dir(h);
+    } else {
+      const Eigen::Vector2d c = p + left_of(h) / piece.curvature;
+      h += angle;
+      p = c - left_of(h) / piece.curvature;
+      turned += angle;
+    }
+    s += piece.length;
+  }
+  t.length_ = s;
+  // Fill in the checkpoint geometry now that the pieces exist.
+  for (Checkpoint& cp : t.checkpoints_) {
+    cp.centre = t.centre(cp.s);
+    const double hh = t.heading(cp.s);
+    cp.tangent = dir(hh);
+    cp.normal = left_of(hh);
+  }
+
+  // Closure.
+  const double gap = (p - Eigen::Vector2d(spec.start_x(), spec.start_y())).norm();
+  if (gap > spec.closure_tolerance())
+    fail("segments: centre line does not close: ends " + fmt(gap) + " m from the start");
+  const double dh = std::abs(wrap_pi(h - h_start)) * 180.0 / kPi;
+  if (dh > spec.closure_tolerance())
+    fail("segments: centre line does not close: ends with heading " + fmt(dh) +
+         " deg off the start heading (net turning " + fmt(turned * 180.0 / kPi) + " deg)");
+  if (std::abs(std::abs(turned) - kTwoPi) > 1e-6)
+    fail("segments: centre line must turn once around (net turning +-360 deg), turns " +
+         fmt(turned * 180.0 / kPi) + " deg");
+
+  // Walls must not cross themselves or each other.
+  auto sample = [&](double offset) {
+    WallSample w;
+    w.pts = t.polyline(offset, 0.5);
+    // s of each sample point, in the order polyline produces them.
+    for (const Piece& pc : t.pieces_) {
+      const int m = std::max(1, static_cast<int>(std::ceil(pc.length / 0.5)));
+      for (int k = 0; k < m; ++k) w.s.push_back(pc.s0 + pc.length * k / m);
+    }
+    return w;
+  };
+  const WallSample wl = sample(half), wr = sample(-half);
+  auto check = [&](const WallSample& a, const WallSample& b, bool same, const char* what) {
+    const size_t na = a.pts.size(), nb = b.pts.size();
+    for (size_t i = 0; i < na; ++i) {
+      const Eigen::Vector2d& a0 = a.pts[i];
+      const Eigen::Vector2d& a1 = a.pts[(i + 1) % na];
+      const double minx = std::min(a0.x(), a1.x()), maxx = std::max(a0.x(), a1.x());
+      const double miny = std::min(a0.y(), a1.y()), maxy = std::max(a0.y(), a1.y());
+      for (size_t j = same ? i + 2 : 0; j < nb; ++j) {
+        if (same && i == 0 && j == nb - 1) continue;  // closing neighbours
+        const Eigen::Vector2d& b0 = b.pts[j];
+        const Eigen::Vector2d& b1 = b.pts[(j + 1) % nb];
+        if (std::max(b0.x(), b1.x()) < minx || std::min(b0.x(), b1.x()) > maxx ||
+            std::max(b0.y(), b1.y()) < miny || std::min(b0.y(), b1.y()) > maxy)
+          continue;
+        if (segments_cross(a0, a1, b0, b1))
+          fail(std::string("segments: ") + what + " near s = " + fmt(a.s[i]) + " and s = " + fmt(b.s[j]) +
+               " (the track overlaps itself)");
+      }
+    }
+  };
+  check(wl, wl, true, "left wall crosses itself");
+  check(wr, wr, true, "right wall crosses itself");
+  check(wl, wr, false, "left wall crosses the right wall");
+  return t;
+}
+
+Track Track::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw TrackError(path + ": cannot open track file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  const std::string text = buf.str();
+
+  proto::Track spec;
+  google::protobuf::TextFormat::Parser parser;
+  CollectErrors errors(path);
+  parser.RecordErrorsTo(&errors);
+  parser.AllowPartialMessage(true);  // missing required fields are reported by from_proto
+  google::protobuf::io::ArrayInputStream stream(text.data(), static_cast<int>(text.size()));
+  if (!parser.Parse(&stream, &spec))
+    throw TrackError(errors.first().empty() ? path + ": cannot parse track file" : errors.first());
+  try {
+    return from_proto(spec);
+  } catch (const TrackError& e) {
+    throw TrackError(path + ": " + e.what());
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Queries
+
+const Checkpoint& Track::checkpoint(int k) const {
+  const int n = num_checkpoints();
+  int i = k % n;
+  if (i < 0) i += n;
+  return checkpoints_[static_cast<size_t>(i)];
+}
+
+double Track::lane_distance(int a, int b) const { return std::abs(lane_offset(a) - lane_offset(b)); }
+
+double Track::wrap(double s) const {
+  if (s >= 0.0 && s < length_) return s;
+  double r = std::fmod(s, length_);
+  if (r < 0) r += length_;
+  if (r >= length_) r = 0.0;
+  return r;
+}
+
+double Track::forward_distance(double s_from, double s_to) const { return wrap(s_to - s_from); }
+
+double Track::signed_gap(double s_a, double s_b) const {
+  double d = wrap(s_b - s_a);
+  if (d >= 0.5 * length_) d -= length_;
+  return d;
+}
+
+const Track::Piece& Track::piece_at(double s) const {
+  const double w = wrap(s);
+  auto it = std::upper_bound(pieces_.begin(), pieces_.end(), w,
+                             [](double v, const Piece& pc) { return v < pc.s0; });
+  if (it == pieces_.begin()) return pieces_.front();
+  return *(it - 1);
+}
+
+Eigen::Vector2d Track::centre(double s) const {
+  const double w = wrap(s);
+  const Piece& pc = piece_at(w);
+  const double t = w - pc.s0;
+  if (pc.curvature == 0.0) return pc.p0 + t * dir(pc.heading0);
+  const Eigen::Vector2d c = pc.p0 + left_of(pc.heading0) / pc.curvature;
+  return c - left_of(pc.heading0 + pc.curvature * t) / pc.curvature;
+}
+
+double Track::heading(double s) const {
+  const double w = wrap(s);
+  const Piece& pc = piece_at(w);
+  return wrap_pi(pc.heading0 + pc.curvature * (w - pc.s0));
+}
+
+double Track::curvature(double s) const { return piece_at(s).curvature; }
+
+Eigen::Vector2d Track::point(double s, double offset) const { return centre(s) + offset * left_of(heading(s)); }
+
+double Track::radius_at(double s, double offset) const {
+  const double k = curvature(s);
+  if (k == 0.0) return 0.0;
+  return k > 0 ? 1.0 / k - offset : -1.0 / k + offset;
+}
+
+int Track::checkpoint_at(double s) const {
+  const double w = wrap(s);
+  auto it = std::upper_bound(checkpoints_.begin(), checkpoints_.end(), w,
+                             [](double v, const Checkpoint& cp) { return v < cp.s; });
+  if (it == checkpoints_.begin()) return 0;
+  return static_cast<int>(it - checkpoints_.begin()) - 1;
+}
+
+int Track::lane_at(double offset) const {
+  int best = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < lane_offsets_.size(); ++i) {
+    const double d = std::abs(offset - lane_offsets_[i]);
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+namespace {
+
+struct Candidate {
+  double t = 0;      // arc length inside the piece
+  double d2 = 0;     // squared distance
+};
+
+}  // namespace
+
+TrackPoint Track::project(const Eigen::Vector2d& p, std::optional<double> s_hint, double search) const {
+  double best_d2 = std::numeric_limits<double>::infinity();
+  double best_s = 0.0;
+
+  // Closest point of piece `pc` to p with t restricted to [ta, tb].
+  auto on_piece = [&](const Piece& pc, double ta, double tb) {
+    Candidate c;
+    if (pc.curvature == 0.0) {
+      const Eigen::Vector2d u = dir(pc.heading0);
+      c.t = std::clamp((p - pc.p0).dot(u), ta, tb);
+      c.d2 = (pc.p0 + c.t * u - p).squaredNorm();
+    } else {
+      const double R = 1.0 / std::abs(pc.curvature);
+      const Eigen::Vector2d cen = pc.p0 + left_of(pc.heading0) / pc.curvature;
+      const Eigen::Vector2d v = p - cen;
+      const double vn = v.norm();
+      auto dist2_at = [&](double t) {
+        const Eigen::Vector2d q = cen - left_of(pc.heading0 + pc.curvature * t) / pc.curvature;
+        return (q - p).squaredNorm();
+      };
+      bool inside = false;
+      if (vn > 1e-12) {
+        const double phi = std::atan2(v.y(), v.x());
+        // Point on the circle at heading h lies in direction h - pi/2 (left
+        // turn) or h + pi/2 (right turn) from the centre.
+        const double h = pc.curvature > 0 ? phi + kPi / 2 : phi - kPi / 2;
+        const double dh = pc.curvature > 0 ? wrap_2pi(h - pc.heading0) : wrap_2pi(pc.heading0 - h);
+        const double t = dh * R;
+        if (t >= ta && t <= tb) {
+          c.t = t;
+          c.d2 = (vn - R) * (vn - R);
+          inside = true;
+        }
+      }
+      if (!inside) {
+        const double da = dist2_at(ta), db = dist2_at(tb);
+        if (da <= db) {
+          c.t = ta;
+          c.d2 = da;
+        } else {
+          c.t = tb;
+          c.d2 = db;
+        }
+      }
+    }
+    if (c.d2 < best_d2) {
+      best_d2 = c.d2;
+      best_s = pc.s0 + c.t;
+    }
+  };
+
+  // Search the pieces overlapping [a, b] with 0 <= a <= b <= length.
+  auto search_range = [&](double a, double b) {
+    auto it = std::upper_bound(pieces_.begin(), pieces_.end(), a,
+                               [](double v, const Piece& pc) { return v < pc.s0; });
+    size_t i = it == pieces_.begin() ? 0 : static_cast<size_t>(it - pieces_.begin()) - 1;
+    for (; i < pieces_.size() && pieces_[i].s0 <= b; ++i) {
+      const Piece& pc = pieces_[i];
+      const double ta = std::max(0.0, a - pc.s0), tb = std::min(pc.length, b - pc.s0);
+      if (ta <= tb) on_piece(pc, ta, tb);
+    }
+  };
+
+  if (!s_hint || !std::isfinite(*s_hint) || 2.0 * search >= length_) {
+    for (const Piece& pc : pieces_) on_piece(pc, 0.0, pc.length);
+  } else {
+    const double h = wrap(*s_hint);
+    const double a = h - search, b = h + search;
+    if (a < 0.0) {
+      search_range(0.0, b);
+      search_range(a + length_, length_);
+    } else if (b > length_) {
+      search_range(a, length_);
+      search_range(0.0, b - length_);
+    } else {
+      search_range(a, b);
+    }
+  }
+
+  TrackPoint tp;
+  tp.s = wrap(best_s);
+  tp.heading = heading(tp.s);
+  const Eigen::Vector2d d = p - centre(tp.s);
+  const double side = d.dot(left_of(tp.heading));
+  tp.offset = side >= 0 ? std::sqrt(best_d2) : -std::sqrt(best_d2);
+  return tp;
+}
+
+std::vector<Eigen::Vector2d> Track::polyline(double offset, double ds) const {
+  std::vector<Eigen::Vector2d> out;
+  if (!(ds > 0)) ds = 0.5;
+  for (const Piece& pc : pieces_) {
+    const int m = std::max(1, static_cast<int>(std::ceil(pc.length / ds)));
+    for (int k = 0; k < m; ++k) {
+      const double t = pc.length * k / m;
+      const double h = pc.heading0 + pc.curvature * t;
+      Eigen::Vector2d c;
+      if (pc.curvature == 0.0) {
+        c = pc.p0 + t * dir(pc.heading0);
+      } else {
+        c = pc.p0 + left_of(pc.heading0) / pc.curvature - left_of(h) / pc.curvature;
+      }
+      out.push_back(c + offset * left_of(h));
+    }
+  }
+  return out;
+}
+
+}  // namespace pitwall

@@ -1,0 +1,132 @@
+#include "common/config.h"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "common/textproto.h"
+
+namespace pitwall {
+namespace {
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw ConfigError(what);
+}
+
+}  // namespace
+
+void validate(const proto::RaceConfig& c) {
+  require(!c.track().empty(), "track: required");
+  require(c.laps() >= 1, "laps: must be at least 1");
+  require(c.time_limit_s() > 0 && std::isfinite(c.time_limit_s()), "time_limit_s: must be positive");
+  require(c.karts_size() >= 1, "karts: at least one kart is required");
+  std::set<uint32_t> ids, slots;
+  for (int i = 0; i < c.karts_size(); ++i) {
+    const auto& k = c.karts(i);
+    const std::string f = "karts[" + std::to_string(i) + "]";
+    require(ids.insert(k.id()).second, f + ".id: " + std::to_string(k.id()) + " is used twice");
+    require(!k.controller().empty(), f + ".controller: required");
+    const uint32_t slot = k.has_grid_slot() ? k.grid_slot() : static_cast<uint32_t>(i);
+    require(slot < static_cast<uint32_t>(c.karts_size()), f + ".grid_slot: " + std::to_string(slot) + " is beyond the grid");
+    require(slots.insert(slot).second, f + ".grid_slot: " + std::to_string(slot) + " is used twice");
+  }
+  const auto& t = c.timing();
+  require(t.physics_hz() > 0 && t.physics_hz() <= 10000, "timing.physics_hz: must be in (0, 10000]");
+  require(t.state_hz() > 0 && t.state_hz() <= t.physics_hz(), "timing.state_hz: must be in (0, physics_hz]");
+  const double ratio = t.physics_hz() / t.state_hz();
+  require(std::abs(ratio - std::round(ratio)) < 1e-9, "timing.state_hz: must divide physics_hz");
+  require(t.join_timeout_s() > 0, "timing.join_timeout_s: must be positive");
+  require(t.control_timeout_s() > 0, "timing.control_timeout_s: must be positive");
+  require(t.stale_control_s() > 0, "timing.stale_control_s: must be positive");
+  require(t.planner_hz() > 0 && t.planner_hz() <= t.state_hz(), "timing.planner_hz: must be in (0, state_hz]");
+  require(c.transport().domain() <= 232, "transport.domain: must be in 0..232");
+  const auto& p = c.physics();
+  require(p.max_accel() > 0 && p.max_brake() > 0 && p.top_speed() > 0, "physics: max_accel, max_brake and top_speed must be positive");
+  require(p.mass() > 0 && p.length() > 0 && p.width() > 0, "physics: mass, length and width must be positive");
+  require(p.min_g() > 0 && p.max_g() >= p.min_g(), "physics: need 0 < min_g <= max_g");
+  require(p.initial_wear() >= 0 && p.initial_wear() <= 1, "physics.initial_wear: must be in [0, 1]");
+  require(p.wear_yaw_scale() > 0, "physics.wear_yaw_scale: must be positive");
+  require(p.min_turn_radius() > 0, "physics.min_turn_radius: must be positive");
+  const auto& r = c.rules();
+  require(r.s0() >= 0 && r.s1() >= r.s0(), "rules: need 0 <= s0 <= s1");
+  require(r.behind_margin() >= 0, "rules.behind_margin: must not be negative");
+  require(r.collision_cooldown() >= 0 && r.wall_cooldown() >= 0, "rules: cooldowns must not be negative");
+  require(r.grid_row_spacing() > 0, "rules.grid_row_spacing: must be positive");
+}
+
+proto::RaceConfig load_race_config(const std::string& path) {
+  proto::RaceConfig config;
+  try {
+    parse_text_file(path, config);
+  } catch (const TextProtoError& e) {
+    throw ConfigError(e.what());
+  }
+  try {
+    validate(config);
+  } catch (const ConfigError& e) {
+    throw ConfigError(path + ": " + e.what());
+  }
+  std::filesystem::path track(config.track());
+  if (track.is_relative()) track = std::filesystem::absolute(std::filesystem::path(path).parent_path() / track);
+  config.set_track(track.lexically_normal().string());
+  return config;
+}
+
+int ticks_per_state(const proto::RaceConfig& c) {
+  return static_cast<int>(std::lround(c.timing().physics_hz() / c.timing().state_hz()));
+}
+
+double physics_dt(const proto::RaceConfig& c) { return 1.0 / c.timing().physics_hz(); }
+
+int kart_index(const proto::RaceConfig& c, uint32_t kart_id) {
+  for (int i = 0; i < c.karts_size(); ++i)
+    if (c.karts(i).id() == kart_id) return i;
+  return -1;
+}
+
+std::string kart_name(const proto::KartConfig& k) {
+  return k.has_name() && !k.name().empty() ? k.name() : "kart" + std::to_string(k.id());
+}
+
+int grid_slot(const proto::RaceConfig& c, int index) {
+  const auto& k = c.karts(index);
+  return k.has_grid_slot() ? static_cast<int>(k.grid_slot()) : index;
+}
+
+Params::Params(const google::protobuf::Map<std::string, std::string>& values, std::string owner)
+    : values_(values.begin(), values.end()), owner_(std::move(owner)) {}
+
+double Params::number(const std::string& key, double fallback) {
+  used_[key] = true;
+  auto it = values_.find(key);
+  if (it == values_.end()) return fallback;
+  try {
+    size_t end = 0;
+    const double v = std::stod(it->second, &end);
+    if (end != it->second.size() || !std::isfinite(v)) throw std::invalid_argument("trailing");
+    return v;
+  } catch (const std::exception&) {
+    throw ConfigError(owner_ + ": params[\"" + key + "\"]: '" + it->second + "' is not a number");
+  }
+}
+
+long Params::integer(const std::string& key, long fallback) {
+  const double v = number(key, static_cast<double>(fallback));
+  if (std::floor(v) != v) throw ConfigError(owner_ + ": params[\"" + key + "\"]: must be a whole number");
+  return static_cast<long>(v);
+}
+
+std::string Params::text(const std::string& key, const std::string& fallback) {
+  used_[key] = true;
+  auto it = values_.find(key);
+  return it == values_.end() ? fallback : it->second;
+}
+
+void Params::check_all_used() const {
+  std::string unknown;
+  for (const auto& [k, v] : values_)
+    if (!used_.count(k)) unknown += (unknown.empty() ? "" : ", ") + k;
+  if (!unknown.empty()) throw ConfigError(owner_ + ": unknown parameter(s): " + unknown);
+}
+
+}  // namespace pitwall

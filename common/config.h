@@ -1,0 +1,52 @@
+// Race configuration: loading, validation and the values derived from it.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <string>
+
+#include "proto/config.pb.h"
+
+namespace pitwall {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Loads a race config (text format). The track path is made absolute
+// (relative paths are taken from the config file's folder). Throws
+// ConfigError naming the file and field.
+proto::RaceConfig load_race_config(const std::string& path);
+
+// Checks a config; throws ConfigError("field: reason").
+void validate(const proto::RaceConfig& config);
+
+// Physics ticks between two state messages (physics_hz / state_hz).
+int ticks_per_state(const proto::RaceConfig& config);
+double physics_dt(const proto::RaceConfig& config);
+// Index of the kart with this id in config.karts(), or -1.
+int kart_index(const proto::RaceConfig& config, uint32_t kart_id);
+std::string kart_name(const proto::KartConfig& kart);
+int grid_slot(const proto::RaceConfig& config, int index);
+
+// Controller parameters (KartConfig.params) read with typed accessors;
+// every key must be read, so a misspelt key is an error, not silence.
+class Params {
+ public:
+  Params(const google::protobuf::Map<std::string, std::string>& values, std::string owner);
+  double number(const std::string& key, double fallback);
+  long integer(const std::string& key, long fallback);
+  std::string text(const std::string& key, const std::string& fallback);
+  bool has(const std::string& key) const { return values_.count(key) != 0; }
+  // Throws ConfigError listing keys never read.
+  void check_all_used() const;
+
+ private:
+  std::map<std::string, std::string> values_;
+  std::map<std::string, bool> used_;
+  std::string owner_;
+};
+
+}  // namespace pitwall

@@ -1,0 +1,209 @@
+#include "common/dds.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <stdexcept>
+#include <thread>
+
+#include "frame.h"
+
+namespace pitwall::dds {
+namespace {
+
+dds_entity_t check(dds_entity_t e, const char* what) {
+  if (e < 0) throw std::runtime_error(std::string("DDS: ") + what + ": " + dds_strretcode(-e));
+  return e;
+}
+
+struct Qos {
+  explicit Qos(const TopicQos& q) : qos(dds_create_qos()) {
+    if (q.reliable) dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    else dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
+    dds_qset_durability(qos, q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+  }
+  ~Qos() { dds_delete_qos(qos); }
+  Qos(const Qos&) = delete;
+  Qos& operator=(const Qos&) = delete;
+  dds_qos_t* qos;
+};
+
+template <class Status, class Get>
+bool wait_count(dds_entity_t e, int count, std::chrono::milliseconds timeout, Get get) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (true) {
+    Status s{};
+    if (get(e, &s) == DDS_RETCODE_OK && static_cast<int>(s.current_count) >= count) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+}  // namespace
+
+const char* topic_name(Topic t) {
+  switch (t) {
+    case Topic::State: return "pitwall_state";
+    case Topic::Control: return "pitwall_control";
+    case Topic::Plan: return "pitwall_plan";
+    case Topic::Announce: return "pitwall_announce";
+    case Topic::Results: return "pitwall_results";
+  }
+  return "pitwall_unknown";
+}
+
+std::string loopback_config() {
+  return "<CycloneDDS><Domain id=\"any\">"
+         "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces></General>"
+         "<Discovery><MaxAutoParticipantIndex>32</MaxAutoParticipantIndex></Discovery>"
+         "</Domain></CycloneDDS>";
+}
+
+Participant::Participant(uint32_t domain, const std::string& cyclone_config) : domain_id_(domain) {
+  std::string config = cyclone_config;
+  const char* env = std::getenv("CYCLONEDDS_URI");
+  if (config.empty() && (env == nullptr || *env == '\0')) config = loopback_config();
+  if (!config.empty()) {
+    const dds_entity_t d = dds_create_domain(domain, config.c_str());
+    if (d >= 0) domain_ = d;
+    else if (d != DDS_RETCODE_PRECONDITION_NOT_MET)  // already created in this process
+      check(d, "create domain");
+  }
+  participant_ = check(dds_create_participant(domain, nullptr, nullptr), "create participant");
+}
+
+Participant::~Participant() {
+  if (participant_ > 0) dds_delete(participant_);
+  if (domain_ > 0) dds_delete(domain_);
+}
+
+dds_entity_t Participant::topic(Topic t) {
+  auto& slot = topics_[static_cast<int>(t)];
+  if (slot == 0) slot = check(dds_create_topic(participant_, &pitwall_Frame_desc, topic_name(t), nullptr, nullptr), "create topic");
+  return slot;
+}
+
+TopicQos TopicQos::for_topic(Topic t, bool reliable_state) {
+  switch (t) {
+    case Topic::State: return {reliable_state, false, 1};
+    case Topic::Control: return {true, false, 4};  // depth 4: a bad writer on a key cannot push out the agent's sample
+    case Topic::Plan: return {true, false, 1};
+    case Topic::Announce: return {true, true, 1};
+    case Topic::Results: return {true, true, 1};
+  }
+  return {};
+}
+
+Writer::Writer(Participant& p, Topic t, bool reliable_state) {
+  Qos qos(TopicQos::for_topic(t, reliable_state));
+  writer_ = check(dds_create_writer(p.handle(), p.topic(t), qos.qos, nullptr), "create writer");
+}
+
+Writer::~Writer() {
+  if (writer_ > 0) dds_delete(writer_);
+}
+
+bool Writer::write(uint32_t kart, const google::protobuf::MessageLite& msg) {
+  std::lock_guard lock(mutex_);
+  buffer_.clear();
+  msg.AppendToString(&buffer_);
+  pitwall_Frame f{};
+  f.kart = kart;
+  f.seq = ++seq_;
+  f.payload._buffer = reinterpret_cast<uint8_t*>(buffer_.data());
+  f.payload._length = f.payload._maximum = static_cast<uint32_t>(buffer_.size());
+  f.payload._release = false;
+  return dds_write(writer_, &f) == DDS_RETCODE_OK;
+}
+
+bool Writer::write_raw(uint32_t kart, std::string_view payload) {
+  std::lock_guard lock(mutex_);
+  buffer_.assign(payload);
+  pitwall_Frame f{};
+  f.kart = kart;
+  f.seq = ++seq_;
+  f.payload._buffer = reinterpret_cast<uint8_t*>(buffer_.data());
+  f.payload._length = f.payload._maximum = static_cast<uint32_t>(buffer_.size());
+  f.payload._release = false;
+  return dds_write(writer_, &f) == DDS_RETCODE_OK;
+}
+
+int Writer::matched() const {
+  dds_publication_matched_status_t s{};
+  return dds_get_publication_matched_status(writer_, &s) == DDS_RETCODE_OK ? static_cast<int>(s.current_count) : 0;
+}
+
+bool Writer::wait_matched(int count, std::chrono::milliseconds timeout) const {
+  return wait_count<dds_publication_matched_status_t>(writer_, count, timeout, dds_get_publication_matched_status);
+}
+
+Reader::Reader(Participant& p, Topic t, bool reliable_state) {
+  Qos qos(TopicQos::for_topic(t, reliable_state));
+  reader_ = check(dds_create_reader(p.handle(), p.topic(t), qos.qos, nullptr), "create reader");
+}
+
+Reader::~Reader() {
+  if (reader_ > 0) dds_delete(reader_);
+}
+
+size_t Reader::take(const std::function<void(const Sample&)>& on_sample) {
+  constexpr int kBatch = 64;
+  size_t total = 0;
+  while (true) {
+    void* samples[kBatch] = {nullptr};
+    dds_sample_info_t infos[kBatch];
+    const int n = dds_take(reader_, samples, infos, kBatch, kBatch);
+    if (n <= 0) break;
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* f = static_cast<const pitwall_Frame*>(samples[i]);
+      on_sample(Sample{f->kart, f->seq, f->payload._buffer, f->payload._length});
+      ++total;
+    }
+    dds_return_loan(reader_, samples, n);
+    if (n < kBatch) break;
+  }
+  return total;
+}
+
+int Reader::matched() const {
+  dds_subscription_matched_status_t s{};
+  return dds_get_subscription_matched_status(reader_, &s) == DDS_RETCODE_OK ? static_cast<int>(s.current_count) : 0;
+}
+
+bool Reader::wait_matched(int count, std::chrono::milliseconds timeout) const {
+  return wait_count<dds_subscription_matched_status_t>(reader_, count, timeout, dds_get_subscription_matched_status);
+}
+
+WaitSet::WaitSet(Participant& p) {
+  waitset_ = check(dds_create_waitset(p.handle()), "create waitset");
+  guard_ = check(dds_create_guardcondition(p.handle()), "create guard condition");
+  check(dds_waitset_attach(waitset_, guard_, 0), "attach guard");
+}
+
+WaitSet::~WaitSet() {
+  for (auto c : conditions_) dds_delete(c);
+  if (guard_ > 0) dds_delete(guard_);
+  if (waitset_ > 0) dds_delete(waitset_);
+}
+
+void WaitSet::attach(const Reader& r) {
+  const dds_entity_t c = check(dds_create_readcondition(r.handle(), DDS_ANY_STATE), "create read condition");
+  check(dds_waitset_attach(waitset_, c, static_cast<dds_attach_t>(conditions_.size() + 1)), "attach reader");
+  conditions_.push_back(c);
+}
+
+bool WaitSet::wait(std::chrono::microseconds timeout) {
+  dds_attach_t triggered[8];
+  const dds_return_t n = dds_waitset_wait(waitset_, triggered, 8, DDS_USECS(timeout.count()));
+  bool woken = false;
+  for (dds_return_t i = 0; i < n; ++i)
+    if (triggered[i] == 0) woken = true;
+  if (woken) dds_set_guardcondition(guard_, false);
+  return n > 0;
+}
+
+void WaitSet::wake() { dds_set_guardcondition(guard_, true); }
+
+}  // namespace pitwall::dds

@@ -1,0 +1,127 @@
+// Cyclone DDS transport (C API) for pitwall: every topic carries the keyed
+// envelope pitwall::Frame {kart, seq, payload} whose payload is a serialized
+// protobuf message. RAII wrappers for participant, writers, readers, waitsets.
+#pragma once
+
+#include <dds/dds.h>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <google/protobuf/message_lite.h>
+
+namespace pitwall::dds {
+
+enum class Topic {
+  State,     // server -> agents: WorldState; best-effort keep-last 1 (reliable in lockstep)
+  Control,   // agents -> server: Control; reliable, keep-last 4 per kart
+  Plan,      // agents -> server/viewers: Plan; reliable, keep-last 1 per kart
+  Announce,  // agents -> server: Announce; reliable, transient-local, keep-last 1 per kart
+  Results,   // server -> anyone: Results; reliable, transient-local, keep-last 1
+};
+
+const char* topic_name(Topic t);
+
+// The default Cyclone configuration: loopback only, unicast discovery with
+// room for 32 processes on a host.
+std::string loopback_config();
+
+// A participant on one domain. `cyclone_config` is Cyclone XML; empty means
+// $CYCLONEDDS_URI when set, otherwise loopback_config().
+class Participant {
+ public:
+  Participant(uint32_t domain, const std::string& cyclone_config);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+  dds_entity_t handle() const { return participant_; }
+  dds_entity_t topic(Topic t);
+  uint32_t domain() const { return domain_id_; }
+
+ private:
+  uint32_t domain_id_;
+  dds_entity_t domain_ = 0;
+  dds_entity_t participant_ = 0;
+  dds_entity_t topics_[5] = {0, 0, 0, 0, 0};
+};
+
+// QoS choices per topic; `reliable_state` selects reliable state (lockstep).
+struct TopicQos {
+  bool reliable = true;
+  bool transient_local = false;
+  int depth = 1;
+  static TopicQos for_topic(Topic t, bool reliable_state);
+};
+
+class Writer {
+ public:
+  Writer(Participant& p, Topic t, bool reliable_state = false);
+  ~Writer();
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  // Serializes `msg` into the envelope and writes it. Thread-safe.
+  bool write(uint32_t kart, const google::protobuf::MessageLite& msg);
+  // Writes raw bytes as the payload (for tools that test bad input).
+  bool write_raw(uint32_t kart, std::string_view payload);
+  int matched() const;
+  bool wait_matched(int count, std::chrono::milliseconds timeout) const;
+
+ private:
+  dds_entity_t writer_ = 0;
+  std::mutex mutex_;
+  std::string buffer_;
+  uint64_t seq_ = 0;
+};
+
+// A sample handed to take() callbacks: the envelope key and the payload
+// bytes (valid during the callback only).
+struct Sample {
+  uint32_t kart = 0;
+  uint64_t seq = 0;
+  const uint8_t* data = nullptr;
+  uint32_t size = 0;
+  bool parse(google::protobuf::MessageLite& msg) const { return msg.ParseFromArray(data, static_cast<int>(size)); }
+};
+
+class Reader {
+ public:
+  Reader(Participant& p, Topic t, bool reliable_state = false);
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  // Takes every available sample (loaned, no copy); returns how many.
+  size_t take(const std::function<void(const Sample&)>& on_sample);
+  int matched() const;
+  bool wait_matched(int count, std::chrono::milliseconds timeout) const;
+  dds_entity_t handle() const { return reader_; }
+
+ private:
+  dds_entity_t reader_ = 0;
+};
+
+// Waits for data on any attached reader, or a wake() from another thread.
+class WaitSet {
+ public:
+  explicit WaitSet(Participant& p);
+  ~WaitSet();
+  WaitSet(const WaitSet&) = delete;
+  WaitSet& operator=(const WaitSet&) = delete;
+  void attach(const Reader& r);
+  // True when something is available (or woken); false on timeout.
+  bool wait(std::chrono::microseconds timeout);
+  void wake();
+
+ private:
+  dds_entity_t waitset_ = 0;
+  dds_entity_t guard_ = 0;
+  std::vector<dds_entity_t> conditions_;
+};
+
+}  // namespace pitwall::dds

@@ -1,0 +1,62 @@
+#include "common/textproto.h"
+
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace pitwall {
+namespace {
+
+class Collector : public google::protobuf::io::ErrorCollector {
+ public:
+  explicit Collector(std::string origin) : origin_(std::move(origin)) {}
+  void AddError(int line, google::protobuf::io::ColumnNumber column, const std::string& message) override {
+    if (first_.empty()) first_ = origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
+  }
+  void AddWarning(int, google::protobuf::io::ColumnNumber, const std::string&) override {}
+  const std::string& first() const { return first_; }
+
+ private:
+  std::string origin_;
+  std::string first_;
+};
+
+}  // namespace
+
+void parse_text(const std::string& text, const std::string& origin, google::protobuf::Message& msg) {
+  Collector errors(origin);
+  google::protobuf::TextFormat::Parser parser;
+  parser.RecordErrorsTo(&errors);
+  parser.AllowPartialMessage(true);  // report missing required fields ourselves, by name
+  if (!parser.ParseFromString(text, &msg)) {
+    throw TextProtoError(errors.first().empty() ? origin + ": cannot parse" : errors.first());
+  }
+  std::vector<std::string> missing;
+  msg.FindInitializationErrors(&missing);
+  if (!missing.empty()) {
+    std::string names;
+    for (const auto& m : missing) names += (names.empty() ? "" : ", ") + m;
+    throw TextProtoError(origin + ": missing required field(s): " + names);
+  }
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw TextProtoError(path + ": cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void parse_text_file(const std::string& path, google::protobuf::Message& msg) { parse_text(read_file(path), path, msg); }
+
+std::string to_text(const google::protobuf::Message& msg) {
+  std::string out;
+  google::protobuf::TextFormat::Printer printer;
+  printer.PrintToString(msg, &out);
+  return out;
+}
+
+}  // namespace pitwall
