@@ -82,6 +82,17 @@ class Referee {
   std::map<std::pair<int, int>, double> last_collision_;  // (at fault, other) -> time
   std::vector<double> last_wall_;
   int finishers_ = 0;
+  // Added by the referee implementation (private, no signature changes):
+  double last_time_ = 0.0;                   // time of the previous observation (race start: 0)
+  std::vector<Eigen::Vector2d> last_pos_;    // last observed position per kart (event x, y)
+  std::vector<char> racing_;                 // scratch: racing at the start of observe()
+  std::vector<std::pair<double, int>> finishing_;  // scratch: (finish time, kart) in this step
+
+  void judge_pair(uint64_t tick, double time, int a, int b, double gap, const StepObservation& obs,
+                  std::vector<proto::Event>& events);
+  void charge_collision(uint64_t tick, double time, int at_fault, int other, const StepObservation& obs,
+                        std::vector<proto::Event>& events);
+  void charge_wall(uint64_t tick, double time, int i, std::vector<proto::Event>& events);
 };
 
 // Points for a finishing position (1-based) under the rules; 0 beyond the table.
