@@ -23,6 +23,10 @@ add_library(pitwall_proto STATIC ${PROTO_SOURCES})
 target_include_directories(pitwall_proto PUBLIC ${PROJECT_BINARY_DIR})
 target_link_libraries(pitwall_proto PUBLIC protobuf::libprotobuf)
 
-add_library(pitwall_frame STATIC)
+# idlc_generate's interface target would compile frame.c into every consumer;
+# compile it once here instead.
 idlc_generate(TARGET pitwall_frame_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/frame.idl)
-target_link_libraries(pitwall_frame PUBLIC pitwall_frame_idl CycloneDDS::ddsc)
+add_library(pitwall_frame STATIC ${CMAKE_CURRENT_BINARY_DIR}/frame.c)
+add_dependencies(pitwall_frame pitwall_frame_idl_generate)
+target_include_directories(pitwall_frame PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(pitwall_frame PUBLIC CycloneDDS::ddsc)

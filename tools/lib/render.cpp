@@ -1,1 +1,210 @@
-// in progress
+#include "tools/lib/render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <vector>
+
+#include "common/config.h"
+#include "common/replay.h"
+#include "common/textproto.h"
+#include "common/track.h"
+
+namespace pitwall {
+namespace {
+
+// Team hues; karts of a team get lighter shades of its hue.
+const char* kTeamColours[][3] = {
+    {"#1f5fbf", "#5b8fe0", "#9dbcf0"}, {"#c0392b", "#e5736a", "#f2aaa4"}, {"#1e8449", "#52be80", "#a2d9b5"},
+    {"#b9770e", "#e0a43a", "#f0cf8c"}, {"#6c3483", "#a569bd", "#d2b4de"}, {"#117a8b", "#48c9b0", "#a3e4d7"},
+};
+
+struct Frame {
+  double minx, maxy, scale, margin;
+  double X(double x) const { return (x - minx) * scale + margin; }
+  double Y(double y) const { return (maxy - y) * scale + margin; }
+};
+
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
+std::string path_of(const std::vector<Eigen::Vector2d>& pts, const Frame& f, bool closed) {
+  std::string d;
+  for (size_t i = 0; i < pts.size(); ++i) d += (i ? " L" : "M") + fmt(f.X(pts[i].x())) + "," + fmt(f.Y(pts[i].y()));
+  if (closed) d += " Z";
+  return d;
+}
+
+std::string escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+std::string render_replay_svg(const std::string& replay_path, const RenderOptions& opt) {
+  ReplayReader reader(replay_path);
+  proto::ReplayRecord rec;
+  if (!reader.next(rec) || !rec.has_header()) throw std::runtime_error(replay_path + ": not a pitwall replay (no header)");
+  proto::RaceConfig config;
+  proto::Track track_spec;
+  parse_text(rec.header().config_text(), replay_path + " (config)", config);
+  parse_text(rec.header().track_text(), replay_path + " (track)", track_spec);
+  const Track track = Track::from_proto(track_spec);
+
+  std::map<uint32_t, std::vector<Eigen::Vector2d>> trails;
+  std::vector<proto::Event> events;
+  std::map<uint32_t, std::vector<proto::Waypoint>> planned;
+  proto::Results results;
+  bool have_results = false;
+  while (reader.next(rec)) {
+    if (rec.has_state()) {
+      const auto& st = rec.state();
+      for (const auto& e : st.events())
+        if (e.kind() == proto::Event::COLLISION || e.kind() == proto::Event::ILLEGAL_LANE_CHANGE || e.kind() == proto::Event::TRACK_LIMIT)
+          events.push_back(e);
+      if (st.tick() % static_cast<uint64_t>(std::max(1, opt.trajectory_every)) != 0) continue;
+      for (const auto& k : st.karts())
+        if (!k.finished() && !k.dnf()) trails[k.kart()].emplace_back(k.x(), k.y());
+    } else if (rec.has_plan() && opt.plans) {
+      for (const auto& w : rec.plan().waypoints()) planned[rec.plan().kart()].push_back(w);
+    } else if (rec.has_results()) {
+      results = rec.results();
+      have_results = true;
+    }
+  }
+
+  // Frame: the outer extent of both walls.
+  const double half = track.width() / 2.0;
+  auto left = track.polyline(half, 1.0), right = track.polyline(-half, 1.0);
+  double minx = 1e18, maxx = -1e18, miny = 1e18, maxy = -1e18;
+  for (const auto* wall : {&left, &right})
+    for (const auto& p : *wall) {
+      minx = std::min(minx, p.x()), maxx = std::max(maxx, p.x());
+      miny = std::min(miny, p.y()), maxy = std::max(maxy, p.y());
+    }
+  const double legend_w = 330;
+  const double margin = 30;
+  const double scale = (opt.width_px - legend_w - 2 * margin) / std::max(1.0, maxx - minx);
+  const Frame f{minx, maxy, scale, margin};
+  const double height = std::max(360.0, (maxy - miny) * scale + 2 * margin);
+
+  std::map<uint32_t, std::string> colour;
+  std::map<uint32_t, int> team_seen;
+  std::map<uint32_t, int> team_index;
+  for (const auto& k : config.karts()) {
+    if (!team_index.count(k.team())) {
+      const int idx = static_cast<int>(team_index.size());
+      team_index[k.team()] = idx;
+    }
+    const int t = team_index[k.team()] % 6;
+    colour[k.id()] = kTeamColours[t][std::min(2, team_seen[k.team()]++)];
+  }
+
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt(opt.width_px) << "\" height=\"" << fmt(height)
+      << "\" viewBox=\"0 0 " << fmt(opt.width_px) << " " << fmt(height) << "\" font-family=\"sans-serif\">\n";
+  svg << "<rect width=\"100%\" height=\"100%\" fill=\"#f4f6f0\"/>\n";
+  // Track surface: the left wall loop and the right wall loop, even-odd fill.
+  svg << "<path d=\"" << path_of(left, f, true) << " " << path_of(right, f, true)
+      << "\" fill=\"#d5d8dc\" fill-rule=\"evenodd\" stroke=\"#34495e\" stroke-width=\"2\"/>\n";
+  for (int lane = 0; lane < track.num_lanes(); ++lane)
+    svg << "<path d=\"" << path_of(track.polyline(track.lane_offset(lane), 1.0), f, true)
+        << "\" fill=\"none\" stroke=\"#ffffff\" stroke-width=\"1\" stroke-dasharray=\"4 4\"/>\n";
+  for (const auto& c : track.checkpoints()) {
+    const Eigen::Vector2d a = track.point(c.s, half), b = track.point(c.s, -half);
+    const bool start = c.index == 0;
+    svg << "<line x1=\"" << fmt(f.X(a.x())) << "\" y1=\"" << fmt(f.Y(a.y())) << "\" x2=\"" << fmt(f.X(b.x())) << "\" y2=\""
+        << fmt(f.Y(b.y())) << "\" stroke=\"" << (start ? "#111" : (c.type == SectionType::Straight ? "#7f8c8d" : "#e67e22"))
+        << "\" stroke-width=\"" << (start ? 3 : 1) << "\"/>\n";
+    const Eigen::Vector2d label = track.point(c.s, half + 2.0);
+    svg << "<text x=\"" << fmt(f.X(label.x())) << "\" y=\"" << fmt(f.Y(label.y())) << "\" font-size=\"9\" fill=\"#555\" text-anchor=\"middle\">"
+        << c.index << "</text>\n";
+  }
+  for (const auto& [kart, pts] : trails)
+    svg << "<path d=\"" << path_of(pts, f, false) << "\" fill=\"none\" stroke=\"" << colour[kart]
+        << "\" stroke-width=\"1.6\" stroke-opacity=\"0.85\"/>\n";
+  for (const auto& [kart, wps] : planned)
+    for (const auto& w : wps)
+      svg << "<circle cx=\"" << fmt(f.X(w.x())) << "\" cy=\"" << fmt(f.Y(w.y())) << "\" r=\"1.8\" fill=\"" << colour[kart]
+          << "\" fill-opacity=\"0.35\"/>\n";
+  for (const auto& e : events) {
+    const double x = f.X(e.x()), y = f.Y(e.y());
+    if (e.kind() == proto::Event::COLLISION)
+      svg << "<g stroke=\"#c0392b\" stroke-width=\"2\"><line x1=\"" << fmt(x - 5) << "\" y1=\"" << fmt(y - 5) << "\" x2=\"" << fmt(x + 5)
+          << "\" y2=\"" << fmt(y + 5) << "\"/><line x1=\"" << fmt(x - 5) << "\" y1=\"" << fmt(y + 5) << "\" x2=\"" << fmt(x + 5) << "\" y2=\""
+          << fmt(y - 5) << "\"/></g>\n";
+    else if (e.kind() == proto::Event::ILLEGAL_LANE_CHANGE)
+      svg << "<polygon points=\"" << fmt(x) << "," << fmt(y - 6) << " " << fmt(x - 5) << "," << fmt(y + 4) << " " << fmt(x + 5) << ","
+          << fmt(y + 4) << "\" fill=\"#f39c12\" stroke=\"#7e5109\"/>\n";
+    else
+      svg << "<rect x=\"" << fmt(x - 4) << "\" y=\"" << fmt(y - 4) << "\" width=\"8\" height=\"8\" fill=\"#8e44ad\"/>\n";
+  }
+
+  // Legend.
+  const double lx = opt.width_px - legend_w + 10;
+  double ly = 30;
+  const std::string title = config.has_name() ? config.name() : track.name();
+  svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"16\" font-weight=\"bold\">" << escape(title) << "</text>\n";
+  ly += 18;
+  svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"11\" fill=\"#555\">" << escape(track.name()) << ", "
+      << config.laps() << " laps, seed " << config.seed() << "</text>\n";
+  ly += 22;
+  std::vector<proto::KartResult> order(results.karts().begin(), results.karts().end());
+  if (!have_results)
+    for (const auto& k : config.karts()) {
+      proto::KartResult kr;
+      kr.set_kart(k.id());
+      kr.set_team(k.team());
+      kr.set_controller(k.controller());
+      kr.set_name(kart_name(k));
+      order.push_back(kr);
+    }
+  for (const auto& k : order) {
+    svg << "<rect x=\"" << fmt(lx) << "\" y=\"" << fmt(ly - 9) << "\" width=\"14\" height=\"10\" fill=\"" << colour[k.kart()] << "\"/>\n";
+    std::string line = (k.finished() ? "P" + std::to_string(k.position()) : std::string("DNF")) + "  " + k.name() + " (" +
+                       k.controller() + ", team " + std::to_string(k.team()) + ")";
+    svg << "<text x=\"" << fmt(lx + 20) << "\" y=\"" << fmt(ly) << "\" font-size=\"12\">" << escape(line) << "</text>\n";
+    ly += 14;
+    char detail[160];
+    std::snprintf(detail, sizeof detail, "%s  %.1f pts  collisions %u  lanes %u  walls %u",
+                  k.finished() ? (fmt(k.finish_time()) + " s").c_str() : "-", k.points(), k.collisions_at_fault(),
+                  k.illegal_lane_changes(), k.track_limits());
+    svg << "<text x=\"" << fmt(lx + 20) << "\" y=\"" << fmt(ly) << "\" font-size=\"10\" fill=\"#555\">" << detail << "</text>\n";
+    ly += 18;
+  }
+  if (have_results) {
+    for (const auto& t : results.teams()) {
+      svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"12\" font-weight=\"bold\">team " << t.team() << ": "
+          << fmt(t.points()) << " points</text>\n";
+      ly += 16;
+    }
+  }
+  ly += 8;
+  svg << "<g font-size=\"10\"><line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly - 4) << "\" x2=\"" << fmt(lx + 10) << "\" y2=\"" << fmt(ly + 4)
+      << "\" stroke=\"#c0392b\" stroke-width=\"2\"/><text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(ly + 3)
+      << "\">collision (at the kart at fault)</text>\n";
+  ly += 16;
+  svg << "<polygon points=\"" << fmt(lx + 5) << "," << fmt(ly - 5) << " " << fmt(lx) << "," << fmt(ly + 4) << " " << fmt(lx + 10) << ","
+      << fmt(ly + 4) << "\" fill=\"#f39c12\"/><text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(ly + 3) << "\">illegal lane change</text>\n";
+  ly += 16;
+  svg << "<rect x=\"" << fmt(lx + 1) << "\" y=\"" << fmt(ly - 4) << "\" width=\"8\" height=\"8\" fill=\"#8e44ad\"/><text x=\"" << fmt(lx + 16)
+      << "\" y=\"" << fmt(ly + 3) << "\">wall contact (track limit)</text>\n";
+  ly += 16;
+  svg << "<line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly) << "\" x2=\"" << fmt(lx + 10) << "\" y2=\"" << fmt(ly)
+      << "\" stroke=\"#e67e22\"/><text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(ly + 3) << "\">curve checkpoint (grey: straight)</text></g>\n";
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+}  // namespace pitwall

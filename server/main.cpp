@@ -1,0 +1,42 @@
+// pitwall-server --config F: the authoritative race server.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "common/config.h"
+#include "common/log.h"
+#include "server/race_server.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"pitwall server: runs one race"};
+  std::string config_path, level = "info";
+  int domain = -1;
+  pitwall::ServerOptions options;
+  bool no_replay = false;
+  app.add_option("--config", config_path, "race config (text format)")->required();
+  app.add_option("--out", options.out_dir, "folder for results.json and race.replay");
+  app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
+  app.add_flag("--no-replay", no_replay, "do not write race.replay");
+  app.add_option("--log-level", level, "trace, debug, info, warn, error");
+  CLI11_PARSE(app, argc, argv);
+  options.write_replay = !no_replay;
+  pitwall::proto::RaceConfig config;
+  try {
+    pitwall::init_logging("server", level);
+    config = pitwall::load_race_config(config_path);
+    if (domain >= 0) config.mutable_transport()->set_domain(static_cast<uint32_t>(domain));
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return pitwall::kServerConfigError;
+  }
+  try {
+    const auto track = pitwall::Track::load(config.track());
+    pitwall::proto::Results results;
+    return pitwall::run_server(config, track, options, results);
+  } catch (const pitwall::TrackError& e) {
+    spdlog::error("{}", e.what());
+    return pitwall::kServerConfigError;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return pitwall::kServerError;
+  }
+}

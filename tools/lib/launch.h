@@ -1,0 +1,34 @@
+// Launching a whole race as separate processes: one server, one agent per
+// kart, all on the config's (or the given) DDS domain.
+#pragma once
+
+#include <string>
+
+#include "proto/results.pb.h"
+
+namespace pitwall {
+
+struct LaunchOptions {
+  std::string config_path;
+  std::string out_dir = "out/race";
+  int domain = -1;               // -1: the config's
+  std::string bin_dir;           // where pitwall-server / pitwall-agent live; empty: beside this executable
+  std::string log_level = "info";
+  double timeout_s = 0;          // wall-clock guard for the whole race; 0: derived from the config
+  bool render = true;            // write race.svg
+};
+
+struct LaunchResult {
+  bool ok = false;               // the race ran to its end and no process failed
+  std::string error;             // what went wrong otherwise
+  proto::Results results;
+};
+
+LaunchResult launch_race(const LaunchOptions& options);
+
+// Results files (protobuf JSON mapping).
+proto::Results load_results_json(const std::string& path);  // throws
+// The finishing order, team points and violations as a terminal table.
+std::string format_results(const proto::Results& results);
+
+}  // namespace pitwall

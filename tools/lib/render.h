@@ -1,0 +1,18 @@
+// Pictures of races: a replay drawn as SVG (track, lanes, checkpoints, each
+// kart's trajectory, plans, collision and violation markers, results).
+#pragma once
+
+#include <string>
+
+namespace pitwall {
+
+struct RenderOptions {
+  double width_px = 1200;   // drawing width; height follows the track
+  int trajectory_every = 5; // ticks between trajectory points
+  bool plans = true;        // draw the planned waypoints
+};
+
+// Throws std::runtime_error on an unreadable replay.
+std::string render_replay_svg(const std::string& replay_path, const RenderOptions& options);
+
+}  // namespace pitwall

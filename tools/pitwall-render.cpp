@@ -1,0 +1,33 @@
+// pitwall-render --replay F --out F.svg: draws a race replay.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <fstream>
+
+#include "common/log.h"
+#include "tools/lib/render.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"pitwall renderer: replay to SVG"};
+  std::string replay, out;
+  pitwall::RenderOptions opt;
+  bool no_plans = false;
+  app.add_option("--replay", replay, "race.replay file")->required();
+  app.add_option("--out", out, "SVG file to write")->required();
+  app.add_option("--width", opt.width_px, "width in pixels");
+  app.add_flag("--no-plans", no_plans, "do not draw planned waypoints");
+  CLI11_PARSE(app, argc, argv);
+  opt.plans = !no_plans;
+  pitwall::init_logging("render");
+  try {
+    const std::string svg = pitwall::render_replay_svg(replay, opt);
+    std::ofstream f(out);
+    f << svg;
+    if (!f) throw std::runtime_error(out + ": cannot write");
+    spdlog::info("wrote {}", out);
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Shared by tools/race.sh and tools/test.sh: installs the Debian packages
+# that are missing (apt-get), configures and builds. Idempotent: a second run
+# installs nothing and rebuilds only what changed.
+#   BUILD_DIR  build folder (default: build)
+#   JOBS       parallel compile jobs (default: nproc)
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
+JOBS="${JOBS:-$(nproc)}"
+
+PACKAGES=(
+  g++ make cmake pkg-config
+  libeigen3-dev libbox2d-dev cyclonedds-dev cyclonedds-tools
+  libprotobuf-dev protobuf-compiler libspdlog-dev doctest-dev libcli11-dev
+  ${EXTRA_PACKAGES:-}
+)
+
+install_missing() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "== installing: ${missing[*]}"
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+build() {
+  echo "== configuring and building in $BUILD_DIR"
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo > "$BUILD_DIR.configure.log" 2>&1 \
+    || { cat "$BUILD_DIR.configure.log"; exit 1; }
+  cmake --build "$BUILD_DIR" -j "$JOBS" "$@"
+}
+
+install_missing
