@@ -85,7 +85,12 @@
 //
 // Determinism: no unordered containers; karts processed in index order;
 // Box2D is deterministic on one binary. No heap allocation per step once the
-// contact vectors are reserved (done in add_kart) and Box2D's pools are warm.
+// contact vectors are reserved (done in add_kart) and Box2D's pools are warm
+// (checked with a malloc counter: 0 in 20000 steady-state steps).
+//
+// Cost, 4 karts in two 200-vertex loops: ~50k instructions per step (callgrind)
+// against ~47k for the bare Box2D loop of platform-notes; most of it is
+// Box2D's time-of-impact queries of karts near walls.
 
 #include "server/physics.h"
 

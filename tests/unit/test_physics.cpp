@@ -589,7 +589,6 @@ TEST_CASE("identical worlds with identical commands are bitwise identical after 
     CHECK(a->state(i).yaw_integral > 41.6);  // they did drive and turn
   }
   CHECK(contacts > 0);
-  MESSAGE("contact-steps in the determinism run: " << contacts);
 }
 
 TEST_CASE("timing: step() with 4 karts in two 200-vertex loops (prints, never asserts)") {
