@@ -1,14 +1,29 @@
-# Agent runtime (planner + control threads), controller registry and the
-# controllers; and the agent process.
-file(GLOB_RECURSE AGENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# Agent side. Planning and control libraries, each in its own folder and
+# knowing nothing of the agent process:
+#   mcts/         generic Monte Carlo tree search over any turn-based game
+#   racing_game/  the paper's discrete racing game (a game for mcts/)
+#   lq/           N-player feedback Nash LQ game solver (matrices only)
+#   lq_game/      the paper's low-level LQ racing game (karts -> matrices)
+# and the agent runtime (planner + control threads), the controller registry,
+# the controllers (controllers/) and the agent process.
+foreach(lib mcts racing_game lq lq_game policy)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
+    add_subdirectory(${lib})
+  endif()
+endforeach()
+
+file(GLOB AGENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/controllers/*.cpp)
 list(FILTER AGENT_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(pitwall_agents STATIC ${AGENT_SOURCES})
 target_compile_options(pitwall_agents PRIVATE ${PITWALL_WARNINGS})
 target_link_libraries(pitwall_agents PUBLIC pitwall_common)
+foreach(lib mcts racing_game lq lq_game policy)
+  if(TARGET pitwall_${lib})
+    target_link_libraries(pitwall_agents PUBLIC pitwall_${lib})
+  endif()
+endforeach()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-  add_executable(pitwall-agent main.cpp)
-  target_compile_options(pitwall-agent PRIVATE ${PITWALL_WARNINGS})
-  # Controllers register themselves from static initialisers: keep them all.
-  target_link_libraries(pitwall-agent PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>" CLI11::CLI11)
-endif()
+add_executable(pitwall-agent main.cpp)
+target_compile_options(pitwall-agent PRIVATE ${PITWALL_WARNINGS})
+# Controllers register themselves from static initialisers: keep them all.
+target_link_libraries(pitwall-agent PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>" CLI11::CLI11)

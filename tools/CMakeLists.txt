@@ -11,3 +11,8 @@ foreach(src ${TOOL_MAINS})
   target_compile_options(${name} PRIVATE ${PITWALL_WARNINGS})
   target_link_libraries(${name} PRIVATE pitwall_tools pitwall_sim "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>" CLI11::CLI11)
 endforeach()
+
+# Benchmarks register themselves from tools/bench/bench_*.cpp.
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+target_sources(pitwall-bench PRIVATE ${BENCH_SOURCES})
+target_compile_definitions(pitwall-bench PRIVATE PITWALL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

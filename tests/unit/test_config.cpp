@@ -1,0 +1,77 @@
+// Race configs: a broken file gets a clear error naming the field; defaults.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "common/config.h"
+
+using namespace pitwall;
+
+namespace {
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "pitwall-test-config";
+  std::filesystem::create_directories(dir);
+  const auto path = (dir / name).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string error_of(const std::string& text) {
+  try {
+    load_race_config(write_temp("bad.race", text));
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+const char* kKart = "karts { id: 1 team: 1 controller: \"lane-follower\" }\n";
+
+}  // namespace
+
+TEST_CASE("the shipped configs load, with the paper's defaults") {
+  for (const char* name : {"race-2v2-complex", "race-2v2-oval", "race-3teams-oval", "race-2v2-complex-realtime"}) {
+    CAPTURE(name);
+    const auto c = load_race_config(std::string(PITWALL_SOURCE_DIR) + "/configs/" + name + ".race");
+    CHECK(std::filesystem::path(c.track()).is_absolute());
+    CHECK(std::filesystem::exists(c.track()));
+    CHECK(c.timing().physics_hz() == 100.0);
+    CHECK(c.timing().state_hz() == 50.0);
+    CHECK(ticks_per_state(c) == 2);
+    CHECK(c.physics().top_speed() == 15.0);
+    CHECK(c.physics().max_accel() == 7.0);
+    CHECK(c.physics().max_brake() == 16.0);
+    CHECK(c.physics().initial_wear() == 0.25);
+  }
+}
+
+TEST_CASE("a broken config file names the problem") {
+  CHECK(error_of("track: \"t\"\nlaps: three\n").find("bad.race:2:") != std::string::npos);  // syntax, with the line
+  CHECK(error_of(kKart).find("missing required field(s): track") != std::string::npos);
+  CHECK(error_of(std::string("track: \"t\" laps: 0\n") + kKart).find("laps: must be at least 1") != std::string::npos);
+  CHECK(error_of("track: \"t\"\n").find("karts: at least one kart") != std::string::npos);
+  CHECK(error_of(std::string("track: \"t\"\n") + kKart + kKart).find("karts[1].id: 1 is used twice") != std::string::npos);
+  CHECK(error_of(std::string("track: \"t\" timing { physics_hz: 100 state_hz: 30 }\n") + kKart).find("timing.state_hz: must divide physics_hz") !=
+        std::string::npos);
+  CHECK(error_of(std::string("track: \"t\" transport { domain: 300 }\n") + kKart).find("transport.domain") != std::string::npos);
+  CHECK(error_of(std::string("track: \"t\" rules { s0: 0.5 s1: 0.1 }\n") + kKart).find("s0 <= s1") != std::string::npos);
+  CHECK(error_of(std::string("track: \"t\"\nkarts { id: 1 team: 1 controller: \"x\" grid_slot: 4 }\n")).find("karts[0].grid_slot") !=
+        std::string::npos);
+  CHECK(error_of(std::string("track: \"t\" colour: 3\n") + kKart).find("colour") != std::string::npos);  // unknown field
+}
+
+TEST_CASE("controller parameters: typed, and a misspelt key is an error") {
+  proto::KartConfig k;
+  (*k.mutable_params())["lane"] = "2";
+  (*k.mutable_params())["gain"] = "0.5";
+  (*k.mutable_params())["lnae"] = "1";
+  (*k.mutable_params())["bad"] = "fast";
+  Params p(k.params(), "karts[0]");
+  CHECK(p.integer("lane", -1) == 2);
+  CHECK(p.number("gain", 1.0) == 0.5);
+  CHECK(p.number("absent", 3.25) == 3.25);
+  CHECK_THROWS_WITH_AS(p.number("bad", 0), "karts[0]: params[\"bad\"]: 'fast' is not a number", ConfigError);
+  CHECK_THROWS_WITH_AS(p.check_all_used(), "karts[0]: unknown parameter(s): lnae", ConfigError);
+}
