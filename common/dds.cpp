@@ -143,6 +143,22 @@ Reader::Reader(Participant& p, Topic t, bool reliable_state) {
   reader_ = check(dds_create_reader(p.handle(), p.topic(t), qos.qos, nullptr), "create reader");
 }
 
+Reader::Reader(Participant& p, Topic t, bool reliable_state, OnData on_data) : on_data_(std::move(on_data)) {
+  Qos qos(TopicQos::for_topic(t, reliable_state));
+  dds_listener_t* listener = dds_create_listener(this);
+  dds_lset_data_available(listener, &Reader::on_data_available);
+  reader_ = dds_create_reader(p.handle(), p.topic(t), qos.qos, listener);
+  dds_delete_listener(listener);
+  check(reader_, "create reader");
+}
+
+void Reader::on_data_available(dds_entity_t reader, void* arg) {
+  auto* self = static_cast<Reader*>(arg);
+  dds_entity_t none = 0;
+  self->reader_.compare_exchange_strong(none, reader);  // data before the constructor returned
+  self->on_data_(*self);
+}
+
 Reader::~Reader() {
   if (reader_ > 0) dds_delete(reader_);
 }

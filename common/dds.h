@@ -5,6 +5,7 @@
 
 #include <dds/dds.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -91,7 +92,12 @@ struct Sample {
 
 class Reader {
  public:
+  using OnData = std::function<void(Reader&)>;
   Reader(Participant& p, Topic t, bool reliable_state = false);
+  // With a listener: `on_data` runs on Cyclone's receive thread whenever data
+  // arrives (one wake-up less than a waitset); it should take() the samples.
+  // Calls are serialised; the destructor waits for a running call.
+  Reader(Participant& p, Topic t, bool reliable_state, OnData on_data);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -103,7 +109,9 @@ class Reader {
   dds_entity_t handle() const { return reader_; }
 
  private:
-  dds_entity_t reader_ = 0;
+  static void on_data_available(dds_entity_t reader, void* arg);
+  std::atomic<dds_entity_t> reader_{0};
+  OnData on_data_;
 };
 
 // Waits for data on any attached reader, or a wake() from another thread.

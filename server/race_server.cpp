@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -57,11 +59,9 @@ class Server {
         participant_(config.transport().domain(), config.transport().cyclone_config()),
         state_writer_(participant_, dds::Topic::State, lockstep_),
         results_writer_(participant_, dds::Topic::Results),
-        control_reader_(participant_, dds::Topic::Control),
         announce_reader_(participant_, dds::Topic::Announce),
         plan_reader_(participant_, dds::Topic::Plan),
         waitset_(participant_) {
-    waitset_.attach(control_reader_);
     waitset_.attach(announce_reader_);
     waitset_.attach(plan_reader_);
     const size_t n = static_cast<size_t>(sim_.num_karts());
@@ -69,6 +69,7 @@ class Server {
     last_control_time_.assign(n, clock::now());
     last_control_tick_.assign(n, -1);
     late_.assign(n, 0);
+    awaiting_.assign(n, 0);
     if (options_.write_replay) {
       std::filesystem::create_directories(options_.out_dir);
       replay_ = std::make_unique<ReplayWriter>(options_.out_dir + "/race.replay");
@@ -79,6 +80,13 @@ class Server {
       h->set_track_text(to_text(track_.spec()));
       replay_->write(rec);
     }
+    // Controls are handled on the DDS receive thread as they arrive (one
+    // wake-up less per control); everything they touch is under mutex_.
+    control_reader_ = std::make_unique<dds::Reader>(participant_, dds::Topic::Control, false, [this](dds::Reader& r) {
+      std::lock_guard lock(mutex_);
+      r.take([&](const dds::Sample& s) { handle_control(s); });
+      if (lockstep_ && all_arrived()) arrived_.notify_one();
+    });
   }
 
   ServerExit run(proto::Results& results) {
@@ -121,7 +129,6 @@ class Server {
       }
       waitset_.wait(std::chrono::milliseconds(50));
       take_announces();
-      control_reader_.take([](const dds::Sample&) {});  // nothing to apply before the start
       plan_reader_.take([](const dds::Sample&) {});
     }
     // Early samples are lost unless every agent's state reader is matched.
@@ -165,7 +172,8 @@ class Server {
     uint64_t malformed = 0, non_finite = 0, out_of_range = 0, unknown_kart = 0, stale = 0;
   };
 
-  // Validates one control sample; on success stores it as pending.
+  // Validates one control sample; on success stores it as pending. Runs on
+  // the receive thread with mutex_ held.
   void handle_control(const dds::Sample& s) {
     proto::Control c;
     if (!s.parse(c) || c.kart() != s.kart) {
@@ -190,6 +198,7 @@ class Server {
       return;
     }
     const size_t k = static_cast<size_t>(i);
+    if (!awaiting_[k]) return;  // before the start, or a kart that has finished
     const bool wrong_tick = lockstep_ ? c.tick() != awaited_tick_ : static_cast<int64_t>(c.tick()) < last_control_tick_[k];
     if (wrong_tick) {
       ++rejected_.stale;
@@ -206,6 +215,17 @@ class Server {
     auto it = publish_time_.find(tick);
     if (it != publish_time_.end())
       latency_us_.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(clock::now() - it->second).count()));
+  }
+
+  bool all_arrived() const {
+    for (size_t k = 0; k < pending_.size(); ++k)
+      if (awaiting_[k] && !pending_[k]) return false;
+    return true;
+  }
+
+  // Which karts controls are expected from (racing ones); mutex_ held.
+  void update_awaiting() {
+    for (size_t k = 0; k < awaiting_.size(); ++k) awaiting_[k] = racing(k) ? 1 : 0;
   }
 
   void apply(size_t k, const proto::Control& c) {
@@ -270,8 +290,11 @@ class Server {
     sim_.fill_state(w);
     w.mutable_events()->Swap(&unsent_events_);
     unsent_events_.Clear();
-    publish_time_[sim_.tick()] = clock::now();
-    if (publish_time_.size() > 256) publish_time_.erase(publish_time_.begin());
+    {
+      std::lock_guard lock(mutex_);
+      publish_time_[sim_.tick()] = clock::now();
+      if (publish_time_.size() > 256) publish_time_.erase(publish_time_.begin());
+    }
     state_writer_.write(0, w);
   }
 
@@ -280,30 +303,28 @@ class Server {
     const auto timeout = std::chrono::duration<double>(config_.timing().control_timeout_s());
     const uint64_t lag = static_cast<uint64_t>(per_state) * 5;
     while (!sim_.over()) {
-      awaited_tick_ = sim_.tick();
-      std::fill(pending_.begin(), pending_.end(), std::nullopt);
+      {
+        std::lock_guard lock(mutex_);
+        awaited_tick_ = sim_.tick();
+        std::fill(pending_.begin(), pending_.end(), std::nullopt);
+        update_awaiting();
+      }
       publish_state();
       const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(timeout);
-      while (true) {
-        bool all = true;
-        for (size_t k = 0; k < pending_.size(); ++k) all &= !racing(k) || pending_[k].has_value();
-        if (all) break;
-        const auto now = clock::now();
-        if (now >= deadline) {
+      {
+        std::unique_lock lock(mutex_);
+        if (!arrived_.wait_until(lock, deadline, [&] { return all_arrived(); })) {
           for (size_t k = 0; k < pending_.size(); ++k)
-            if (racing(k) && !pending_[k]) {
+            if (awaiting_[k] && !pending_[k]) {
               ++late_[k];
               if (late_log_.allow()) spdlog::warn("tick {}: no control from kart {} within {:.2f} s; keeping its last control",
                                                   awaited_tick_, config_.karts(static_cast<int>(k)).id(), timeout.count());
             }
-          break;
         }
-        waitset_.wait(std::chrono::duration_cast<std::chrono::microseconds>(deadline - now));
-        control_reader_.take([&](const dds::Sample& s) { handle_control(s); });
-        take_plans();
+        for (size_t k = 0; k < pending_.size(); ++k)
+          if (pending_[k] && awaiting_[k]) apply(k, *pending_[k]);
+        std::fill(awaiting_.begin(), awaiting_.end(), 0);  // late answers for this tick are stale
       }
-      for (size_t k = 0; k < pending_.size(); ++k)
-        if (pending_[k] && racing(k)) apply(k, *pending_[k]);
       take_plans();
       if (awaited_tick_ >= lag) flush_plans(awaited_tick_ - lag);
       for (int t = 0; t < per_state && !sim_.over(); ++t) step_once();
@@ -315,18 +336,19 @@ class Server {
     const auto dt = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(physics_dt(config_)));
     const auto stale = std::chrono::duration<double>(config_.timing().stale_control_s());
     const auto start = clock::now();
-    std::fill(last_control_time_.begin(), last_control_time_.end(), start);
     std::vector<bool> slowed(pending_.size(), false);
+    {
+      std::lock_guard lock(mutex_);
+      std::fill(last_control_time_.begin(), last_control_time_.end(), start);
+      update_awaiting();
+    }
     publish_state();
     uint64_t n = 0;
     while (!sim_.over()) {
       const auto target = start + dt * static_cast<long>(n + 1);
-      do {
-        const auto now = clock::now();
-        if (now < target) waitset_.wait(std::chrono::duration_cast<std::chrono::microseconds>(target - now));
-        control_reader_.take([&](const dds::Sample& s) { handle_control(s); });
-        take_plans();
-      } while (clock::now() < target);
+      take_plans();
+      std::this_thread::sleep_until(target);
+      std::lock_guard lock(mutex_);
       const auto now = clock::now();
       for (size_t k = 0; k < pending_.size(); ++k) {
         if (!racing(k)) continue;
@@ -348,8 +370,13 @@ class Server {
       }
       flush_plans(sim_.tick());
       step_once();
+      update_awaiting();
       ++n;
-      if (sim_.tick() % static_cast<uint64_t>(per_state) == 0) publish_state();
+      if (sim_.tick() % static_cast<uint64_t>(per_state) == 0) {
+        mutex_.unlock();
+        publish_state();
+        mutex_.lock();
+      }
     }
   }
 
@@ -382,6 +409,7 @@ class Server {
   }
 
   void finish(proto::Results& results, clock::time_point wall_start) {
+    control_reader_.reset();  // no more callbacks
     auto* rej = results.mutable_rejected();
     rej->set_malformed(rejected_.malformed);
     rej->set_non_finite(rejected_.non_finite);
@@ -436,7 +464,6 @@ class Server {
   dds::Participant participant_;
   dds::Writer state_writer_;
   dds::Writer results_writer_;
-  dds::Reader control_reader_;
   dds::Reader announce_reader_;
   dds::Reader plan_reader_;
   dds::WaitSet waitset_;
@@ -454,6 +481,10 @@ class Server {
   std::vector<float> latency_us_;
   std::map<std::pair<uint64_t, uint32_t>, proto::Plan> pending_plans_;
   google::protobuf::RepeatedPtrField<proto::Event> unsent_events_;
+  std::mutex mutex_;                 // guards the control path shared with the receive thread
+  std::condition_variable arrived_;  // lockstep: every awaited control is in
+  std::vector<char> awaiting_;
+  std::unique_ptr<dds::Reader> control_reader_;  // last: destroyed first
 };
 
 }  // namespace
