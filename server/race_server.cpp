@@ -70,6 +70,8 @@ class Server {
     last_control_tick_.assign(n, -1);
     late_.assign(n, 0);
     awaiting_.assign(n, 0);
+    racing_.assign(n, 0);
+    silent_.assign(n, 0);
     if (options_.write_replay) {
       std::filesystem::create_directories(options_.out_dir);
       replay_ = std::make_unique<ReplayWriter>(options_.out_dir + "/race.replay");
@@ -198,7 +200,7 @@ class Server {
       return;
     }
     const size_t k = static_cast<size_t>(i);
-    if (!awaiting_[k]) return;  // before the start, or a kart that has finished
+    if (!accepting_ || !racing_[k]) return;  // before the start, between lockstep ticks, or finished
     const bool wrong_tick = lockstep_ ? c.tick() != awaited_tick_ : static_cast<int64_t>(c.tick()) < last_control_tick_[k];
     if (wrong_tick) {
       ++rejected_.stale;
@@ -209,6 +211,10 @@ class Server {
     last_control_tick_[k] = static_cast<int64_t>(c.tick());
     last_control_time_[k] = clock::now();
     pending_[k] = c;
+    if (silent_[k]) {
+      silent_[k] = 0;  // it is back; awaited again from the next tick
+      spdlog::info("kart {}: controls are back", c.kart());
+    }
   }
 
   void record_latency(uint64_t tick) {
@@ -223,9 +229,34 @@ class Server {
     return true;
   }
 
-  // Which karts controls are expected from (racing ones); mutex_ held.
+  // Which karts are racing and which controls are awaited (racing and not
+  // silent); snapshots for the receive thread, mutex_ held.
   void update_awaiting() {
-    for (size_t k = 0; k < awaiting_.size(); ++k) awaiting_[k] = racing(k) ? 1 : 0;
+    for (size_t k = 0; k < awaiting_.size(); ++k) {
+      racing_[k] = racing(k) ? 1 : 0;
+      awaiting_[k] = racing_[k] && !silent_[k];
+    }
+  }
+
+  // A kart whose controls stopped: brake gently, wheels straight, until they
+  // return (it is no longer waited for in lockstep). mutex_ held.
+  void fall_silent(size_t k, const char* why) {
+    ++late_[k];
+    silent_[k] = 1;
+    if (late_log_.allow()) spdlog::warn("kart {}: {}; slowing it down until its controls return", config_.karts(static_cast<int>(k)).id(), why);
+    slow_down(k);
+  }
+
+  // The control of a silent kart, every tick: brake at half force towards a
+  // standstill (never into reverse), wheels straight.
+  void slow_down(size_t k) {
+    const double v = sim_.physics().state(static_cast<int>(k)).speed;
+    proto::Control safe;
+    safe.set_kart(config_.karts(static_cast<int>(k)).id());
+    safe.set_tick(sim_.tick());
+    safe.set_throttle(v > 0.2 ? -0.5 : (v < -0.2 ? 0.5 : 0.0));
+    const auto& now = sim_.control(static_cast<int>(k));
+    if (now.throttle != safe.throttle() || now.steer != 0.0) apply(k, safe);
   }
 
   void apply(size_t k, const proto::Control& c) {
@@ -308,6 +339,7 @@ class Server {
         awaited_tick_ = sim_.tick();
         std::fill(pending_.begin(), pending_.end(), std::nullopt);
         update_awaiting();
+        accepting_ = true;
       }
       publish_state();
       const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(timeout);
@@ -315,15 +347,13 @@ class Server {
         std::unique_lock lock(mutex_);
         if (!arrived_.wait_until(lock, deadline, [&] { return all_arrived(); })) {
           for (size_t k = 0; k < pending_.size(); ++k)
-            if (awaiting_[k] && !pending_[k]) {
-              ++late_[k];
-              if (late_log_.allow()) spdlog::warn("tick {}: no control from kart {} within {:.2f} s; keeping its last control",
-                                                  awaited_tick_, config_.karts(static_cast<int>(k)).id(), timeout.count());
-            }
+            if (awaiting_[k] && !pending_[k]) fall_silent(k, "no control within the lockstep timeout");
         }
-        for (size_t k = 0; k < pending_.size(); ++k)
-          if (pending_[k] && awaiting_[k]) apply(k, *pending_[k]);
-        std::fill(awaiting_.begin(), awaiting_.end(), 0);  // late answers for this tick are stale
+        for (size_t k = 0; k < pending_.size(); ++k) {
+          if (pending_[k]) apply(k, *pending_[k]);
+          else if (silent_[k] && racing(k)) slow_down(k);
+        }
+        accepting_ = false;  // late answers for this tick are stale
       }
       take_plans();
       if (awaited_tick_ >= lag) flush_plans(awaited_tick_ - lag);
@@ -336,11 +366,11 @@ class Server {
     const auto dt = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(physics_dt(config_)));
     const auto stale = std::chrono::duration<double>(config_.timing().stale_control_s());
     const auto start = clock::now();
-    std::vector<bool> slowed(pending_.size(), false);
     {
       std::lock_guard lock(mutex_);
       std::fill(last_control_time_.begin(), last_control_time_.end(), start);
       update_awaiting();
+      accepting_ = true;
     }
     publish_state();
     uint64_t n = 0;
@@ -355,17 +385,10 @@ class Server {
         if (pending_[k]) {
           apply(k, *pending_[k]);
           pending_[k].reset();
-          slowed[k] = false;
-        } else if (now - last_control_time_[k] > stale && !slowed[k]) {
-          // Stale control: brake gently, wheels straight, until controls return.
-          ++late_[k];
-          if (late_log_.allow()) spdlog::warn("kart {}: control stale for {:.2f} s; slowing down", config_.karts(static_cast<int>(k)).id(), stale.count());
-          proto::Control safe;
-          safe.set_kart(config_.karts(static_cast<int>(k)).id());
-          safe.set_tick(sim_.tick());
-          safe.set_throttle(-0.5);
-          apply(k, safe);
-          slowed[k] = true;
+        } else if (silent_[k]) {
+          slow_down(k);
+        } else if (now - last_control_time_[k] > stale) {
+          fall_silent(k, "control stale");
         }
       }
       flush_plans(sim_.tick());
@@ -483,7 +506,10 @@ class Server {
   google::protobuf::RepeatedPtrField<proto::Event> unsent_events_;
   std::mutex mutex_;                 // guards the control path shared with the receive thread
   std::condition_variable arrived_;  // lockstep: every awaited control is in
-  std::vector<char> awaiting_;
+  std::vector<char> awaiting_;     // controls awaited this tick (lockstep)
+  std::vector<char> racing_;       // karts still racing
+  std::vector<char> silent_;       // karts whose controls stopped coming
+  bool accepting_ = false;         // controls are taken now
   std::unique_ptr<dds::Reader> control_reader_;  // last: destroyed first
 };
 

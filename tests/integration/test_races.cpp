@@ -151,3 +151,46 @@ TEST_CASE("pitwall-render draws a replay") {
   CHECK(paths >= 1 + 4 + 4);
   CHECK(svg.find("P1") != std::string::npos);
 }
+
+TEST_CASE("real time: a kart whose agent dies slows to a stop and the race goes on") {
+  const auto out = out_dir("agent-dies");
+  auto config = load_race_config(source("configs/race-2v2-oval.race"));
+  config.set_mode(proto::MODE_REALTIME);
+  config.set_laps(1);
+  config.set_time_limit_s(30);
+  const std::string path = write_config(config, out);
+  const std::string domain = "110";
+  ChildProcess server({bin_dir() + "/pitwall-server", "--config", path, "--out", out, "--domain", domain}, out + "/server.log");
+  std::vector<ChildProcess> agents;
+  for (int k = 1; k <= 4; ++k)
+    agents.emplace_back(std::vector<std::string>{bin_dir() + "/pitwall-agent", "--config", path, "--kart", std::to_string(k), "--domain", domain},
+                        out + "/kart" + std::to_string(k) + ".log");
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  REQUIRE_FALSE(agents[3].poll().has_value());
+  agents[3].terminate();  // kart 4's agent goes away mid-race
+  const auto st = server.wait();
+  INFO(tail_file(out + "/server.log", 20));
+  REQUIRE(st.ok());
+  const auto r = load_results_json(out + "/results.json");
+  REQUIRE(r.completed());
+  int finished = 0;
+  for (const auto& k : r.karts()) {
+    if (k.kart() == 4) {
+      CHECK_FALSE(k.finished());
+      CHECK(k.late_controls() >= 1);
+    } else {
+      finished += k.finished();
+    }
+  }
+  CHECK(finished == 3);
+  // The replay shows kart 4 standing still at the end, not crashing on.
+  ReplayReader reader(out + "/race.replay");
+  proto::ReplayRecord rec;
+  proto::KartState last4;
+  while (reader.next(rec))
+    if (rec.has_state())
+      for (const auto& k : rec.state().karts())
+        if (k.kart() == 4) last4 = k;
+  CHECK(std::abs(last4.speed()) < 0.5);
+  for (auto& a : agents) a.wait();
+}

@@ -147,6 +147,9 @@ int bench_lockstep_race(const Args& a) {
     }
     std::printf("  run %d: %.1f s of racing (3 laps, 4 agents, lockstep) in %.2f s server wall time, %.2f s with process start-up (%.0fx real time)\n",
                 i + 1, r.results.race_time(), r.results.wall_time(), total, r.results.race_time() / r.results.wall_time());
+    const auto& l = r.results.control_latency();
+    std::printf("         lockstep state -> control: p50 %.1f us, p99 %.1f us (%lu samples)\n", l.p50_us(), l.p99_us(),
+                static_cast<unsigned long>(l.samples()));
   }
   return 0;
 }
