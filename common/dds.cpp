@@ -108,18 +108,17 @@ bool Writer::write(uint32_t kart, const google::protobuf::MessageLite& msg) {
   std::lock_guard lock(mutex_);
   buffer_.clear();
   msg.AppendToString(&buffer_);
-  pitwall_Frame f{};
-  f.kart = kart;
-  f.seq = ++seq_;
-  f.payload._buffer = reinterpret_cast<uint8_t*>(buffer_.data());
-  f.payload._length = f.payload._maximum = static_cast<uint32_t>(buffer_.size());
-  f.payload._release = false;
-  return dds_write(writer_, &f) == DDS_RETCODE_OK;
+  return send(kart);
 }
 
 bool Writer::write_raw(uint32_t kart, std::string_view payload) {
   std::lock_guard lock(mutex_);
   buffer_.assign(payload);
+  return send(kart);
+}
+
+bool Writer::send(uint32_t kart) {
+  // The payload is lent to Cyclone for the call (no copy, not released).
   pitwall_Frame f{};
   f.kart = kart;
   f.seq = ++seq_;

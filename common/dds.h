@@ -74,6 +74,7 @@ class Writer {
   bool wait_matched(int count, std::chrono::milliseconds timeout) const;
 
  private:
+  bool send(uint32_t kart);  // buffer_ as the payload; mutex_ held
   dds_entity_t writer_ = 0;
   std::mutex mutex_;
   std::string buffer_;

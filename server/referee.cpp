@@ -89,6 +89,21 @@ bool cooled_down(double last, double now, double cooldown) {
   return now > last && now - last >= cooldown - kEps;
 }
 
+// Appends an event with the fields every event has.
+proto::Event& add_event(std::vector<proto::Event>& events, proto::Event::Kind kind, uint64_t tick, double time, uint32_t kart,
+                        int checkpoint, int lap, const Eigen::Vector2d& at) {
+  proto::Event& e = events.emplace_back();
+  e.set_kind(kind);
+  e.set_tick(tick);
+  e.set_time(time);
+  e.set_kart(kart);
+  e.set_checkpoint(static_cast<uint32_t>(checkpoint));
+  e.set_lap(static_cast<uint32_t>(lap));
+  e.set_x(at.x());
+  e.set_y(at.y());
+  return e;
+}
+
 }  // namespace
 
 double points_for_position(const proto::Rules& rules, int position) {
@@ -174,18 +189,7 @@ void Referee::observe(uint64_t tick, double time, const StepObservation& obs, st
       k.checkpoint_times[static_cast<size_t>(next)] = t;
       const Eigen::Vector2d at = track_.point(track_.checkpoint(next).s, off);
 
-      auto push = [&](proto::Event::Kind kind) -> proto::Event& {
-        proto::Event& e = events.emplace_back();
-        e.set_kind(kind);
-        e.set_tick(tick);
-        e.set_time(t);
-        e.set_kart(id);
-        e.set_checkpoint(static_cast<uint32_t>(next));
-        e.set_lap(static_cast<uint32_t>(k.lap));
-        e.set_x(at.x());
-        e.set_y(at.y());
-        return e;
-      };
+      auto push = [&](proto::Event::Kind kind) -> proto::Event& { return add_event(events, kind, tick, t, id, next, k.lap, at); };
 
       if (k.on_straight && k.lane_changes > limit_ && k.lane_changes > l_prev) {
         ++k.illegal_lane_changes;
@@ -211,16 +215,7 @@ void Referee::observe(uint64_t tick, double time, const StepObservation& obs, st
       KartRaceState& k = karts_[static_cast<size_t>(i)];
       k.position = ++finishers_;
       const Eigen::Vector2d at = track_.point(track_.checkpoint(0).s, k.offset);
-      proto::Event& e = events.emplace_back();
-      e.set_kind(proto::Event::FINISH);
-      e.set_tick(tick);
-      e.set_time(t);
-      e.set_kart(config_.karts(i).id());
-      e.set_checkpoint(0);
-      e.set_lap(static_cast<uint32_t>(k.lap));
-      e.set_position(static_cast<uint32_t>(k.position));
-      e.set_x(at.x());
-      e.set_y(at.y());
+      add_event(events, proto::Event::FINISH, tick, t, config_.karts(i).id(), 0, k.lap, at).set_position(static_cast<uint32_t>(k.position));
     }
   }
 
@@ -270,16 +265,8 @@ void Referee::charge_collision(uint64_t tick, double time, int at_fault, int oth
   KartRaceState& k = karts_[static_cast<size_t>(at_fault)];
   ++k.collisions_at_fault;
   const Eigen::Vector2d& pos = obs.karts[static_cast<size_t>(at_fault)].position;
-  proto::Event& e = events.emplace_back();
-  e.set_kind(proto::Event::COLLISION);
-  e.set_tick(tick);
-  e.set_time(time);
-  e.set_kart(config_.karts(at_fault).id());
-  e.set_other(config_.karts(other).id());
-  e.set_checkpoint(static_cast<uint32_t>(k.checkpoint));
-  e.set_lap(static_cast<uint32_t>(k.lap));
-  e.set_x(pos.x());
-  e.set_y(pos.y());
+  add_event(events, proto::Event::COLLISION, tick, time, config_.karts(at_fault).id(), k.checkpoint, k.lap, pos)
+      .set_other(config_.karts(other).id());
 }
 
 void Referee::charge_wall(uint64_t tick, double time, int i, std::vector<proto::Event>& events) {
@@ -290,15 +277,7 @@ void Referee::charge_wall(uint64_t tick, double time, int i, std::vector<proto::
   KartRaceState& k = karts_[static_cast<size_t>(i)];
   ++k.track_limits;
   const Eigen::Vector2d& pos = last_pos_[static_cast<size_t>(i)];
-  proto::Event& e = events.emplace_back();
-  e.set_kind(proto::Event::TRACK_LIMIT);
-  e.set_tick(tick);
-  e.set_time(time);
-  e.set_kart(config_.karts(i).id());
-  e.set_checkpoint(static_cast<uint32_t>(k.checkpoint));
-  e.set_lap(static_cast<uint32_t>(k.lap));
-  e.set_x(pos.x());
-  e.set_y(pos.y());
+  add_event(events, proto::Event::TRACK_LIMIT, tick, time, config_.karts(i).id(), k.checkpoint, k.lap, pos);
 }
 
 void Referee::close(uint64_t tick, double time, std::vector<proto::Event>& events) {
@@ -307,15 +286,7 @@ void Referee::close(uint64_t tick, double time, std::vector<proto::Event>& event
     if (k.finished || k.dnf) continue;
     k.dnf = true;
     const Eigen::Vector2d& pos = last_pos_[static_cast<size_t>(i)];
-    proto::Event& e = events.emplace_back();
-    e.set_kind(proto::Event::DNF);
-    e.set_tick(tick);
-    e.set_time(time);
-    e.set_kart(config_.karts(i).id());
-    e.set_checkpoint(static_cast<uint32_t>(k.checkpoint));
-    e.set_lap(static_cast<uint32_t>(k.lap));
-    e.set_x(pos.x());
-    e.set_y(pos.y());
+    add_event(events, proto::Event::DNF, tick, time, config_.karts(i).id(), k.checkpoint, k.lap, pos);
   }
 }
 
