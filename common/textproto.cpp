@@ -25,7 +25,7 @@ class Collector : public google::protobuf::io::ErrorCollector {
 
 }  // namespace
 
-void parse_text(const std::string& text, const std::string& origin, google::protobuf::Message& msg) {
+void parse_text(const std::string& text, const std::string& origin, google::protobuf::Message& msg, bool require_all) {
   Collector errors(origin);
   google::protobuf::TextFormat::Parser parser;
   parser.RecordErrorsTo(&errors);
@@ -33,6 +33,7 @@ void parse_text(const std::string& text, const std::string& origin, google::prot
   if (!parser.ParseFromString(text, &msg)) {
     throw TextProtoError(errors.first().empty() ? origin + ": cannot parse" : errors.first());
   }
+  if (!require_all) return;
   std::vector<std::string> missing;
   msg.FindInitializationErrors(&missing);
   if (!missing.empty()) {

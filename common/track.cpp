@@ -2,13 +2,11 @@
 // from the protobuf description, and the geometric queries on it.
 #include "common/track.h"
 
-#include <google/protobuf/io/tokenizer.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
-#include <google/protobuf/text_format.h>
+#include "common/textproto.h"
+
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -66,23 +64,6 @@ bool segments_cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Ei
 struct WallSample {
   std::vector<Eigen::Vector2d> pts;
   std::vector<double> s;
-};
-
-class CollectErrors : public google::protobuf::io::ErrorCollector {
- public:
-  explicit CollectErrors(std::string path) : path_(std::move(path)) {}
-  void AddError(int line, google::protobuf::io::ColumnNumber column, const std::string& message) override {
-    if (!first_.empty()) return;
-    std::ostringstream os;
-    os << path_ << ':' << (line + 1) << ':' << (column + 1) << ": " << message;
-    first_ = os.str();
-  }
-  void AddWarning(int, google::protobuf::io::ColumnNumber, const std::string&) override {}
-  const std::string& first() const { return first_; }
-
- private:
-  std::string path_;
-  std::string first_;
 };
 
 [[noreturn]] void fail(const std::string& msg) { throw TrackError(msg); }
@@ -269,20 +250,13 @@ Track Track::from_proto(const proto::Track& spec) {
 }
 
 Track Track::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw TrackError(path + ": cannot open track file");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  const std::string text = buf.str();
-
   proto::Track spec;
-  google::protobuf::TextFormat::Parser parser;
-  CollectErrors errors(path);
-  parser.RecordErrorsTo(&errors);
-  parser.AllowPartialMessage(true);  // missing required fields are reported by from_proto
-  google::protobuf::io::ArrayInputStream stream(text.data(), static_cast<int>(text.size()));
-  if (!parser.Parse(&stream, &spec))
-    throw TrackError(errors.first().empty() ? path + ": cannot parse track file" : errors.first());
+  try {
+    // Missing required fields are reported by from_proto, by field name.
+    parse_text(read_file(path), path, spec, /*require_all=*/false);
+  } catch (const TextProtoError& e) {
+    throw TrackError(e.what());
+  }
   try {
     return from_proto(spec);
   } catch (const TrackError& e) {

@@ -1,3 +1,4 @@
+add_subdirectory(tournament)
 # Command-line tools: launcher, renderer, benchmark, fault injector.
 file(GLOB TOOL_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
 add_library(pitwall_tools STATIC ${TOOL_LIB_SOURCES})
@@ -11,6 +12,7 @@ foreach(src ${TOOL_MAINS})
   target_compile_options(${name} PRIVATE ${PITWALL_WARNINGS})
   target_link_libraries(${name} PRIVATE pitwall_tools pitwall_sim "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>" CLI11::CLI11)
 endforeach()
+target_link_libraries(pitwall-tournament PRIVATE pitwall_tournament)
 
 # Benchmarks register themselves from tools/bench/bench_*.cpp.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
