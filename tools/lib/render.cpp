@@ -131,9 +131,22 @@ std::string render_replay_svg(const std::string& replay_path, const RenderOption
     svg << "<text x=\"" << fmt(f.X(label.x())) << "\" y=\"" << fmt(f.Y(label.y())) << "\" font-size=\"9\" fill=\"#555\" text-anchor=\"middle\">"
         << c.index << "</text>\n";
   }
-  for (const auto& [kart, pts] : trails)
+  // Direction of travel: an arrow on the centre line just after the start.
+  {
+    const Eigen::Vector2d a = track.point(track.wrap(-4.0), 0.0), b = track.point(4.0, 0.0);
+    const Eigen::Vector2d d = (b - a).normalized(), n(-d.y(), d.x());
+    const Eigen::Vector2d l = b - 2.5 * d + 1.5 * n, r = b - 2.5 * d - 1.5 * n;
+    svg << "<path d=\"M" << fmt(f.X(a.x())) << "," << fmt(f.Y(a.y())) << " L" << fmt(f.X(b.x())) << "," << fmt(f.Y(b.y())) << " M"
+        << fmt(f.X(l.x())) << "," << fmt(f.Y(l.y())) << " L" << fmt(f.X(b.x())) << "," << fmt(f.Y(b.y())) << " L" << fmt(f.X(r.x())) << ","
+        << fmt(f.Y(r.y())) << "\" fill=\"none\" stroke=\"#111\" stroke-width=\"2\"/>\n";
+  }
+  for (const auto& [kart, pts] : trails) {
     svg << "<path d=\"" << path_of(pts, f, false) << "\" fill=\"none\" stroke=\"" << colour[kart]
         << "\" stroke-width=\"1.6\" stroke-opacity=\"0.85\"/>\n";
+    if (!pts.empty())  // grid position
+      svg << "<circle cx=\"" << fmt(f.X(pts.front().x())) << "\" cy=\"" << fmt(f.Y(pts.front().y())) << "\" r=\"4\" fill=\"" << colour[kart]
+          << "\" stroke=\"#111\"/>\n";
+  }
   for (const auto& [kart, wps] : planned)
     for (const auto& w : wps)
       svg << "<circle cx=\"" << fmt(f.X(w.x())) << "\" cy=\"" << fmt(f.Y(w.y())) << "\" r=\"1.8\" fill=\"" << colour[kart]
