@@ -1,0 +1,58 @@
+// policy: single-sample inference latency of an actor network in the agent
+// (Eigen, no libtorch): the paper's 3 x 256 hidden layers on 8 stacked frames
+// of 78 observations (2v2), 3 outputs.
+#include <chrono>
+#include <cstdio>
+#include <random>
+
+#include "agents/policy/mlp.h"
+#include "tools/bench/bench.h"
+
+namespace pitwall::bench {
+namespace {
+
+proto::Policy random_policy(int inputs, int hidden, int layers, int outputs, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> w(0.0f, 0.05f);
+  proto::Policy p;
+  p.set_name("bench");
+  int width = inputs;
+  for (int l = 0; l <= layers; ++l) {
+    const int out = l == layers ? outputs : hidden;
+    auto* d = p.add_layers();
+    d->set_inputs(static_cast<uint32_t>(width));
+    d->set_outputs(static_cast<uint32_t>(out));
+    for (int i = 0; i < width * out; ++i) d->add_weights(w(rng));
+    for (int i = 0; i < out; ++i) d->add_bias(w(rng));
+    d->set_activation(l == layers ? proto::DenseLayer::IDENTITY : proto::DenseLayer::SWISH);
+    width = out;
+  }
+  return p;
+}
+
+int bench_policy(const Args& a) {
+  std::printf("  %-22s %10s %10s\n", "network", "p50 us", "mean us");
+  for (int hidden : {128, 256}) {
+    Mlp m = Mlp::from_proto(random_policy(78 * 8, hidden, 3, 3, 1));
+    Eigen::VectorXf x = Eigen::VectorXf::Random(m.inputs());
+    const int n = a.quick ? 2000 : 20000;
+    std::vector<double> t(static_cast<size_t>(n));
+    float sink = 0;
+    for (int i = 0; i < n; ++i) {
+      x[i % x.size()] += 1e-3f;
+      const auto t0 = std::chrono::steady_clock::now();
+      sink += m.forward(x)[0];
+      t[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    }
+    double mean = 0;
+    for (double v : t) mean += v / n;
+    std::nth_element(t.begin(), t.begin() + n / 2, t.end());
+    std::printf("  624 -> 3 x %-3d -> 3      %10.2f %10.2f   (checksum %.3f)\n", hidden, t[static_cast<size_t>(n / 2)], mean, sink);
+  }
+  return 0;
+}
+
+const Register reg("policy", "single-sample actor inference latency (Eigen), 3 x 256 on 624 inputs", bench_policy);
+
+}  // namespace
+}  // namespace pitwall::bench
