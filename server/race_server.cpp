@@ -23,6 +23,7 @@
 #include "proto/control.pb.h"
 #include "proto/plan.pb.h"
 #include "proto/world.pb.h"
+#include "server/control_check.h"
 #include "server/race_sim.h"
 
 namespace pitwall {
@@ -178,30 +179,24 @@ class Server {
   // the receive thread with mutex_ held.
   void handle_control(const dds::Sample& s) {
     proto::Control c;
-    if (!s.parse(c) || c.kart() != s.kart) {
-      ++rejected_.malformed;
-      if (bad_log_.allow()) spdlog::warn("rejected malformed control payload ({} bytes, key {})", s.size, s.kart);
+    const bool parsed = s.parse(c);
+    const auto problem = sim::check_control(parsed, c, s.kart, config_);
+    if (problem != sim::ControlProblem::None) {
+      switch (problem) {
+        case sim::ControlProblem::Malformed: ++rejected_.malformed; break;
+        case sim::ControlProblem::UnknownKart: ++rejected_.unknown_kart; break;
+        case sim::ControlProblem::NonFinite: ++rejected_.non_finite; break;
+        default: ++rejected_.out_of_range; break;
+      }
+      if (bad_log_.allow())
+        spdlog::warn("rejected {} control (key {}, {} bytes, throttle {}, steer {})", sim::describe(problem), s.kart, s.size,
+                     c.throttle(), c.steer());
       return;
     }
-    const int i = kart_index(config_, c.kart());
-    if (i < 0) {
-      ++rejected_.unknown_kart;
-      if (bad_log_.allow()) spdlog::warn("rejected control for unknown kart {}", c.kart());
-      return;
-    }
-    if (!std::isfinite(c.throttle()) || !std::isfinite(c.steer())) {
-      ++rejected_.non_finite;
-      if (bad_log_.allow()) spdlog::warn("rejected non-finite control from kart {} (throttle {}, steer {})", c.kart(), c.throttle(), c.steer());
-      return;
-    }
-    if (std::abs(c.throttle()) > 1.0 || std::abs(c.steer()) > 1.0) {
-      ++rejected_.out_of_range;
-      if (bad_log_.allow()) spdlog::warn("rejected out-of-range control from kart {} (throttle {}, steer {})", c.kart(), c.throttle(), c.steer());
-      return;
-    }
-    const size_t k = static_cast<size_t>(i);
-    if (!accepting_ || !racing_[k]) return;  // before the start, between lockstep ticks, or finished
-    const bool wrong_tick = lockstep_ ? c.tick() != awaited_tick_ : static_cast<int64_t>(c.tick()) < last_control_tick_[k];
+    const size_t k = static_cast<size_t>(kart_index(config_, c.kart()));
+    if (!racing_[k]) return;  // before the start, or finished: nothing to control
+    const bool wrong_tick =
+        !accepting_ || (lockstep_ ? c.tick() != awaited_tick_ : static_cast<int64_t>(c.tick()) < last_control_tick_[k]);
     if (wrong_tick) {
       ++rejected_.stale;
       if (bad_log_.allow()) spdlog::warn("ignored control from kart {} for tick {} (awaiting {})", c.kart(), c.tick(), awaited_tick_);
