@@ -2,6 +2,7 @@
 // one agent process per kart, started by the launcher.
 #include <doctest/doctest.h>
 
+#include <csignal>
 #include <filesystem>
 #include <thread>
 
@@ -193,4 +194,40 @@ TEST_CASE("real time: a kart whose agent dies slows to a stop and the race goes 
         if (k.kart() == 4) last4 = k;
   CHECK(std::abs(last4.speed()) < 0.5);
   for (auto& a : agents) a.wait();
+}
+
+TEST_CASE("a server killed mid-race leaves a replay that loses at most the last second") {
+  const auto out = out_dir("server-killed");
+  auto config = load_race_config(source("configs/race-2v2-oval.race"));
+  config.set_mode(proto::MODE_REALTIME);
+  config.set_laps(2);
+  const std::string path = write_config(config, out);
+  const std::string domain = "111";
+  ChildProcess server({bin_dir() + "/pitwall-server", "--config", path, "--out", out, "--domain", domain}, out + "/server.log");
+  std::vector<ChildProcess> agents;
+  for (int k = 1; k <= 4; ++k)
+    agents.emplace_back(std::vector<std::string>{bin_dir() + "/pitwall-agent", "--config", path, "--kart", std::to_string(k), "--domain",
+                                                 domain, "--server-timeout", "2"},
+                        out + "/kart" + std::to_string(k) + ".log");
+  // Wait for the start, race for 5 s, then kill the server without warning.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (read_file(out + "/server.log").find("race starts") == std::string::npos && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::seconds(5));
+  server.signal(SIGKILL);
+  REQUIRE(server.wait().signal == SIGKILL);
+  ReplayReader reader(out + "/race.replay");
+  proto::ReplayRecord rec;
+  double last = 0;
+  bool header = false;
+  while (reader.next(rec)) {
+    header |= rec.has_header();
+    if (rec.has_state()) last = rec.state().time();
+  }
+  CHECK(header);
+  // 5 s of racing happened; at most the last second of it is lost.
+  CHECK(last >= 5.0 - 1.0 - 0.2);
+  CHECK(last <= 5.5);
+  // The agents notice the server is gone and leave with their error code.
+  for (auto& a : agents) CHECK(a.wait().code == 3);
 }

@@ -86,6 +86,10 @@ void ChildProcess::terminate() {
   }
 }
 
+void ChildProcess::signal(int sig) {
+  if (pid_ > 0 && !poll()) kill(-pid_, sig);
+}
+
 std::string executable_dir() {
   return std::filesystem::canonical("/proc/self/exe").parent_path().string();
 }

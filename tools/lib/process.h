@@ -28,6 +28,7 @@ class ChildProcess {
   std::optional<ExitStatus> poll();      // non-blocking
   ExitStatus wait();
   void terminate();                      // SIGTERM, then SIGKILL after a grace period
+  void signal(int sig);                  // to the child's process group
   pid_t pid() const { return pid_; }
   const std::string& log_path() const { return log_path_; }
 
