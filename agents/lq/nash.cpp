@@ -1,0 +1,269 @@
+// Coupled Riccati recursion for the feedback Nash equilibrium of an N-player
+// LQ game (equations in nash.h).
+#include "agents/lq/nash.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace pitwall::lq {
+
+int Dimensions::total_inputs() const {
+  int m = 0;
+  for (int k : inputs) m += k;
+  return m;
+}
+
+int Dimensions::offset(int player) const {
+  int m = 0;
+  for (int k = 0; k < player; ++k) m += inputs[static_cast<size_t>(k)];
+  return m;
+}
+
+namespace {
+
+void check_dims(const Dimensions& d) {
+  if (d.states < 1) throw std::invalid_argument("lq::Dimensions: states must be at least 1");
+  if (d.horizon < 1) throw std::invalid_argument("lq::Dimensions: horizon must be at least 1");
+  if (d.inputs.empty()) throw std::invalid_argument("lq::Dimensions: at least one player");
+  for (size_t i = 0; i < d.inputs.size(); ++i)
+    if (d.inputs[i] < 1)
+      throw std::invalid_argument("lq::Dimensions: player " + std::to_string(i) + " needs at least one input");
+}
+
+// In place, without a temporary: M = (M + M') / 2.
+void symmetrise(Eigen::MatrixXd& m) {
+  for (Eigen::Index a = 0; a < m.rows(); ++a)
+    for (Eigen::Index b = a + 1; b < m.cols(); ++b) {
+      const double v = 0.5 * (m(a, b) + m(b, a));
+      m(a, b) = v;
+      m(b, a) = v;
+    }
+}
+
+}  // namespace
+
+Game::Game(Dimensions dims) : dims_(std::move(dims)) {
+  check_dims(dims_);
+  for (int i = 0; i < dims_.players(); ++i) offsets_.push_back(dims_.offset(i));
+  total_ = dims_.total_inputs();
+  const int n = dims_.states, M = total_, T = dims_.horizon, N = dims_.players();
+  A_.assign(static_cast<size_t>(T), Eigen::MatrixXd::Zero(n, n));
+  B_.assign(static_cast<size_t>(T), Eigen::MatrixXd::Zero(n, M));
+  c_.assign(static_cast<size_t>(T), Eigen::VectorXd::Zero(n));
+  Q_.assign(static_cast<size_t>(N * (T + 1)), Eigen::MatrixXd::Zero(n, n));
+  l_.assign(static_cast<size_t>(N * (T + 1)), Eigen::VectorXd::Zero(n));
+  R_.assign(static_cast<size_t>(N * T), Eigen::MatrixXd::Zero(M, M));
+  r_.assign(static_cast<size_t>(N * T), Eigen::VectorXd::Zero(M));
+}
+
+void Game::set_zero() {
+  for (auto& m : A_) m.setZero();
+  for (auto& m : B_) m.setZero();
+  for (auto& v : c_) v.setZero();
+  for (auto& m : Q_) m.setZero();
+  for (auto& v : l_) v.setZero();
+  for (auto& m : R_) m.setZero();
+  for (auto& v : r_) v.setZero();
+}
+
+void Game::set_time_invariant_dynamics(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::VectorXd& c) {
+  if (A.rows() != states() || A.cols() != states() || B.rows() != states() || B.cols() != total_ ||
+      c.size() != states())
+    throw std::invalid_argument("lq::Game::set_time_invariant_dynamics: wrong sizes");
+  for (int t = 0; t < horizon(); ++t) {
+    A_[idx(t)] = A;
+    B_[idx(t)] = B;
+    c_[idx(t)] = c;
+  }
+}
+
+Solver::Solver(const Dimensions& dims, SolverOptions options) : dims_(dims), options_(options) {
+  check_dims(dims_);
+  const int n = dims_.states, T = dims_.horizon, N = dims_.players();
+  M_ = dims_.total_inputs();
+  for (int i = 0; i < N; ++i) offsets_.push_back(dims_.offset(i));
+  P_.assign(static_cast<size_t>(T), Eigen::MatrixXd::Zero(M_, n));
+  alpha_.assign(static_cast<size_t>(T), Eigen::VectorXd::Zero(M_));
+  Z_.assign(static_cast<size_t>(N * (T + 1)), Eigen::MatrixXd::Zero(n, n));
+  zeta_.assign(static_cast<size_t>(N * (T + 1)), Eigen::VectorXd::Zero(n));
+  k_.assign(static_cast<size_t>(N * (T + 1)), 0.0);
+  lambda_.assign(static_cast<size_t>(N * T), 0.0);
+  int mmax = 0;
+  for (int m : dims_.inputs) mmax = std::max(mmax, m);
+  S_.setZero(M_, M_);
+  Y_.setZero(M_, n);
+  F_.setZero(n, n);
+  BtZ_.setZero(mmax, n);
+  ZF_.setZero(n, n);
+  RP_.setZero(M_, n);
+  H_.setZero(M_, M_);
+  y_.setZero(M_);
+  beta_.setZero(n);
+  Zb_.setZero(n);
+  Ra_.setZero(M_);
+  for (int m : dims_.inputs) {
+    llt_.emplace_back(m);
+    Hi_.push_back(Eigen::MatrixXd::Zero(m, m));
+    proj_.push_back(Eigen::MatrixXd::Zero(m, n));
+  }
+  PB_.setZero(M_, mmax);
+  HPB_.setZero(M_, mmax);
+  FB_.setZero(n, mmax);
+  FBZ_.setZero(mmax, n);
+  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(M_);
+}
+
+double Solver::value(int i, int t, const Eigen::VectorXd& x) const {
+  return 0.5 * x.dot(Z(i, t) * x) + zeta(i, t).dot(x) + value_constant(i, t);
+}
+
+SolveResult Solver::solve(const Game& game) {
+  if (game.states() != dims_.states || game.horizon() != dims_.horizon || game.dims().inputs != dims_.inputs)
+    throw std::invalid_argument("lq::Solver::solve: the game's dimensions differ from the solver's");
+  const int T = dims_.horizon, N = dims_.players();
+  const bool lean = !options_.values_at_start;
+  SolveResult result;
+
+  for (int i = 0; i < N; ++i) {
+    Z_[vidx(i, T)] = game.Q(i, T);
+    zeta_[vidx(i, T)] = game.l(i, T);
+    k_[vidx(i, T)] = 0.0;
+  }
+
+  for (int t = T - 1; t >= 0; --t) {
+    const Eigen::MatrixXd& A = game.A(t);
+    const Eigen::MatrixXd& B = game.B(t);
+    const Eigen::VectorXd& c = game.c(t);
+
+    // Block rows of the coupled system, one player at a time.
+    for (int i = 0; i < N; ++i) {
+      const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
+      const Eigen::MatrixXd& Zn = Z_[vidx(i, t + 1)];
+      const Eigen::VectorXd& zn = zeta_[vidx(i, t + 1)];
+      const Eigen::MatrixXd& R = game.R(i, t);
+      auto Bi = B.middleCols(oi, mi);
+      auto BtZ = BtZ_.topRows(mi);
+      if (lean && t == 0 && T >= 2) BtZ = proj_[static_cast<size_t>(i)];  // B_i(0)'Z_i(1), formed at stage 1
+      else BtZ.noalias() = Bi.transpose() * Zn;
+
+      // Convexity of player i's own problem: H_i = R_ii + B_i' Z_i B_i > 0.
+      Eigen::MatrixXd& Hi = Hi_[static_cast<size_t>(i)];
+      Hi.noalias() = BtZ * Bi;
+      Hi += R.block(oi, oi, mi, mi);
+      symmetrise(Hi);
+      auto& llt = llt_[static_cast<size_t>(i)];
+      double lambda = 0.0;
+      llt.compute(Hi);
+      if (llt.info() != Eigen::Success) {
+        double scale = 1.0;
+        for (int k = 0; k < mi; ++k) scale = std::max(scale, std::abs(Hi(k, k)));
+        double trial = options_.initial_lambda * scale;
+        bool pd = false;
+        for (int d = 0; d < options_.max_doublings && std::isfinite(trial); ++d, trial *= 2.0) {
+          Hi.diagonal().array() += trial - lambda;
+          lambda = trial;
+          llt.compute(Hi);
+          if (llt.info() == Eigen::Success) {
+            pd = true;
+            break;
+          }
+        }
+        if (!pd) result.ok = false;
+        // One more doubling: smallest eigenvalue >= the last lambda that failed.
+        Hi.diagonal().array() += lambda;
+        lambda *= 2.0;
+        ++result.regularised;
+      }
+      lambda_[static_cast<size_t>(i * T + t)] = lambda;
+
+      // S rows: [R_i + B'Z_i B]_{i,:} (+ lambda on the own block); Y, y rows.
+      auto Srows = S_.middleRows(oi, mi);
+      Srows = R.middleRows(oi, mi);
+      Srows.noalias() += BtZ * B;
+      if (lambda > 0.0) Srows.middleCols(oi, mi).diagonal().array() += lambda;
+      Y_.middleRows(oi, mi).noalias() = BtZ * A;
+      auto yi = y_.segment(oi, mi);
+      yi = game.r(i, t).segment(oi, mi);
+      yi.noalias() += BtZ * c;
+      yi.noalias() += Bi.transpose() * zn;
+    }
+
+    lu_.compute(S_);
+    Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
+    Eigen::VectorXd& alpha = alpha_[static_cast<size_t>(t)];
+    P.noalias() = lu_.solve(Y_);
+    alpha.noalias() = lu_.solve(y_);
+    if (!P.allFinite() || !alpha.allFinite()) result.ok = false;
+
+    // Closed loop x+ = F x + beta.
+    F_ = A;
+    F_.noalias() -= B * P;
+    beta_ = c;
+    beta_.noalias() -= B * alpha;
+
+    if (lean && t == 0) break;  // no values of stage 0 in gains-only mode
+    for (int i = 0; i < N; ++i) {
+      const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
+      const Eigen::MatrixXd& Zn = Z_[vidx(i, t + 1)];
+      const Eigen::VectorXd& zn = zeta_[vidx(i, t + 1)];
+      const double kn = k_[vidx(i, t + 1)];
+      Eigen::MatrixXd& Z = Z_[vidx(i, t)];
+      Eigen::VectorXd& z = zeta_[vidx(i, t)];
+      const Eigen::VectorXd& r = game.r(i, t);
+      // Effective input cost: R_i plus the regularisation on player i's own block.
+      H_ = game.R(i, t);
+      const double lambda = lambda_[static_cast<size_t>(i * T + t)];
+      if (lambda > 0.0) H_.block(oi, oi, mi, mi).diagonal().array() += lambda;
+
+      if (lean && t == 1) {
+        // Only what stage 0's gains need: B_i(0)'Z_i(1) and zeta_i(1).
+        auto B0i = game.B(0).middleCols(oi, mi);
+        auto& proj = proj_[static_cast<size_t>(i)];
+        proj.noalias() = B0i.transpose() * game.Q(i, t);
+        auto PB = PB_.leftCols(mi);
+        auto HPB = HPB_.leftCols(mi);
+        PB.noalias() = P * B0i;
+        HPB.noalias() = H_.transpose() * PB;  // (PB)'H P = (H'PB)'P
+        proj.noalias() += HPB.transpose() * P;
+        auto FB = FB_.leftCols(mi);
+        auto FBZ = FBZ_.topRows(mi);
+        FB.noalias() = F_ * B0i;
+        FBZ.noalias() = FB.transpose() * Zn;
+        proj.noalias() += FBZ * F_;
+        Ra_.noalias() = H_ * alpha;
+        Ra_ -= r;
+        z = game.l(i, t);
+        z.noalias() += P.transpose() * Ra_;
+        Zb_.noalias() = Zn * beta_;
+        Zb_ += zn;
+        z.noalias() += F_.transpose() * Zb_;
+        continue;
+      }
+      // Z = Q + P'R P + F'Z' F
+      RP_.noalias() = H_ * P;
+      Z = game.Q(i, t);
+      Z.noalias() += P.transpose() * RP_;
+      ZF_.noalias() = Zn * F_;
+      Z.noalias() += F_.transpose() * ZF_;
+      symmetrise(Z);
+      // zeta = l + P'(R alpha - r) + F'(Z' beta + zeta')
+      Ra_.noalias() = H_ * alpha;
+      const double quad_u = 0.5 * alpha.dot(Ra_);
+      Ra_ -= r;
+      z = game.l(i, t);
+      z.noalias() += P.transpose() * Ra_;
+      Zb_.noalias() = Zn * beta_;
+      const double quad_x = 0.5 * beta_.dot(Zb_);
+      Zb_ += zn;
+      z.noalias() += F_.transpose() * Zb_;
+      k_[vidx(i, t)] = kn + quad_u - r.dot(alpha) + quad_x + zn.dot(beta_);
+    }
+  }
+  last_regularised_ = result.regularised;
+  total_regularised_ += result.regularised;
+  return result;
+}
+
+}  // namespace pitwall::lq
