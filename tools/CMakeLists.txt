@@ -1,9 +1,12 @@
-add_subdirectory(tournament)
-# Command-line tools: launcher, renderer, benchmark, fault injector.
+# Command-line tools: launcher, renderer, benchmark, fault injector,
+# tournaments (tools/tournament/ library).
 file(GLOB TOOL_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
 add_library(pitwall_tools STATIC ${TOOL_LIB_SOURCES})
 target_compile_options(pitwall_tools PRIVATE ${PITWALL_WARNINGS})
 target_link_libraries(pitwall_tools PUBLIC pitwall_common)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tournament/CMakeLists.txt)
+  add_subdirectory(tournament)
+endif()
 
 file(GLOB TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pitwall-*.cpp)
 foreach(src ${TOOL_MAINS})
@@ -12,7 +15,9 @@ foreach(src ${TOOL_MAINS})
   target_compile_options(${name} PRIVATE ${PITWALL_WARNINGS})
   target_link_libraries(${name} PRIVATE pitwall_tools pitwall_sim "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>" CLI11::CLI11)
 endforeach()
-target_link_libraries(pitwall-tournament PRIVATE pitwall_tournament)
+if(TARGET pitwall-tournament)
+  target_link_libraries(pitwall-tournament PRIVATE pitwall_tournament)
+endif()
 
 # Benchmarks register themselves from tools/bench/bench_*.cpp.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
