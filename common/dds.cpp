@@ -88,7 +88,7 @@ TopicQos TopicQos::for_topic(Topic t, bool reliable_state) {
   switch (t) {
     case Topic::State: return {reliable_state, false, 1};
     case Topic::Control: return {true, false, 4};  // depth 4: a bad writer on a key cannot push out the agent's sample
-    case Topic::Plan: return {true, false, 1};
+    case Topic::Plan: return {true, false, 8};  // plans are few: keep every one until taken
     case Topic::Announce: return {true, true, 1};
     case Topic::Results: return {true, true, 1};
   }

@@ -21,7 +21,7 @@ namespace pitwall::dds {
 enum class Topic {
   State,     // server -> agents: WorldState; best-effort keep-last 1 (reliable in lockstep)
   Control,   // agents -> server: Control; reliable, keep-last 4 per kart
-  Plan,      // agents -> server/viewers: Plan; reliable, keep-last 1 per kart
+  Plan,      // agents -> server/viewers: Plan; reliable, keep-last 8 per kart
   Announce,  // agents -> server: Announce; reliable, transient-local, keep-last 1 per kart
   Results,   // server -> anyone: Results; reliable, transient-local, keep-last 1
 };

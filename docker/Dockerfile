@@ -6,6 +6,6 @@
 FROM debian:12-slim
 WORKDIR /src
 COPY . /src
-RUN bash -c 'source tools/setup.sh && build --target pitwall-server pitwall-agent pitwall-race pitwall-render' \
+RUN bash -c 'source tools/setup.sh && build --target pitwall-server pitwall-agent pitwall-race pitwall-render pitwall-tournament' \
     && rm -rf /var/lib/apt/lists/*
 ENTRYPOINT ["/src/build/bin/pitwall-race"]

@@ -1,0 +1,177 @@
+// Tournament schedule: 48 races per pairing per track (4! grid assignments x
+// 2), every assignment once per repetition, balanced team placements,
+// distinct deterministic seeds, race configs, DDS domains unique among
+// races running at once, array-task ranges.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "common/config.h"
+#include "common/textproto.h"
+#include "tools/tournament/schedule.h"
+
+using namespace pitwall;
+using namespace pitwall::tournament;
+
+namespace {
+
+proto::TournamentSpec spec_of(const std::string& text) {
+  proto::TournamentSpec spec;
+  parse_text(text, "test spec", spec);
+  return normalise_spec(spec, std::string(PITWALL_SOURCE_DIR) + "/tracks");
+}
+
+const char* kThreeTeams = R"(
+  name: "t"
+  teams { name: "cautious" controller: "lane-follower" params { key: "max_speed" value: "11" } }
+  teams { name: "aggressive" controller: "lane-follower" params { key: "grip_margin" value: "0.95" } }
+  teams { name: "third" controller: "lane-follower" }
+  tracks { track: "oval.track" }
+  tracks { track: "complex.track" }
+  base_seed: 42
+)";
+
+}  // namespace
+
+TEST_CASE("defaults: 48 races per pairing, oval 4 laps / 120 s, complex 3 laps / 150 s") {
+  const auto spec = spec_of(kThreeTeams);
+  CHECK(spec.races_per_pairing() == 48);  // 2 x 4! = 2 x 24
+  REQUIRE(spec.tracks_size() == 2);
+  CHECK(spec.tracks(0).name() == "oval");
+  CHECK(spec.tracks(0).laps() == 4);
+  CHECK(spec.tracks(0).time_limit_s() == 120.0);
+  CHECK(spec.tracks(1).name() == "complex");
+  CHECK(spec.tracks(1).laps() == 3);
+  CHECK(spec.tracks(1).time_limit_s() == 150.0);
+  CHECK(std::filesystem::path(spec.tracks(0).track()).is_absolute());
+  CHECK(spec.mode() == proto::MODE_LOCKSTEP);
+}
+
+TEST_CASE("bad specs are refused") {
+  CHECK_THROWS_AS(spec_of(R"(teams { name: "a" controller: "x" } tracks { track: "oval.track" })"), ConfigError);  // one team
+  CHECK_THROWS_AS(spec_of(R"(teams { name: "a" controller: "x" } teams { name: "A" controller: "y" } tracks { track: "oval.track" })"),
+                  ConfigError);  // names equal as slugs
+  CHECK_THROWS_AS(spec_of(R"(teams { name: "a" controller: "x" } teams { name: "b" controller: "y" } tracks { track: "nope.track" })"),
+                  ConfigError);
+  CHECK_THROWS_AS(spec_of(R"(teams { name: "a" controller: "x" } teams { name: "b" controller: "y" karts: 3 } tracks { track: "oval.track" })"),
+                  ConfigError);
+}
+
+TEST_CASE("grid assignments: all 24 for 2v2, each of the 6 team placements in every block of 6") {
+  const auto g = grid_assignments(4, 2);
+  REQUIRE(g.size() == 24);
+  std::set<std::vector<uint32_t>> distinct(g.begin(), g.end());
+  CHECK(distinct.size() == 24);
+  for (const auto& a : g) {
+    std::set<uint32_t> slots(a.begin(), a.end());
+    CHECK(slots == std::set<uint32_t>{0, 1, 2, 3});  // a permutation of the 4 slots
+  }
+  // Team placement = the team in each slot; C(4,2) = 6 of them, 4 assignments each.
+  auto placement = [](const std::vector<uint32_t>& a) {
+    std::vector<int> p(4);
+    for (int k = 0; k < 4; ++k) p[a[static_cast<size_t>(k)]] = k / 2;
+    return p;
+  };
+  for (int block = 0; block < 4; ++block) {
+    std::set<std::vector<int>> seen;
+    for (int i = 0; i < 6; ++i) seen.insert(placement(g[static_cast<size_t>(block * 6 + i)]));
+    CHECK(seen.size() == 6);
+  }
+  // 1v1: 2 assignments; 3v3: 6! = 720 with C(6,3) = 20 placements.
+  CHECK(grid_assignments(2, 1).size() == 2);
+  CHECK(grid_assignments(6, 3).size() == 720);
+}
+
+TEST_CASE("schedule: every pairing x track x 48, each assignment once per repetition, seeds distinct and deterministic") {
+  const auto spec = spec_of(kThreeTeams);
+  const auto s = make_schedule(spec);
+  // 3 teams -> 3 pairings; 2 tracks; 48 races each: 288.
+  REQUIRE(s.races_size() == 3 * 2 * 48);
+  CHECK(s.tasks() == 288);  // batch 1
+  std::map<std::tuple<std::string, std::string, std::string, uint32_t>, std::set<std::vector<uint32_t>>> per_rep;
+  std::map<std::tuple<std::string, std::string, std::string>, int> per_pairing;
+  std::set<uint64_t> seeds;
+  std::set<std::string> ids;
+  for (int i = 0; i < s.races_size(); ++i) {
+    const auto& r = s.races(i);
+    CHECK(r.index() == static_cast<uint32_t>(i));
+    CHECK(r.seed() == race_seed(42, static_cast<uint64_t>(i)));
+    seeds.insert(r.seed());
+    ids.insert(r.id());
+    CHECK(r.team_a() != r.team_b());
+    CHECK(r.repetition() < 2);
+    per_pairing[{r.track(), r.team_a(), r.team_b()}]++;
+    std::vector<uint32_t> grid(r.grid_slots().begin(), r.grid_slots().end());
+    CHECK(per_rep[{r.track(), r.team_a(), r.team_b(), r.repetition()}].insert(grid).second);  // never twice in one repetition
+  }
+  CHECK(seeds.size() == 288);
+  CHECK(ids.size() == 288);
+  CHECK(per_pairing.size() == 6);
+  for (const auto& [k, n] : per_pairing) CHECK(n == 48);
+  CHECK(per_rep.size() == 12);
+  for (const auto& [k, grids] : per_rep) CHECK(grids.size() == 24);
+  // Deterministic: the same spec gives the same schedule; another base seed other seeds.
+  const auto again = make_schedule(spec_of(kThreeTeams));
+  CHECK(again.SerializeAsString() == s.SerializeAsString());
+  auto other = spec;
+  other.set_base_seed(43);
+  CHECK(make_schedule(other).races(0).seed() != s.races(0).seed());
+  // splitmix64 of 0 (the published first output of splitmix64 seeded with 0).
+  CHECK(race_seed(0, 0) == 0xe220a8397b1dcdafULL);
+  CHECK(race_seed(42, 1) == race_seed(43, 0));  // base + index
+}
+
+TEST_CASE("the race config of a scheduled race: teams, grid slots, seed, laps, domain") {
+  const auto spec = spec_of(kThreeTeams);
+  const auto s = make_schedule(spec);
+  const auto& r = s.races(7);
+  const auto c = race_config(spec, r, 151);
+  CHECK(c.transport().domain() == 151);
+  CHECK(c.seed() == r.seed());
+  CHECK(c.laps() == 4);
+  CHECK(c.time_limit_s() == 120.0);
+  CHECK(c.mode() == proto::MODE_LOCKSTEP);
+  REQUIRE(c.karts_size() == 4);
+  CHECK(c.karts(0).team() == 1);
+  CHECK(c.karts(1).team() == 1);
+  CHECK(c.karts(2).team() == 2);
+  CHECK(c.karts(0).controller() == "lane-follower");
+  CHECK(c.karts(0).params().at("max_speed") == "11");   // cautious = team_a of pairing 0
+  CHECK(c.karts(2).params().at("grip_margin") == "0.95");
+  for (int k = 0; k < 4; ++k) CHECK(c.karts(k).grid_slot() == r.grid_slots(k));
+  CHECK_NOTHROW(validate(c));
+  // The digest ignores the domain and sees everything else.
+  CHECK(config_digest(c) == config_digest(race_config(spec, r, 99)));
+  CHECK(config_digest(c) != config_digest(race_config(spec, s.races(8), 151)));
+}
+
+TEST_CASE("array tasks: batches cover every race exactly once") {
+  CHECK(task_range(0, 4, 10) == std::pair<uint32_t, uint32_t>{0, 4});
+  CHECK(task_range(2, 4, 10) == std::pair<uint32_t, uint32_t>{8, 10});
+  CHECK(task_range(3, 4, 10) == std::pair<uint32_t, uint32_t>{10, 10});  // beyond: empty
+  std::vector<int> covered(10, 0);
+  for (uint32_t t = 0; t < 3; ++t)
+    for (auto [b, e] = task_range(t, 4, 10); b < e; ++b) covered[b]++;
+  for (int c : covered) CHECK(c == 1);
+}
+
+TEST_CASE("DDS domains: unique among leases held at once, preferred slot first, freed on release") {
+  const auto dir = (std::filesystem::temp_directory_path() / "pitwall-test-domains").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  {
+    // Four workers of one runner ask for base + slot; a fifth finds what is left.
+    std::vector<DomainLease> held;
+    for (uint32_t w = 0; w < 4; ++w) held.emplace_back(200, 5, 200 + w, dir);
+    for (uint32_t w = 0; w < 4; ++w) CHECK(held[w].domain() == 200 + w);
+    // Another runner on the same host asking for slot 0 gets the free one, 204.
+    DomainLease other(200, 5, 200, dir);
+    CHECK(other.domain() == 204);
+    CHECK_THROWS(DomainLease(200, 5, 200, dir));  // all five taken
+  }
+  DomainLease again(200, 5, 202, dir);  // released when they went away
+  CHECK(again.domain() == 202);
+}

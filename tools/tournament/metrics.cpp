@@ -1,0 +1,267 @@
+#include "tools/tournament/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "common/replay.h"
+#include "common/textproto.h"
+#include "proto/config.pb.h"
+
+namespace pitwall::tournament {
+namespace {
+
+struct Passage {
+  uint32_t kart;
+  uint64_t tick;
+  uint32_t checkpoint;
+  uint32_t passed;  // lap-aware counter after this passage
+  double x, y, speed;
+};
+
+const proto::Waypoint* waypoint_for(const proto::Plan& plan, const Passage& p) {
+  for (const auto& w : plan.waypoints())
+    if (w.passed() == p.passed) return &w;
+  for (const auto& w : plan.waypoints())
+    if (w.checkpoint() == p.checkpoint) return &w;
+  return nullptr;
+}
+
+}  // namespace
+
+std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRecord>& records, double dead_zone, bool lockstep) {
+  std::map<uint32_t, std::vector<const proto::Plan*>> plans;
+  std::vector<Passage> passages;
+  for (const auto& rec : records) {
+    if (rec.has_plan()) {
+      plans[rec.plan().kart()].push_back(&rec.plan());
+    } else if (rec.has_state()) {
+      const auto& st = rec.state();
+      for (int e = 0; e < st.events_size(); ++e) {
+        const auto& ev = st.events(e);
+        if (ev.kind() != proto::Event::CHECKPOINT) continue;
+        Passage p{ev.kart(), ev.tick() ? ev.tick() : st.tick(), ev.checkpoint(), 0, ev.x(), ev.y(), 0.0};
+        uint32_t later = 0;  // later passages of this kart within the same state
+        for (int f = e + 1; f < st.events_size(); ++f)
+          later += st.events(f).kind() == proto::Event::CHECKPOINT && st.events(f).kart() == ev.kart();
+        for (const auto& k : st.karts())
+          if (k.kart() == ev.kart()) {
+            p.speed = k.speed();
+            p.passed = k.passed() >= later ? k.passed() - later : 0;
+          }
+        passages.push_back(p);
+      }
+    }
+  }
+  std::map<uint32_t, PlanTracking> out;
+  for (auto& [kart, list] : plans) {
+    std::stable_sort(list.begin(), list.end(), [](const proto::Plan* a, const proto::Plan* b) { return a->effective_tick() < b->effective_tick(); });
+    out[kart].planned = true;
+  }
+  for (const auto& p : passages) {
+    auto it = plans.find(p.kart);
+    if (it == plans.end()) continue;  // not a planned kart
+    auto& t = out[p.kart];
+    const auto& list = it->second;
+    // Latest plan with effective_tick <= tick (the last of equal ones: the most recent).
+    auto after = std::upper_bound(list.begin(), list.end(), p.tick, [](uint64_t tick, const proto::Plan* q) { return tick < q->effective_tick(); });
+    if (after == list.begin()) {
+      ++t.unmatched;
+      continue;
+    }
+    const proto::Plan& in_force = **(after - 1);
+    const uint64_t period = in_force.effective_tick() > in_force.tick() ? in_force.effective_tick() - in_force.tick() : 0;
+    if (lockstep && period > 0 && p.tick >= in_force.effective_tick() + period) {
+      ++t.unmatched;  // its successor was in force here but is not in the replay
+      continue;
+    }
+    const proto::Waypoint* w = waypoint_for(in_force, p);
+    if (!w) {
+      ++t.unmatched;
+      continue;
+    }
+    const double d = std::hypot(p.x - w->x(), p.y - w->y());
+    t.lane_distance_sum += std::max(d - dead_zone, 0.0);
+    t.velocity_difference_sum += std::abs(p.speed - w->speed());
+    ++t.samples;
+  }
+  return out;
+}
+
+std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, double dead_zone) {
+  ReplayReader reader(replay_path);
+  std::vector<proto::ReplayRecord> records;
+  proto::ReplayRecord rec;
+  bool lockstep = false;
+  while (reader.next(rec)) {
+    if (rec.has_header()) {
+      if (rec.header().config_text().empty()) continue;
+      proto::RaceConfig config;
+      parse_text(rec.header().config_text(), replay_path + " (config)", config);
+      lockstep = config.mode() == proto::MODE_LOCKSTEP;
+      continue;
+    }
+    // Only what the metric reads: plans, and states with a checkpoint passage.
+    if (rec.has_plan()) {
+      records.push_back(rec);
+    } else if (rec.has_state()) {
+      bool any = false;
+      for (const auto& e : rec.state().events()) any = any || e.kind() == proto::Event::CHECKPOINT;
+      if (any) records.push_back(rec);
+    }
+  }
+  return plan_tracking(records, dead_zone, lockstep);
+}
+
+std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results, const std::map<uint32_t, TeamInfo>& teams,
+                                                 const std::map<uint32_t, PlanTracking>& tracking) {
+  std::map<uint32_t, proto::TeamRaceMetrics> by_team;
+  for (const auto& [id, info] : teams) {
+    auto& m = by_team[id];
+    m.set_team_id(id);
+    m.set_team(info.name);
+    m.set_controller(info.controller);
+    m.set_points(0);
+    m.set_karts(0);
+    m.set_collisions(0);
+    m.set_lane_changes(0);
+    m.set_finished(0);
+    m.set_first_place(false);
+    m.set_planned(false);
+    m.set_plan_samples(0);
+    m.set_lane_distance_sum(0);
+    m.set_velocity_difference_sum(0);
+    m.set_unmatched_passages(0);
+  }
+  for (const auto& k : results.karts()) {
+    auto it = by_team.find(k.team());
+    if (it == by_team.end()) continue;
+    auto& m = it->second;
+    m.set_karts(m.karts() + 1);
+    m.set_points(m.points() + k.points());
+    m.set_collisions(m.collisions() + k.collisions_at_fault());
+    m.set_lane_changes(m.lane_changes() + k.illegal_lane_changes());
+    m.set_finished(m.finished() + (k.finished() ? 1 : 0));
+    if (k.finished() && k.position() == 1) m.set_first_place(true);
+    if (auto t = tracking.find(k.kart()); t != tracking.end() && t->second.planned) {
+      m.set_planned(true);
+      m.set_plan_samples(m.plan_samples() + t->second.samples);
+      m.set_unmatched_passages(m.unmatched_passages() + t->second.unmatched);
+      m.set_lane_distance_sum(m.lane_distance_sum() + t->second.lane_distance_sum);
+      m.set_velocity_difference_sum(m.velocity_difference_sum() + t->second.velocity_difference_sum);
+    }
+  }
+  // Team points from the results' team table when present (the referee's sums).
+  for (const auto& t : results.teams())
+    if (auto it = by_team.find(t.team()); it != by_team.end()) it->second.set_points(t.points());
+  double best = -1;
+  for (const auto& [id, m] : by_team) best = std::max(best, m.points());
+  int at_best = 0;
+  for (const auto& [id, m] : by_team) at_best += m.points() == best;
+  std::vector<proto::TeamRaceMetrics> out;
+  for (auto& [id, m] : by_team) {
+    const bool top = m.points() == best;
+    m.set_win(top && at_best == 1);
+    m.set_tie(top && at_best > 1);
+    out.push_back(m);
+  }
+  return out;
+}
+
+std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>& records) {
+  struct Acc {
+    std::string controller;
+    uint32_t races = 0, wins = 0, ties = 0, firsts = 0, kart_races = 0, collisions = 0, lanes = 0, samples = 0, unmatched = 0;
+    double points = 0, lane_sum = 0, vel_sum = 0;
+    bool planned = false;
+  };
+  std::map<std::string, Acc> acc;
+  std::vector<std::string> order;
+  for (const auto& r : records) {
+    if (r.status() != "finished") continue;
+    for (const auto& m : r.teams()) {
+      if (!acc.count(m.team())) order.push_back(m.team());
+      auto& a = acc[m.team()];
+      a.controller = m.controller();
+      ++a.races;
+      a.wins += m.win();
+      a.ties += m.tie();
+      a.firsts += m.first_place();
+      a.points += m.points();
+      a.kart_races += m.karts();
+      a.collisions += m.collisions();
+      a.lanes += m.lane_changes();
+      a.planned = a.planned || m.planned();
+      a.samples += m.plan_samples();
+      a.unmatched += m.unmatched_passages();
+      a.lane_sum += m.lane_distance_sum();
+      a.vel_sum += m.velocity_difference_sum();
+    }
+  }
+  std::vector<proto::ControllerRow> rows;
+  for (const auto& name : order) {
+    const auto& a = acc[name];
+    proto::ControllerRow row;
+    row.set_team(name);
+    row.set_controller(a.controller);
+    row.set_races(a.races);
+    row.set_wins(a.wins);
+    row.set_ties(a.ties);
+    row.set_losses(a.races - a.wins - a.ties);
+    row.set_first_places(a.firsts);
+    row.set_points_per_race(a.races ? a.points / a.races : 0.0);
+    const double kr = std::max(1u, a.kart_races);
+    row.set_collisions(a.collisions / kr);
+    row.set_lane_changes(a.lanes / kr);
+    row.set_safety((a.collisions + a.lanes) / kr);
+    row.set_planned(a.planned);
+    row.set_plan_samples(a.samples);
+    row.set_unmatched_passages(a.unmatched);
+    if (a.planned && a.samples > 0) {
+      row.set_lane_distance(a.lane_sum / a.samples);
+      row.set_velocity_difference(a.vel_sum / a.samples);
+    }
+    rows.push_back(row);
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const proto::ControllerRow& x, const proto::ControllerRow& y) {
+    if (x.wins() != y.wins()) return x.wins() > y.wins();
+    return x.points_per_race() > y.points_per_race();
+  });
+  return rows;
+}
+
+proto::TournamentReport build_report(const proto::Schedule& schedule, const std::vector<proto::RaceRecord>& records) {
+  proto::TournamentReport report;
+  report.set_name(schedule.spec().name());
+  report.set_scheduled(static_cast<uint32_t>(schedule.races_size()));
+  std::set<std::string> seen;
+  uint32_t finished = 0, failed = 0;
+  for (const auto& r : records) {
+    if (!seen.insert(r.race().id()).second) continue;
+    if (r.status() == "finished") ++finished;
+    else {
+      ++failed;
+      report.add_failed_races(r.race().id());
+    }
+  }
+  uint32_t missing = 0;
+  for (const auto& r : schedule.races()) missing += !seen.count(r.id());
+  report.set_finished(finished);
+  report.set_failed(failed);
+  report.set_missing(missing);
+  for (const auto& row : aggregate(records)) *report.add_overall() = row;
+  for (const auto& t : schedule.spec().tracks()) {
+    std::vector<proto::RaceRecord> on_track;
+    for (const auto& r : records)
+      if (r.race().track() == t.name()) on_track.push_back(r);
+    auto* tr = report.add_tracks();
+    tr->set_track(t.name());
+    uint32_t n = 0;
+    for (const auto& r : on_track) n += r.status() == "finished";
+    tr->set_races(n);
+    for (const auto& row : aggregate(on_track)) *tr->add_rows() = row;
+  }
+  return report;
+}
+
+}  // namespace pitwall::tournament
