@@ -49,9 +49,12 @@ void ControlLoop::planner_main() {
     plan.set_kart(kart_id_);
     plan.set_tick(state->tick());
     plan.set_effective_tick(lockstep_ ? state->tick() + schedule_.period : state->tick());
-    plans_.post(plan);
-    ++plans_made_;
+    // Publish before the mailbox releases the control thread: in lockstep the
+    // plan then leaves before the control of the tick it comes into force,
+    // so the server records it at the same point in every run.
     if (on_plan_) on_plan_(plan);
+    ++plans_made_;
+    plans_.post(plan);
     if (!lockstep_) {
       next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(planner_period_s_));
       const auto now = std::chrono::steady_clock::now();
