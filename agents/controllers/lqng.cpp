@@ -1,0 +1,294 @@
+// fixed-lqng and mcts-lqng: the paper's LQ Nash game low-level controller
+// (agents/lq_game/racing_lq.h), on the racing line or on MCTS waypoints.
+//
+// Every state message (or every `solve_every` messages; the command is held
+// in between) the tracker builds one game kart per running kart and solves
+// the game around the ego (karts within `radius` m take part):
+//
+//  fixed-lqng  waypoint of every kart = the racing-line point `lookahead`
+//              = lookahead_base + lookahead_gain * v metres ahead of it
+//              (centre-line arc length) and the racing line's speed there,
+//              i.e. the others are assumed to drive the racing line too (the
+//              one thing a fixed-line controller knows about them).
+//  mcts-lqng   the ego's waypoint is the point `lookahead` ahead at the
+//              lateral offset of the planned lane of its next planned
+//              checkpoint, speed = min(planned speed + plan_speed_bonus (4),
+//              top speed) (paper-facts); the others' come from their
+//              predicted moves in the plan (Plan.others), or the racing line
+//              when the plan has none for them. Without a plan in force (the
+//              first planner period) it drives like fixed-lqng.
+//
+// Speed targets are capped by what the path allows (reference construction,
+// not part of the game): the racing-line profile rebuilt at grip_margin of
+// the current lateral limit and brake_margin of the braking limit (mcts-lqng
+// on a lane: the grip limit of that lane's curvature over the next
+// `grip_reach` metres, braking to it at brake_margin), and the lane
+// follower's rule behind a kart close ahead in the ego's corridor (within
+// follow_gap m): its speed + 0.5 (room left). On a planned lane the grip
+// limit is the tighter of the planned lane's and the current offset's (a lane
+// change towards the inside of a corner runs on a tighter arc).
+//
+// Wall guard (the game has no track bounds: the paper drops them): when the
+// kart's side is within wall_guard (1 m) of a wall, a yaw-rate deviation of
+// the game from its pure-pursuit reference towards that wall (the separation
+// term pushing it out) is not applied.
+//
+// Racing line: param `raceline` (a .raceline file); default the file beside
+// the config's track (tracks/<name>.raceline); when there is none it is
+// optimised at start-up (common/raceline.h, about 30 ms).
+//
+// mcts-lqng's planner is the shared tactical planner of the hierarchical
+// controllers (agents/controllers/mcts_planner.h, parameters listed there).
+//
+// Tracker parameters (defaults): lookahead_base 2.5, lookahead_gain 0.25,
+// grip_margin 0.85, brake_margin 0.6, follow_gap 6, grip_reach 30, wall_guard 1,
+// plan_speed_bonus 4, solve_every 1, steps 3, dt 0.02, radius 8,
+// max_players 4, separation_scale 2, speed_gain 3, rho1..rho6, r_accel,
+// r_yaw (racing_lq.h Weights), raceline.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "agents/controller.h"
+#include "agents/lq_game/racing_lq.h"
+#include "agents/controllers/mcts_planner.h"
+#include "common/raceline.h"
+
+namespace pitwall {
+namespace {
+
+enum class Mode { Fixed, Planned };
+
+lq_game::Options game_options(ControllerContext& ctx) {
+  lq_game::Options o;
+  const auto& ph = ctx.config.physics();
+  o.steps = static_cast<int>(ctx.params.integer("steps", o.steps));
+  o.dt = ctx.params.number("dt", o.dt);
+  o.radius = ctx.params.number("radius", o.radius);
+  o.max_players = static_cast<int>(ctx.params.integer("max_players", o.max_players));
+  o.separation_scale = ctx.params.number("separation_scale", o.separation_scale);
+  o.speed_gain = ctx.params.number("speed_gain", o.speed_gain);
+  o.max_accel = ph.max_accel();
+  o.max_brake = ph.max_brake();
+  o.min_turn_radius = ph.min_turn_radius();
+  auto& w = o.weights;
+  w.rho1 = ctx.params.number("rho1", w.rho1);
+  w.rho2 = ctx.params.number("rho2", w.rho2);
+  w.rho3 = ctx.params.number("rho3", w.rho3);
+  w.rho4 = ctx.params.number("rho4", w.rho4);
+  w.rho5 = ctx.params.number("rho5", w.rho5);
+  w.rho6 = ctx.params.number("rho6", w.rho6);
+  w.r_accel = ctx.params.number("r_accel", w.r_accel);
+  w.r_yaw = ctx.params.number("r_yaw", w.r_yaw);
+  if (o.steps < 1) throw ConfigError("lqng: steps must be at least 1");
+  if (!(o.dt > 0.0)) throw ConfigError("lqng: dt must be positive");
+  if (o.max_players < 1) throw ConfigError("lqng: max_players must be at least 1");
+  return o;
+}
+
+RacingLine racing_line_for(ControllerContext& ctx) {
+  std::string path = ctx.params.text("raceline", "");
+  if (path.empty()) {
+    const std::string beside = racing_line_path(ctx.config.track());
+    if (std::filesystem::exists(beside)) path = beside;
+  }
+  if (!path.empty()) {
+    try {
+      RacingLine line = load_racing_line(path);
+      if (line.size() > 0 && std::abs(line.centre_length() - ctx.track.length()) > 1e-6 * ctx.track.length())
+        throw ConfigError("lqng: racing line " + path + " is for a track of length " +
+                          std::to_string(line.centre_length()) + ", not " + std::to_string(ctx.track.length()));
+      return line;
+    } catch (const std::runtime_error& e) {
+      throw ConfigError(std::string("lqng: ") + e.what());
+    }
+  }
+  spdlog::info("lqng: no racing line file for track {}; optimising one", ctx.track.name());
+  RacingLineOptions ro;
+  ro.kart_width = ctx.config.physics().width();
+  ro.physics = ctx.config.physics();
+  return optimise_racing_line(ctx.track, ro);
+}
+
+class LqngTracker : public Tracker {
+ public:
+  LqngTracker(ControllerContext& ctx, Mode mode)
+      : track_(ctx.track), physics_(ctx.config.physics()), index_(ctx.kart_index), mode_(mode),
+        game_(game_options(ctx)), line_(racing_line_for(ctx)) {
+    lookahead_base_ = ctx.params.number("lookahead_base", 2.5);
+    lookahead_gain_ = ctx.params.number("lookahead_gain", 0.25);
+    grip_margin_ = ctx.params.number("grip_margin", 0.85);
+    brake_margin_ = ctx.params.number("brake_margin", 0.6);
+    follow_gap_ = ctx.params.number("follow_gap", 6.0);
+    grip_reach_ = ctx.params.number("grip_reach", 30.0);
+    plan_bonus_ = ctx.params.number("plan_speed_bonus", 4.0);
+    wall_guard_ = ctx.params.number("wall_guard", 1.0);
+    solve_every_ = static_cast<int>(ctx.params.integer("solve_every", 1));
+    if (solve_every_ < 1) throw ConfigError("lqng: solve_every must be at least 1");
+    karts_.resize(static_cast<size_t>(ctx.config.karts_size()));
+    for (int i = 0; i < ctx.config.karts_size(); ++i) karts_[static_cast<size_t>(i)].team = static_cast<int>(ctx.config.karts(i).team());
+    distances_ = line_.distances();
+    curvature_.resize(static_cast<size_t>(line_.size()));
+    const int n = line_.size();
+    // Curvature over the kart's length counts (corner entry): max over +-1 station.
+    for (int i = 0; i < n; ++i)
+      curvature_[static_cast<size_t>(i)] = std::max({std::abs(line_.station(i - 1).curvature), std::abs(line_.station(i).curvature),
+                                                     std::abs(line_.station(i + 1).curvature)});
+  }
+
+  ~LqngTracker() override {
+    spdlog::info("{} kart index {}: {} LQ games solved, {} stage Hessians regularised", mode_ == Mode::Fixed ? "fixed-lqng" : "mcts-lqng",
+                 index_, solves_, game_.total_regularisations());
+  }
+
+  Command control(const proto::WorldState& state, const proto::Plan* plan) override {
+    const auto& me = state.karts(index_);
+    if (count_++ % solve_every_ != 0) return last_;
+    ++solves_;
+    if (profile_.empty() || std::abs(me.lateral_limit() - profile_limit_) > 0.2) build_profile(me.lateral_limit());
+
+    const int n = std::min(state.karts_size(), static_cast<int>(karts_.size()));
+    for (int j = 0; j < n; ++j) {
+      const auto& ks = state.karts(j);
+      lq_game::Kart& k = karts_[static_cast<size_t>(j)];
+      k.x = ks.x();
+      k.y = ks.y();
+      k.v = ks.speed();
+      k.heading = ks.heading();
+      k.active = !ks.finished() && !ks.dnf();
+      const double look = lookahead_base_ + lookahead_gain_ * std::max(ks.speed(), 0.0);
+      bool planned = false;
+      if (mode_ == Mode::Planned && plan != nullptr) planned = planned_target(ks, j, *plan, look, k);
+      if (!planned) {
+        const Eigen::Vector2d g = line_.point_at(ks.s() + look);
+        k.target_x = g.x();
+        k.target_y = g.y();
+        k.target_speed = profile_at(ks.s() + 1.0);
+      }
+    }
+    lq_game::Kart& ego = karts_[static_cast<size_t>(index_)];
+    ego.target_speed = follow_limit(state, ego.target_speed);
+    const lq_game::Result r = game_.solve(karts_, index_);
+    // Wall guard: the game has no track bounds (the paper drops them), so a
+    // push from the separation term towards a wall that is already within
+    // wall_guard of the kart's side is not applied (the reference's own yaw
+    // rate is kept).
+    double yaw = r.yaw_rate;
+    const double edge = track_.width() / 2.0 - physics_.width() / 2.0 - wall_guard_;
+    if ((me.offset() > edge && yaw > r.yaw_ref) || (me.offset() < -edge && yaw < r.yaw_ref)) yaw = r.yaw_ref;
+    const lq_game::Controls c = lq_game::to_command(r.accel, yaw, me.speed(), game_.options());
+    last_ = Command{c.throttle, c.steer};
+    return last_;
+  }
+
+ private:
+  // Target of kart j from the plan (ego: plan.waypoints; others: plan.others).
+  bool planned_target(const proto::KartState& ks, int j, const proto::Plan& plan, double look, lq_game::Kart& k) {
+    const proto::Waypoint* wp = nullptr;
+    auto next_of = [&](const google::protobuf::RepeatedPtrField<proto::Waypoint>& wps) {
+      for (const auto& w : wps)
+        if (w.passed() > ks.passed()) return &w;
+      return static_cast<const proto::Waypoint*>(nullptr);
+    };
+    if (j == index_) {
+      wp = next_of(plan.waypoints());
+    } else {
+      for (const auto& kp : plan.others())
+        if (kp.kart() == ks.kart()) wp = next_of(kp.waypoints());
+    }
+    if (wp == nullptr || static_cast<int>(wp->lane()) >= track_.num_lanes()) return false;
+    const double offset = track_.lane_offset(static_cast<int>(wp->lane()));
+    const Eigen::Vector2d g = track_.point(ks.s() + look, offset);
+    k.target_x = g.x();
+    k.target_y = g.y();
+    const double wanted = std::min(wp->speed() + plan_bonus_, physics_.top_speed());
+    // Grip limit of the tighter of the two paths (planned lane, current offset): a lane
+    // change towards the inside of a corner runs on a tighter arc than either lane.
+    k.target_speed = std::min({wanted, lane_grip_speed(ks.s(), offset, ks.lateral_limit()),
+                               lane_grip_speed(ks.s(), ks.offset(), ks.lateral_limit())});
+    return true;
+  }
+
+  // Highest speed from which the kart can still brake (brake_margin) to the
+  // grip limit (grip_margin) of every point of the lane ahead within grip_reach.
+  double lane_grip_speed(double s, double offset, double lateral_limit) const {
+    const double a_lat = grip_margin_ * lateral_limit, b = brake_margin_ * physics_.max_brake();
+    double v = physics_.top_speed();
+    for (double x = 0.0; x <= grip_reach_; x += 1.0) {
+      double kappa = 0.0;
+      for (double dx = -1.0; dx <= 1.0; dx += 1.0) {
+        const double r = track_.radius_at(s + x + dx, offset);
+        if (r > 0.0) kappa = std::max(kappa, 1.0 / r);
+      }
+      if (kappa > 0.0) v = std::min(v, std::sqrt(a_lat / kappa + 2.0 * b * x));
+    }
+    return v;
+  }
+
+  // Not faster than a kart close ahead in our corridor (the lane follower's rule).
+  double follow_limit(const proto::WorldState& state, double target) const {
+    const auto& me = state.karts(index_);
+    for (int j = 0; j < state.karts_size(); ++j) {
+      if (j == index_) continue;
+      const auto& other = state.karts(j);
+      if (other.finished() || other.dnf()) continue;
+      const double ahead = track_.forward_distance(me.s(), other.s());
+      if (ahead > 0.0 && ahead < follow_gap_ + physics_.length() &&
+          std::abs(other.offset() - me.offset()) < physics_.width() + 0.6) {
+        const double room = ahead - physics_.length() - 1.0;
+        target = std::min(target, std::max(0.0, other.speed() + 0.5 * room));
+      }
+    }
+    return target;
+  }
+
+  void build_profile(double lateral_limit) {
+    profile_limit_ = lateral_limit;
+    profile_ = speed_profile(curvature_, distances_, grip_margin_ * lateral_limit, physics_.max_accel(),
+                             brake_margin_ * physics_.max_brake(), physics_.top_speed());
+  }
+
+  double profile_at(double s) const {
+    const int n = static_cast<int>(profile_.size());
+    const double x = track_.wrap(s) / line_.spacing();
+    const int i = static_cast<int>(x) % n;
+    const double f = x - std::floor(x);
+    return (1.0 - f) * profile_[static_cast<size_t>(i)] + f * profile_[static_cast<size_t>((i + 1) % n)];
+  }
+
+  const Track& track_;
+  proto::Physics physics_;
+  int index_;
+  Mode mode_;
+  lq_game::RacingGame game_;
+  RacingLine line_;
+  std::vector<double> distances_, curvature_, profile_;
+  double profile_limit_ = 0.0;
+  double lookahead_base_, lookahead_gain_, grip_margin_, brake_margin_, follow_gap_, grip_reach_, plan_bonus_, wall_guard_;
+  int solve_every_ = 1;
+  long count_ = 0;
+  long solves_ = 0;
+  Command last_;
+  std::vector<lq_game::Kart> karts_;
+};
+
+const RegisterController reg_fixed("fixed-lqng", "LQ Nash game low level on the precomputed racing line",
+                                   [](ControllerContext& ctx) {
+                                     Controller c;
+                                     c.tracker = std::make_unique<LqngTracker>(ctx, Mode::Fixed);
+                                     return c;
+                                   });
+
+const RegisterController reg_mcts("mcts-lqng", "MCTS tactical planner + LQ Nash game low level on its waypoints",
+                                  [](ControllerContext& ctx) {
+                                    Controller c;
+                                    c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-lqng");
+                                    c.tracker = std::make_unique<LqngTracker>(ctx, Mode::Planned);
+                                    return c;
+                                  });
+
+}  // namespace
+}  // namespace pitwall

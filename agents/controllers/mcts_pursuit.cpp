@@ -1,0 +1,163 @@
+// mcts-pursuit: the paper's high-level tactical planner (the discrete racing
+// game solved by max^n MCTS, agents/racing_game + agents/mcts) over a
+// waypoint-tracking low level.
+//
+// Planner: builds the game from the state (make_game: the ego, the karts
+// within `others_checkpoints` checkpoints, horizon `horizon` checkpoints),
+// searches it and publishes the ego's target lane and speed at each coming
+// checkpoint with positions and predicted arrival times, plus the predicted
+// best responses of the others. Budget: `iterations` in lockstep (the seed is
+// `seed` mixed with the state's tick, so plans are deterministic);
+// `time_budget_s` of wall time in real time.
+//
+// Tracker: pure pursuit toward the planned lanes: the lateral offset is
+// blended linearly from the lane at the last checkpoint to the planned lane
+// at the next one over the first `blend_fraction` of each section (so the
+// kart is in the lane when the referee reads it at the checkpoint), the
+// pursuit point `lookahead_base + lookahead_gain * v` ahead. Speed: toward the
+// highest speed from which the kart can still brake (brake_margin *
+// max_brake) to the planned speed at every coming checkpoint and to the grip
+// limit sqrt(grip_margin * lateral_limit / kappa) of the blended path ahead
+// (never above the curvature limit), capped at max_speed, and backing off
+// behind a kart close ahead in its corridor (follow_gap; the corridor spans
+// its offset and the one it steers to). A lane change is held while a kart
+// alongside is on that side. It keeps driving
+// on the last plan once its waypoints run out (last planned lane); before the
+// first plan it holds its grid lane (or `lane`) like a lane follower.
+//
+// Parameters (defaults):
+//   planner: iterations (20000), time_budget_s (0.9 / planner_hz, at most 0.9),
+//     seed (the race seed), zeta (0.75), horizon (8), band_width (1 m/s),
+//     band_min (6), band_max (15), collision_window_s (0.1),
+//     others_checkpoints (1), others_radius_m (0: off), exploration (0.7),
+//     time_scale_s (1), max_nodes (1048576), min_pv_visits (32),
+//     wear_straight (1e-5 per m), wear_curve (1e-5 per m per m/s^2),
+//     lane_change_reserve (1: plans use at most L - 1 changes per straight,
+//     so one change counted early or late by the referee, when the kart
+//     crosses a checkpoint mid-manoeuvre, stays legal), max_lane_step (1:
+//     one lane sideways per section, so the referee never reads an
+//     intermediate lane of a multi-lane jump as an extra change);
+//   tracker: lane (grid lane), blend_fraction (0.5), grip_margin (0.85),
+//     brake_margin (0.6), lookahead_base (2.5 m), lookahead_gain (0.25 s),
+//     speed_gain (0.6 per m/s), max_speed (top speed), follow_gap (6 m).
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "agents/controller.h"
+#include "agents/controllers/pursuit.h"
+#include "agents/controllers/mcts_planner.h"
+
+namespace pitwall {
+namespace {
+
+class WaypointTracker : public Tracker {
+ public:
+  explicit WaypointTracker(ControllerContext& ctx)
+      : track_(ctx.track), physics_(ctx.config.physics()), index_(ctx.kart_index) {
+    auto& p = ctx.params;
+    hold_lane_ = static_cast<int>(p.integer("lane", -1));
+    blend_ = p.number("blend_fraction", 0.5);
+    grip_margin_ = p.number("grip_margin", 0.85);
+    brake_margin_ = p.number("brake_margin", 0.6);
+    lookahead_base_ = p.number("lookahead_base", 2.5);
+    lookahead_gain_ = p.number("lookahead_gain", 0.25);
+    speed_gain_ = p.number("speed_gain", 0.6);
+    max_speed_ = std::min(p.number("max_speed", physics_.top_speed()), physics_.top_speed());
+    follow_gap_ = p.number("follow_gap", 6.0);
+    if (hold_lane_ >= track_.num_lanes()) throw ConfigError("mcts-pursuit: lane " + std::to_string(hold_lane_) + " does not exist");
+    if (!(blend_ > 0.0 && blend_ <= 1.0)) throw ConfigError("mcts-pursuit: blend_fraction must be in (0, 1]");
+  }
+
+  Command control(const proto::WorldState& state, const proto::Plan* plan) override {
+    const auto& me = state.karts(index_);
+    if (hold_lane_ < 0) hold_lane_ = track_.lane_at(me.offset());
+    if (plan && plan->waypoints_size() > 0 && (!have_plan_ || plan->tick() != plan_tick_)) {
+      waypoints_.assign(plan->waypoints().begin(), plan->waypoints().end());
+      plan_tick_ = plan->tick();
+      have_plan_ = true;
+    }
+    build_knots(me);
+
+    const double v = me.speed();
+    const double brake = brake_margin_ * physics_.max_brake();
+    Command cmd;
+    const double lookahead = lookahead_base_ + lookahead_gain_ * std::max(v, 0.0);
+    const double aim = pursuit::hold_beside(track_, state, index_, physics_, offset_at(lookahead));
+    cmd.steer = pursuit::steer_to(me, track_.point(me.s() + lookahead, aim), physics_.min_turn_radius());
+
+    const double reach = std::max(v, 0.0) * std::max(v, 0.0) / (2.0 * brake) + 6.0;
+    double target = pursuit::grip_limited_speed(
+        track_, me.s(), [this](double x) { return offset_at(x); }, grip_margin_ * me.lateral_limit(), brake, max_speed_,
+        reach);
+    for (const Knot& k : knots_)
+      if (k.x > 0.0 && k.speed >= 0.0) target = std::min(target, std::sqrt(k.speed * k.speed + 2.0 * brake * k.x));
+    target = pursuit::follow_limit(track_, state, index_, physics_, follow_gap_, target, aim);
+    cmd.throttle = pursuit::throttle_to(v, target, speed_gain_);
+    return cmd;
+  }
+
+ private:
+  struct Knot {
+    double x;       // metres ahead of the kart along the centre line (<= 0: behind)
+    double offset;  // lateral target at that checkpoint
+    double speed;   // planned speed there, < 0 if none
+  };
+
+  void build_knots(const proto::KartState& me) {
+    knots_.clear();
+    const int cp = static_cast<int>(me.checkpoint());
+    double start_offset = track_.lane_offset(static_cast<int>(me.lane()));
+    if (!have_plan_) start_offset = track_.lane_offset(hold_lane_);
+    for (const auto& w : waypoints_)
+      if (w.passed() == me.passed()) start_offset = track_.lane_offset(static_cast<int>(w.lane()));
+    knots_.push_back({-track_.forward_distance(track_.checkpoint(cp).s, me.s()), start_offset, -1.0});
+    double x = 0.0;
+    double prev_s = me.s();
+    uint32_t expect = me.passed() + 1;
+    for (const auto& w : waypoints_) {
+      if (w.passed() < expect) continue;
+      if (w.passed() != expect) break;  // a gap in the plan: stop there
+      const double s = track_.checkpoint(static_cast<int>(w.checkpoint())).s;
+      x += track_.forward_distance(prev_s, s);
+      prev_s = s;
+      knots_.push_back({x, track_.lane_offset(static_cast<int>(w.lane())), w.speed()});
+      ++expect;
+    }
+  }
+
+  double offset_at(double x) const {
+    if (x <= knots_.front().x || knots_.size() == 1) return knots_.front().offset;
+    for (size_t j = 1; j < knots_.size(); ++j) {
+      if (x < knots_[j].x) {
+        const Knot& a = knots_[j - 1];
+        const Knot& b = knots_[j];
+        const double f = std::clamp((x - a.x) / (blend_ * (b.x - a.x)), 0.0, 1.0);
+        return a.offset + f * (b.offset - a.offset);
+      }
+    }
+    return knots_.back().offset;
+  }
+
+  const Track& track_;
+  proto::Physics physics_;
+  int index_;
+  int hold_lane_;
+  double blend_, grip_margin_, brake_margin_, lookahead_base_, lookahead_gain_, speed_gain_, max_speed_, follow_gap_;
+  std::vector<proto::Waypoint> waypoints_;
+  std::vector<Knot> knots_;
+  uint64_t plan_tick_ = 0;
+  bool have_plan_ = false;
+};
+
+const RegisterController reg("mcts-pursuit",
+                             "MCTS tactical planner (the paper's discrete racing game) + waypoint pure pursuit",
+                             [](ControllerContext& ctx) {
+                               Controller c;
+                               c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-pursuit");
+                               c.tracker = std::make_unique<WaypointTracker>(ctx);
+                               return c;
+                             });
+
+}  // namespace
+}  // namespace pitwall

@@ -1,0 +1,71 @@
+#include "agents/controllers/pursuit.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace pitwall::pursuit {
+
+double steer_to(const proto::KartState& me, const Eigen::Vector2d& target, double min_turn_radius) {
+  const Eigen::Vector2d rel = target - Eigen::Vector2d(me.x(), me.y());
+  const double alpha = std::atan2(rel.y(), rel.x()) - me.heading();
+  const double curvature = 2.0 * std::sin(alpha) / std::max(rel.norm(), 0.5);
+  return std::clamp(curvature * min_turn_radius, -1.0, 1.0);
+}
+
+double throttle_to(double speed, double target, double gain) { return std::clamp(gain * (target - speed), -1.0, 1.0); }
+
+double grip_limited_speed(const Track& track, double s, const std::function<double(double)>& offset_at, double a_lat,
+                          double brake, double top, double reach, double step) {
+  double v = top;
+  for (double x = 0.0; x <= reach + 1e-9; x += step) {
+    // Curvature over the kart's length around the point, so a corner entry counts.
+    double kappa = 0.0;
+    const double o = offset_at(x);
+    for (double dx = -1.0; dx <= 1.0; dx += 1.0) {
+      const double r = track.radius_at(s + x + dx, o);
+      if (r > 0.0) kappa = std::max(kappa, 1.0 / r);
+    }
+    if (kappa <= 0.0) continue;
+    const double limit = std::sqrt(a_lat / kappa);
+    v = std::min(v, std::sqrt(limit * limit + 2.0 * brake * x));
+  }
+  return v;
+}
+
+double follow_limit(const Track& track, const proto::WorldState& state, int index, const proto::Physics& physics,
+                    double gap, double target, double path_offset) {
+  const auto& me = state.karts(index);
+  const double lo = std::isnan(path_offset) ? me.offset() : std::min(me.offset(), path_offset);
+  const double hi = std::isnan(path_offset) ? me.offset() : std::max(me.offset(), path_offset);
+  const double half = physics.width() + 0.6;
+  for (int j = 0; j < state.karts_size(); ++j) {
+    if (j == index) continue;
+    const auto& other = state.karts(j);
+    if (other.finished() || other.dnf()) continue;
+    const double ahead = track.forward_distance(me.s(), other.s());
+    if (ahead > 0.0 && ahead < gap + physics.length() && other.offset() > lo - half && other.offset() < hi + half) {
+      const double room = ahead - physics.length() - 1.0;
+      target = std::min(target, std::max(0.0, other.speed() + 0.5 * room));
+    }
+  }
+  return target;
+}
+
+double hold_beside(const Track& track, const proto::WorldState& state, int index, const proto::Physics& physics,
+                   double target_offset) {
+  const auto& me = state.karts(index);
+  const double move = target_offset - me.offset();
+  if (std::abs(move) < 0.2) return target_offset;
+  for (int j = 0; j < state.karts_size(); ++j) {
+    if (j == index) continue;
+    const auto& other = state.karts(j);
+    if (other.finished() || other.dnf()) continue;
+    const double along = track.signed_gap(me.s(), other.s());
+    if (std::abs(along) > physics.length() + 1.5) continue;
+    const double side = other.offset() - me.offset();
+    if (side * move > 0.0 && std::abs(side) < physics.width() + 0.8) return me.offset();
+  }
+  return target_offset;
+}
+
+}  // namespace pitwall::pursuit
