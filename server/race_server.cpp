@@ -72,6 +72,7 @@ class Server {
     late_.assign(n, 0);
     awaiting_.assign(n, 0);
     racing_.assign(n, 0);
+    stop_tick_.assign(n, UINT64_MAX);
     silent_.assign(n, 0);
     if (options_.write_replay) {
       std::filesystem::create_directories(options_.out_dir);
@@ -228,6 +229,7 @@ class Server {
   // silent); snapshots for the receive thread, mutex_ held.
   void update_awaiting() {
     for (size_t k = 0; k < awaiting_.size(); ++k) {
+      if (racing_[k] && !racing(k)) stop_tick_[k] = sim_.tick();
       racing_[k] = racing(k) ? 1 : 0;
       awaiting_[k] = racing_[k] && !silent_[k];
     }
@@ -276,10 +278,14 @@ class Server {
   }
 
   // Plans go into the replay in (effective tick, kart) order once they are
-  // `lag` ticks old, so the replay does not depend on arrival timing.
+  // `lag` ticks old, so the replay does not depend on arrival timing. A plan
+  // that would come into force after its kart stopped racing (finished, or
+  // the race ended while it was being made) was never in force: dropped.
   void flush_plans(uint64_t upto) {
     while (!pending_plans_.empty() && pending_plans_.begin()->first.first <= upto) {
-      if (replay_) {
+      const auto& [effective, kart] = pending_plans_.begin()->first;
+      const int i = kart_index(config_, kart);
+      if (replay_ && effective < stop_tick_[static_cast<size_t>(i)]) {
         proto::ReplayRecord rec;
         *rec.mutable_plan() = pending_plans_.begin()->second;
         replay_->write(rec);
@@ -441,6 +447,7 @@ class Server {
     if (config_.has_name()) results.set_race(config_.name());
     // The replay keeps what is deterministic: no wall time, no latency.
     take_plans();
+    for (auto& t : stop_tick_) t = std::min(t, sim_.tick());
     flush_plans(UINT64_MAX);
     if (replay_) {
       proto::ReplayRecord rec;
@@ -504,6 +511,7 @@ class Server {
   std::vector<char> awaiting_;     // controls awaited this tick (lockstep)
   std::vector<char> racing_;       // karts still racing
   std::vector<char> silent_;       // karts whose controls stopped coming
+  std::vector<uint64_t> stop_tick_;// tick at which each kart stopped racing
   bool accepting_ = false;         // controls are taken now
   std::unique_ptr<dds::Reader> control_reader_;  // last: destroyed first
 };

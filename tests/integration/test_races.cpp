@@ -231,3 +231,26 @@ TEST_CASE("a server killed mid-race leaves a replay that loses at most the last 
   // The agents notice the server is gone and leave with their error code.
   for (auto& a : agents) CHECK(a.wait().code == 3);
 }
+
+TEST_CASE("lockstep with planners: a hierarchical race replays byte for byte, plans included") {
+  const auto a = out_dir("determinism-mcts-a"), b = out_dir("determinism-mcts-b");
+  auto config = load_race_config(source("configs/race-2v2-mcts.race"));
+  config.set_laps(1);
+  config.set_track(source("tracks/oval.track"));
+  for (auto& k : *config.mutable_karts())
+    if (k.controller() == "mcts-pursuit") (*k.mutable_params())["iterations"] = "3000";
+  const auto ra = race(write_config(config, a), a, 112);
+  const auto rb = race(write_config(config, a), b, 112);
+  INFO(ra.error << rb.error);
+  REQUIRE(ra.ok);
+  REQUIRE(rb.ok);
+  const std::string x = read_file(a + "/race.replay"), y = read_file(b + "/race.replay");
+  const bool identical = x == y;
+  CHECK(identical);
+  ReplayReader reader(a + "/race.replay");
+  proto::ReplayRecord rec;
+  int plans = 0;
+  while (reader.next(rec)) plans += rec.has_plan() && rec.plan().waypoints_size() > 0;
+  // Two planning karts, 2 Hz, about 20 s of racing: dozens of plans.
+  CHECK(plans > 40);
+}
