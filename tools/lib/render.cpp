@@ -10,6 +10,7 @@
 #include "common/replay.h"
 #include "common/textproto.h"
 #include "common/track.h"
+#include "tools/lib/svg.h"
 
 namespace pitwall {
 namespace {
@@ -26,28 +27,14 @@ struct Frame {
   double Y(double y) const { return (maxy - y) * scale + margin; }
 };
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.1f", v);
-  return b;
-}
+std::string fmt(double v) { return svg::num(v, 1); }
+using svg::escape;
 
 std::string path_of(const std::vector<Eigen::Vector2d>& pts, const Frame& f, bool closed) {
   std::string d;
   for (size_t i = 0; i < pts.size(); ++i) d += (i ? " L" : "M") + fmt(f.X(pts[i].x())) + "," + fmt(f.Y(pts[i].y()));
   if (closed) d += " Z";
   return d;
-}
-
-std::string escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
 }
 
 }  // namespace
