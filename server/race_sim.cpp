@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "common/config.h"
 
@@ -29,14 +31,19 @@ std::vector<TrackPoint> grid_positions(const Track& track, const proto::RaceConf
   return grid;
 }
 
-RaceSim::RaceSim(const Track& track, const proto::RaceConfig& config)
+RaceSim::RaceSim(const Track& track, const proto::RaceConfig& config, const std::vector<double>& initial_wear)
     : track_(track), config_(config), dt_(physics_dt(config)) {
   validate(config_);
+  if (!initial_wear.empty() && static_cast<int>(initial_wear.size()) != config_.karts_size())
+    throw std::invalid_argument("RaceSim: " + std::to_string(initial_wear.size()) + " initial wears for " +
+                                std::to_string(config_.karts_size()) + " karts");
   const double half = track.width() / 2.0;
   world_ = std::make_unique<PhysicsWorld>(config_.physics(),
                                           std::vector<std::vector<Eigen::Vector2d>>{track.polyline(half), track.polyline(-half)});
   const auto grid = grid_positions(track, config_);
-  for (const auto& p : grid) world_->add_kart(track.point(p.s, p.offset), p.heading, config_.physics().initial_wear());
+  for (size_t i = 0; i < grid.size(); ++i)
+    world_->add_kart(track.point(grid[i].s, grid[i].offset), grid[i].heading,
+                     initial_wear.empty() ? config_.physics().initial_wear() : initial_wear[i]);
   referee_ = std::make_unique<Referee>(track_, config_, grid);
   controls_.assign(static_cast<size_t>(num_karts()), KartCommand{});
   active_.assign(static_cast<size_t>(num_karts()), true);

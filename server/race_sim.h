@@ -23,7 +23,9 @@ std::vector<TrackPoint> grid_positions(const Track& track, const proto::RaceConf
 
 class RaceSim {
  public:
-  RaceSim(const Track& track, const proto::RaceConfig& config);
+  // initial_wear, when given, holds one tyre wear per kart (training samples
+  // it per kart); otherwise every kart starts at physics.initial_wear.
+  RaceSim(const Track& track, const proto::RaceConfig& config, const std::vector<double>& initial_wear = {});
 
   int num_karts() const { return static_cast<int>(config_.karts_size()); }
   const proto::RaceConfig& config() const { return config_; }
