@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace pitwall {
 namespace {
@@ -53,6 +55,7 @@ Eigen::Vector2d ego_frame(const proto::KartState& ego, const Eigen::Vector2d& p,
 }  // namespace
 
 int frame_size(const ObservationSpec& spec, int karts) {
+  if (spec.karts > 0) karts = spec.karts;
   return 8 + 12 * (karts - 1) + 5 * spec.targets + static_cast<int>(spec.ray_angles_deg.size());
 }
 
@@ -90,6 +93,9 @@ double cast_ray(const Track& track, const proto::WorldState& state, int ego, con
 
 void observe(const Track& track, const proto::RaceConfig& config, const proto::WorldState& state, int ego,
              const std::vector<Target>& targets, const ObservationSpec& spec, float* out) {
+  if (spec.karts > 0 && state.karts_size() > spec.karts)
+    throw std::invalid_argument("observation has " + std::to_string(spec.karts) + " kart slots, the race has " +
+                                std::to_string(state.karts_size()) + " karts");
   const auto& me = state.karts(ego);
   const double range = spec.range;
   own_values(track, config, me, out);
@@ -108,6 +114,12 @@ void observe(const Track& track, const proto::RaceConfig& config, const proto::W
       out[11] = static_cast<float>(std::remainder(k.heading() - me.heading(), 2 * std::numbers::pi) / std::numbers::pi);
       out += 12;
     }
+  // Fewer karts than slots (a solo race, retired karts are still present):
+  // the missing slots read as an absent kart.
+  for (int j = state.karts_size(); j < spec.karts; ++j) {
+    std::fill(out, out + 12, 0.0f);
+    out += 12;
+  }
   for (int i = 0; i < spec.targets; ++i) {
     const int c = static_cast<int>(me.checkpoint()) + 1 + i;
     const Target t = i < static_cast<int>(targets.size()) ? targets[static_cast<size_t>(i)] : Target{0.0, config.physics().top_speed()};

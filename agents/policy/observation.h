@@ -28,6 +28,7 @@ namespace pitwall {
 
 struct ObservationSpec {
   int targets = 5;
+  int karts = 0;        // kart slots in a frame; absent karts read as zeros (0: as many as the state has)
   double range = 20.0;  // rays and relative positions, metres
   std::array<double, 9> ray_angles_deg{0, 30, -30, 45, -45, 60, -60, 90, -90};
 };
@@ -38,6 +39,7 @@ struct Target {
   double speed = 0.0;
 };
 
+// Values in one frame for a race of `karts` karts (spec.karts, when set, wins).
 int frame_size(const ObservationSpec& spec, int karts);
 
 // Distance along a ray from `origin` in direction `heading` to the first wall
