@@ -1,0 +1,85 @@
+#include "tools/train/curves.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+
+#include "tools/lib/svg.h"
+
+namespace pitwall::train {
+
+std::vector<proto::TrainRecord> read_log(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::vector<proto::TrainRecord> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    proto::TrainRecord r;
+    if (!google::protobuf::util::JsonStringToMessage(line, &r).ok())
+      throw std::runtime_error(path + ":" + std::to_string(n) + ": not a training record");
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::string curves_svg(const std::vector<Run>& runs) {
+  const std::vector<std::pair<std::string, std::function<double(const proto::TrainRecord&)>>> panels{
+      {"mean episode reward", [](const proto::TrainRecord& r) { return r.mean_return(); }},
+      {"mean episode length (decisions)", [](const proto::TrainRecord& r) { return r.mean_length(); }},
+      {"value loss", [](const proto::TrainRecord& r) { return r.value_loss(); }},
+      {"learners finishing", [](const proto::TrainRecord& r) { return r.finish_rate(); }}};
+  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
+  const int W = 460, H = 260, cols = 2;
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W * cols << "\" height=\"" << H * 2 + 40
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  double max_steps = 1;
+  for (const auto& run : runs)
+    for (const auto& r : run.records) max_steps = std::max(max_steps, static_cast<double>(r.steps()));
+  for (size_t p = 0; p < panels.size(); ++p) {
+    const int x0 = static_cast<int>(p % cols) * W + 60, y0 = static_cast<int>(p / cols) * H + 30;
+    const int w = W - 90, h = H - 70;
+    double lo = 1e300, hi = -1e300;
+    for (const auto& run : runs)
+      for (const auto& r : run.records) {
+        const double v = panels[p].second(r);
+        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    if (lo > hi) lo = 0, hi = 1;
+    if (hi - lo < 1e-9) hi = lo + 1;
+    o << "<text x=\"" << x0 << "\" y=\"" << y0 - 8 << "\" font-weight=\"bold\">" << svg::escape(panels[p].first) << "</text>\n";
+    o << "<rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << w << "\" height=\"" << h << "\" fill=\"none\" stroke=\"#999\"/>\n";
+    for (int k = 0; k <= 4; ++k) {
+      const double v = lo + (hi - lo) * k / 4.0;
+      const double y = y0 + h - h * k / 4.0;
+      o << "<text x=\"" << x0 - 4 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">" << svg::num(v, std::abs(hi - lo) < 10 ? 2 : 0)
+        << "</text>\n";
+      const double s = max_steps * k / 4.0;
+      o << "<text x=\"" << x0 + w * k / 4.0 << "\" y=\"" << y0 + h + 16 << "\" text-anchor=\"middle\">" << svg::num(s / 1e6, 2)
+        << "M</text>\n";
+    }
+    for (size_t r = 0; r < runs.size(); ++r) {
+      o << "<polyline fill=\"none\" stroke=\"" << colours[r % 5] << "\" stroke-width=\"1.5\" points=\"";
+      for (const auto& rec : runs[r].records) {
+        const double v = panels[p].second(rec);
+        if (!std::isfinite(v)) continue;
+        o << svg::num(x0 + w * static_cast<double>(rec.steps()) / max_steps) << ',' << svg::num(y0 + h - h * (v - lo) / (hi - lo)) << ' ';
+      }
+      o << "\"/>\n";
+    }
+  }
+  for (size_t r = 0; r < runs.size(); ++r)
+    o << "<text x=\"" << 60 + 160 * static_cast<int>(r) << "\" y=\"" << H * 2 + 30 << "\" fill=\"" << colours[r % 5] << "\">"
+      << svg::escape(runs[r].name) << "</text>\n";
+  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << H * 2 + 30 << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
+  o << "</svg>\n";
+  return o.str();
+}
+
+}  // namespace pitwall::train

@@ -1,0 +1,322 @@
+#include "tools/train/racing_env.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <thread>
+
+#include "common/config.h"
+
+namespace pitwall::train {
+namespace {
+
+constexpr int kKarts = 4;
+
+double section_speed_cap(const Track& track, int checkpoint, double offset, double a_lat, double top) {
+  double cap = top;
+  for (int c : {checkpoint - 1, checkpoint}) {
+    const double r = track.radius_at(track.checkpoint(c).s + 0.5 * track.checkpoint(c).length, offset);
+    if (r > 0.0) cap = std::min(cap, std::sqrt(a_lat * r));
+  }
+  return cap;
+}
+
+}  // namespace
+
+std::vector<TrainingTrack> load_training_tracks(const proto::TrainConfig& config, const std::string& base_dir) {
+  if (config.tracks_size() == 0) throw ConfigError("tracks: at least one training track is required");
+  std::vector<TrainingTrack> out;
+  for (const auto& rel : config.tracks()) {
+    const std::string path = (std::filesystem::path(base_dir) / rel).lexically_normal().string();
+    TrainingTrack t{path, Track::load(path), {}};
+    const std::string line = racing_line_path(path);
+    if (std::filesystem::exists(line)) {
+      t.line = load_racing_line(line);
+    } else {
+      spdlog::info("no racing line beside {}: optimising one", path);
+      t.line = optimise_racing_line(t.track);
+    }
+    out.push_back(std::move(t));
+  }
+  return out;
+}
+
+policy::DriverSpec driver_spec(const proto::TrainConfig& config) {
+  policy::DriverSpec spec;
+  spec.frames = static_cast<int>(config.frames());
+  spec.decision_ticks = static_cast<int>(config.decision_ticks());
+  spec.observation.karts = kKarts;
+  return spec;
+}
+
+// One race copy and everything the rewards need to remember about it.
+struct RacingEnv::Race {
+  const TrainingTrack* track = nullptr;
+  proto::RaceConfig config;
+  std::unique_ptr<sim::RaceSim> sim;
+  proto::WorldState state;
+  std::vector<policy::Observer> observers;
+  std::vector<std::vector<Target>> plan;  // per kart, by lap-aware checkpoint counter
+  std::vector<int> arrivals;                      // karts that reached each counter value so far
+  struct Kart {
+    bool done = false;       // finished, retired or the race ended
+    double last_progress = 0.0;
+    int section = 0;         // checkpoint section the kart is in (for reversing)
+    double ret = 0.0;
+    int length = 0;
+    int checkpoints = 0;
+    bool finished = false;
+    bool counted = false;
+  };
+  std::vector<Kart> karts;
+  std::mt19937_64 rng;
+};
+
+RacingEnv::RacingEnv(const proto::TrainConfig& config, const std::vector<TrainingTrack>& tracks)
+    : config_(config), tracks_(tracks), spec_(driver_spec(config)) {
+  if (tracks_.empty()) throw ConfigError("tracks: at least one training track is required");
+  if (config_.envs() == 0) throw ConfigError("envs: must be at least 1");
+  if (config_.decision_ticks() == 0 || config_.frames() == 0) throw ConfigError("frames and decision_ticks: must be at least 1");
+  for (uint32_t e = 0; e < config_.envs(); ++e) races_.push_back(std::make_unique<Race>());
+  allocate();
+  std::fill(over.begin(), over.end(), 1);
+}
+
+RacingEnv::~RacingEnv() = default;
+
+const sim::RaceSim& RacingEnv::race(int e) const { return *races_.at(static_cast<size_t>(e))->sim; }
+const proto::WorldState& RacingEnv::state(int e) const { return races_.at(static_cast<size_t>(e))->state; }
+
+void RacingEnv::reset(uint64_t seed) {
+  for (size_t e = 0; e < races_.size(); ++e) {
+    Race& r = *races_[e];
+    r.rng.seed(seed * 1000003ULL + e);
+    r.track = &tracks_[std::uniform_int_distribution<size_t>(0, tracks_.size() - 1)(r.rng)];
+    r.config.Clear();
+    r.config.set_name("training");
+    r.config.set_track(r.track->path);
+    r.config.set_laps(config_.laps());
+    r.config.set_time_limit_s(config_.time_limit_s());
+    r.config.set_seed(seed);
+    *r.config.mutable_physics() = config_.physics();
+    *r.config.mutable_rules() = config_.rules();
+    std::array<uint32_t, kKarts> slots{0, 1, 2, 3};
+    std::shuffle(slots.begin(), slots.end(), r.rng);
+    std::vector<double> wear(kKarts);
+    std::uniform_real_distribution<double> wear_dist(config_.wear_min(), config_.wear_max());
+    for (int i = 0; i < kKarts; ++i) {
+      auto* k = r.config.add_karts();
+      k->set_id(static_cast<uint32_t>(i + 1));
+      k->set_team(i < 2 ? 1 : 2);
+      k->set_controller("training");
+      k->set_grid_slot(slots[static_cast<size_t>(i)]);
+      wear[static_cast<size_t>(i)] = wear_dist(r.rng);
+    }
+    r.sim = std::make_unique<sim::RaceSim>(r.track->track, r.config, wear);
+    r.sim->fill_state(r.state);
+    const Track& track = r.track->track;
+    const int n = track.num_checkpoints();
+    const int counters = static_cast<int>(config_.laps()) * n + spec_.observation.targets + 2;
+    r.arrivals.assign(static_cast<size_t>(counters), 0);
+    r.karts.assign(kKarts, Race::Kart{});
+    r.observers.assign(kKarts, policy::Observer(spec_));
+    // Tactical plans for TARGETS_PLAN: what an MCTS plan looks like - a lane
+    // per checkpoint (kept with probability 0.75), a speed band of 6..15 m/s
+    // capped by the grip limit of that lane on the coming and the last section.
+    r.plan.assign(kKarts, {});
+    const double vmax = r.config.physics().top_speed();
+    for (int i = 0; i < kKarts; ++i) {
+      const auto& ks = r.state.karts(i);
+      r.karts[static_cast<size_t>(i)].section = track.checkpoint_at(ks.s());
+      if (config_.targets() != proto::TrainConfig::TARGETS_PLAN) continue;
+      const double a_lat = lateral_limit_at(r.config.physics(), wear[static_cast<size_t>(i)]);
+      int lane = static_cast<int>(ks.lane());
+      auto& plan = r.plan[static_cast<size_t>(i)];
+      for (int p = 0; p < counters; ++p) {
+        if (std::uniform_real_distribution<double>(0, 1)(r.rng) < 0.25)
+          lane = std::uniform_int_distribution<int>(0, track.num_lanes() - 1)(r.rng);
+        const double band = 6.0 + static_cast<double>(std::uniform_int_distribution<int>(0, 9)(r.rng));
+        const double offset = track.lane_offset(lane);
+        plan.push_back(Target{offset, std::min({band, vmax, section_speed_cap(track, p, offset, a_lat, vmax)})});
+      }
+    }
+    for (int i = 0; i < kKarts; ++i) r.observers[static_cast<size_t>(i)].reset();
+    over[e] = 0;
+  }
+  for (int e = 0; e < envs(); ++e) observe_one(e);
+}
+
+void RacingEnv::observe_one(int e) {
+  Race& r = *races_[static_cast<size_t>(e)];
+  const Track& track = r.track->track;
+  const int D = obs_size();
+  for (int i = 0; i < kKarts; ++i) {
+    const auto& ks = r.state.karts(i);
+    std::vector<Target> targets;
+    switch (config_.targets()) {
+      case proto::TrainConfig::TARGETS_PLAN: {
+        const auto& plan = r.plan[static_cast<size_t>(i)];
+        for (int k = 0; k < spec_.observation.targets; ++k)
+          targets.push_back(plan[std::min(plan.size() - 1, static_cast<size_t>(ks.passed() + 1 + static_cast<uint32_t>(k)))]);
+        break;
+      }
+      case proto::TrainConfig::TARGETS_RACING_LINE:
+        targets = policy::raceline_targets(track, r.track->line, ks, spec_.observation.targets);
+        break;
+      case proto::TrainConfig::TARGETS_CENTRES:
+        targets = policy::centre_targets(spec_.observation.targets, r.config.physics().top_speed());
+        break;
+    }
+    const Eigen::VectorXf& x = r.observers[static_cast<size_t>(i)].push(track, r.config, r.state, i, targets);
+    const bool acting = !r.karts[static_cast<size_t>(i)].done && !over[static_cast<size_t>(e)];
+    float* dst = i < 2 ? &obs[static_cast<size_t>((e * 2 + i) * D)] : &opponent_obs[static_cast<size_t>((e * 2 + i - 2) * D)];
+    std::copy(x.data(), x.data() + D, dst);
+    (i < 2 ? active[static_cast<size_t>(e * 2 + i)] : opponent_active[static_cast<size_t>(e * 2 + i - 2)]) = acting ? 1 : 0;
+  }
+}
+
+void RacingEnv::step(const std::vector<AgentAction>& learner_actions, const std::vector<AgentAction>& opponent_actions) {
+  const int threads = std::max(1, std::min(static_cast<int>(config_.threads()), envs()));
+  std::fill(reward.begin(), reward.end(), 0.0f);
+  if (threads == 1) {
+    for (int e = 0; e < envs(); ++e) step_one(e, learner_actions, opponent_actions);
+    return;
+  }
+  // Envs are independent: each thread steps its own share, so the result
+  // does not depend on the thread count.
+  std::vector<std::jthread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&, t] {
+      for (int e = t; e < envs(); e += threads) step_one(e, learner_actions, opponent_actions);
+    });
+}
+
+void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions, const std::vector<AgentAction>& opponent_actions) {
+  if (over[static_cast<size_t>(e)]) return;
+  Race& r = *races_[static_cast<size_t>(e)];
+  const Track& track = r.track->track;
+  const auto& w = config_.rewards();
+  const double vmax = r.config.physics().top_speed();
+  for (int i = 0; i < kKarts; ++i) {
+    sim::KartCommand cmd{-1.0, 0.0};  // retired karts brake
+    if (!r.karts[static_cast<size_t>(i)].done) {
+      const AgentAction& a = i < 2 ? learner_actions[static_cast<size_t>(e * 2 + i)] : opponent_actions[static_cast<size_t>(e * 2 + i - 2)];
+      policy::to_controls(policy::Action{a.steer, static_cast<policy::Pedal>(std::clamp(a.pedal, 0, 2))}, cmd.throttle, cmd.steer);
+    }
+    r.sim->set_control(i, cmd);
+  }
+  // Checkpoint rewards as the referee raises them.
+  std::array<double, kKarts> rew{};
+  double group = 0.0;
+  std::array<bool, kKarts> finished{};
+  for (int t = 0; t < spec_.decision_ticks && !r.sim->over(); ++t) {
+    const auto& events = r.sim->step();
+    for (const auto& ev : events) {
+      const int i = static_cast<int>(ev.kart()) - 1;
+      if (i < 0 || i >= kKarts) continue;
+      if (ev.kind() == proto::Event::FINISH) finished[static_cast<size_t>(i)] = true;
+      if (ev.kind() != proto::Event::CHECKPOINT) continue;
+      proto::KartState ks;
+      r.sim->fill_kart(i, ks);
+      const uint32_t passed = ks.passed();
+      int& arrivals = r.arrivals[std::min(r.arrivals.size() - 1, static_cast<size_t>(passed))];
+      CheckpointInput in;
+      in.order = arrivals++;
+      in.time = ev.time();
+      in.time_limit = r.config.time_limit_s();
+      Target target{0.0, vmax};
+      if (config_.targets() == proto::TrainConfig::TARGETS_PLAN) {
+        const auto& plan = r.plan[static_cast<size_t>(i)];
+        target = plan[std::min(plan.size() - 1, static_cast<size_t>(passed))];
+      } else if (config_.targets() == proto::TrainConfig::TARGETS_RACING_LINE) {
+        const double s = track.checkpoint(static_cast<int>(ev.checkpoint())).s;
+        target = Target{r.track->line.offset_at(s), r.track->line.speed_at(s)};
+      }
+      const Eigen::Vector2d at = track.point(track.checkpoint(static_cast<int>(ev.checkpoint())).s, target.offset);
+      const TrackPoint tp = track.project(Eigen::Vector2d(ks.x(), ks.y()), ks.s());
+      in.lanes_apart = std::abs(tp.offset - target.offset) / track.lane_distance(0, 1);
+      in.target_distance = (Eigen::Vector2d(ks.x(), ks.y()) - at).norm();
+      in.speed = ks.speed();
+      in.target_speed = target.speed;
+      CheckpointTerms terms = checkpoint_reward(w, in);
+      if (config_.targets() == proto::TrainConfig::TARGETS_CENTRES) terms.target = 0.0;  // e2e has no targets
+      rew[static_cast<size_t>(i)] += terms.total();
+      if (i < 2) group += terms.group;
+      r.karts[static_cast<size_t>(i)].last_progress = ev.time();
+      ++r.karts[static_cast<size_t>(i)].checkpoints;
+    }
+  }
+  r.sim->fill_state(r.state);
+  const bool race_over = r.sim->over();
+  // Per-decision rewards from the new state, read off the new observation
+  // (the rays are the frame's last 9 values).
+  observe_one(e);
+  const int D = obs_size();
+  const int frame = frame_size(spec_.observation, kKarts);
+  const int L = r.config.rules().has_lane_change_limit() ? static_cast<int>(r.config.rules().lane_change_limit()) : track.lane_change_limit();
+  for (int i = 0; i < 2; ++i) {
+    auto& k = r.karts[static_cast<size_t>(i)];
+    if (k.done) continue;
+    const auto& ks = r.state.karts(i);
+    StepInput in;
+    in.speed = ks.speed();
+    const double c = std::cos(ks.heading()), s = std::sin(ks.heading());
+    in.velocity = Eigen::Vector2d(c * ks.speed() - s * ks.lateral_speed(), s * ks.speed() + c * ks.lateral_speed());
+    in.position = Eigen::Vector2d(ks.x(), ks.y());
+    in.next_checkpoint = track.checkpoint(static_cast<int>(ks.checkpoint()) + 1).centre;
+    in.on_straight = ks.on_straight();
+    in.lane_changes = static_cast<int>(ks.lane_changes());
+    in.lane_change_limit = L;
+    const float* rays = &obs[static_cast<size_t>((e * 2 + i) * D + frame - 9)];
+    for (size_t j = 0; j < 9; ++j) {
+      in.rays[j] = rays[j];
+      in.forward[j] = std::abs(spec_.observation.ray_angles_deg[j]) <= 30.0;
+    }
+    in.range = spec_.observation.range;
+    in.top_speed = vmax;
+    double total = rew[static_cast<size_t>(i)] + group + step_reward(w, in).total();
+    // Driving back over a checkpoint.
+    const int section = track.checkpoint_at(ks.s());
+    const int n = track.num_checkpoints();
+    if (section == (k.section - 1 + n) % n) total -= w.reverse();
+    k.section = section;
+    reward[static_cast<size_t>(e * 2 + i)] = static_cast<float>(total);
+    k.ret += total;
+    ++k.length;
+    const bool stuck = r.sim->time() - k.last_progress > config_.stuck_after_s();
+    if (finished[static_cast<size_t>(i)] || ks.finished()) k.finished = true;
+    if (k.finished || ks.dnf() || stuck || race_over) k.done = true;
+  }
+  for (int i = 2; i < kKarts; ++i) {
+    auto& k = r.karts[static_cast<size_t>(i)];
+    const auto& ks = r.state.karts(i);
+    if (!k.done && (ks.finished() || ks.dnf() || r.sim->time() - k.last_progress > config_.stuck_after_s())) k.done = true;
+  }
+  const bool learners_done = r.karts[0].done && r.karts[1].done;
+  if (race_over || learners_done) over[static_cast<size_t>(e)] = 1;
+  // Next step's acting flags.
+  for (int i = 0; i < kKarts; ++i) {
+    const bool acting = !r.karts[static_cast<size_t>(i)].done && !over[static_cast<size_t>(e)];
+    (i < 2 ? active[static_cast<size_t>(e * 2 + i)] : opponent_active[static_cast<size_t>(e * 2 + i - 2)]) = acting ? 1 : 0;
+  }
+}
+
+EpisodeStats RacingEnv::stats() const {
+  EpisodeStats s;
+  for (const auto& r : races_)
+    for (int i = 0; i < 2 && !r->karts.empty(); ++i) {
+      const auto& k = r->karts[static_cast<size_t>(i)];
+      if (!k.done) continue;
+      s.return_sum += k.ret;
+      s.length_sum += k.length;
+      s.checkpoints += k.checkpoints;
+      s.finished += k.finished ? 1 : 0;
+      ++s.episodes;
+    }
+  return s;
+}
+
+}  // namespace pitwall::train

@@ -1,0 +1,71 @@
+// The training environment: many 2v2 races in one process, headless, on the
+// server's own physics and referee (server/race_sim.h), observed exactly as
+// the agents observe them (agents/policy/driver.h) and rewarded as in the
+// paper's appendix (rewards.h).
+//
+// Each env races one team of learners (karts 0 and 1, team 1) against one
+// team driven by the opponent policy (karts 2 and 3, team 2) over `laps`
+// laps of a track drawn per episode from the config's tracks, grid slots
+// shuffled, every kart's tyre wear drawn from U(wear_min, wear_max). A
+// learner's episode ends when it finishes (absorbing), when it has passed no
+// checkpoint for stuck_after_s (retired: it brakes and stays on the track as
+// an obstacle), or when the race ends (time limit).
+#pragma once
+
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "agents/policy/driver.h"
+#include "common/raceline.h"
+#include "common/track.h"
+#include "proto/train.pb.h"
+#include "server/race_sim.h"
+#include "tools/train/rewards.h"
+#include "tools/train/vec_env.h"
+
+namespace pitwall::train {
+
+// The training tracks with their racing lines (loaded, or optimised when a
+// track has no .raceline file beside it).
+struct TrainingTrack {
+  std::string path;
+  Track track;
+  RacingLine line;
+};
+std::vector<TrainingTrack> load_training_tracks(const proto::TrainConfig& config, const std::string& base_dir);
+
+// The driver spec (frames, decision ticks, 4 kart slots) a config trains.
+policy::DriverSpec driver_spec(const proto::TrainConfig& config);
+
+class RacingEnv final : public VecEnv {
+ public:
+  RacingEnv(const proto::TrainConfig& config, const std::vector<TrainingTrack>& tracks);
+  ~RacingEnv() override;
+
+  int envs() const override { return static_cast<int>(races_.size()); }
+  int learners() const override { return 2; }
+  int opponents() const override { return 2; }
+  int obs_size() const override { return spec_.inputs(); }
+  int critic_obs_size() const override { return frame_size(spec_.observation, spec_.observation.karts); }
+  void reset(uint64_t seed) override;
+  void step(const std::vector<AgentAction>& learner_actions, const std::vector<AgentAction>& opponent_actions) override;
+  EpisodeStats stats() const override;
+
+  // For tests and pictures: env e's race.
+  const sim::RaceSim& race(int e) const;
+  const proto::WorldState& state(int e) const;
+
+ private:
+  struct Race;
+  void step_one(int e, const std::vector<AgentAction>& learner_actions, const std::vector<AgentAction>& opponent_actions);
+  void observe_one(int e);
+
+  proto::TrainConfig config_;
+  const std::vector<TrainingTrack>& tracks_;
+  policy::DriverSpec spec_;
+  std::vector<std::unique_ptr<Race>> races_;
+};
+
+}  // namespace pitwall::train
