@@ -1,5 +1,5 @@
 # Command-line tools: launcher, renderer, benchmark, fault injector,
-# tournaments (tools/tournament/ library).
+# tournaments (tools/tournament/ library), training (tools/train/).
 file(GLOB TOOL_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
 add_library(pitwall_tools STATIC ${TOOL_LIB_SOURCES})
 target_compile_options(pitwall_tools PRIVATE ${PITWALL_WARNINGS})
@@ -7,6 +7,7 @@ target_link_libraries(pitwall_tools PUBLIC pitwall_common)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tournament/CMakeLists.txt)
   add_subdirectory(tournament)
 endif()
+add_subdirectory(train)
 
 file(GLOB TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pitwall-*.cpp)
 foreach(src ${TOOL_MAINS})

@@ -1,0 +1,172 @@
+// pitwall-train: trains a low-level racing policy with MA-POCA on the
+// headless training environment and exports the actor for the agents.
+//
+//   pitwall-train --config configs/train-fixed-rl.train --out runs/fixed-rl
+//   pitwall-train --config ... --out runs/fixed-rl --resume      # continue a run
+//   pitwall-train --plot runs/a/log.jsonl runs/b/log.jsonl --svg curves.svg
+//
+// The output folder holds checkpoint.pt (every checkpoint_every iterations
+// and at the end, or on SIGINT/SIGTERM after the current iteration),
+// log.jsonl (one proto::TrainRecord per iteration), <name>.policy (the
+// exported actor with its provenance) and curves.svg.
+#include <google/protobuf/util/json_util.h>
+#include <malloc.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/config.h"
+#include "common/log.h"
+#include "common/textproto.h"
+#include "tools/train/curves.h"
+#include "tools/train/poca/trainer.h"
+#include "tools/train/racing_env.h"
+
+using namespace pitwall;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> stop_requested{false};
+void on_signal(int) { stop_requested = true; }
+
+std::string git_revision() {
+  std::string out;
+  if (FILE* p = popen("git -C \"" PITWALL_SOURCE_DIR "\" describe --always --dirty 2>/dev/null", "r")) {
+    char buf[128];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    pclose(p);
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out.empty() ? "unknown" : out;
+}
+
+void write_atomic(const std::string& path, const std::string& data) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << data;
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+int plot(const std::vector<std::string>& logs, const std::string& svg_path) {
+  std::vector<train::Run> runs;
+  for (const auto& l : logs) runs.push_back({fs::path(l).parent_path().filename().string(), train::read_log(l)});
+  write_atomic(svg_path, train::curves_svg(runs));
+  spdlog::info("wrote {}", svg_path);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // libtorch allocates and frees large buffers on every update: with glibc's
+  // default thresholds each one is an mmap/munmap pair and page faults (a
+  // 3 x 256 update measured 16 ms stock, 5.7 ms with these; docs/performance.md).
+  mallopt(M_MMAP_THRESHOLD, 1 << 30);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+
+  CLI::App app{"pitwall-train: MA-POCA training of a low-level racing policy"};
+  std::string config_path, out_dir, log_level = "info", svg_path = "curves.svg";
+  std::vector<std::string> plot_logs;
+  bool resume = false;
+  long iterations = -1;
+  app.add_option("--config", config_path, "training config (text proto::TrainConfig)");
+  app.add_option("--out", out_dir, "output folder: checkpoint, log, policy, curves");
+  app.add_flag("--resume", resume, "continue from OUT/checkpoint.pt");
+  app.add_option("--iterations", iterations, "stop after this many iterations of this invocation (default: until max_steps)");
+  app.add_option("--plot", plot_logs, "only plot these log.jsonl files")->expected(1, -1);
+  app.add_option("--svg", svg_path, "with --plot: the SVG to write");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  CLI11_PARSE(app, argc, argv);
+  init_logging("train", log_level);
+  try {
+    if (!plot_logs.empty()) return plot(plot_logs, svg_path);
+    if (config_path.empty() || out_dir.empty()) throw ConfigError("--config and --out are required (or --plot)");
+    proto::TrainConfig config;
+    parse_text_file(config_path, config);
+    if (config.name().empty()) config.set_name(fs::path(config_path).stem().string());
+    const auto tracks = train::load_training_tracks(config, fs::path(config_path).parent_path().string());
+    train::RacingEnv env(config, tracks);
+    train::poca::TrainerOptions opt;
+    opt.poca = config.poca();
+    opt.self_play = config.self_play();
+    opt.seed = config.seed();
+    opt.max_steps = config.max_steps();
+    train::poca::Trainer trainer(env, opt);
+
+    fs::create_directories(out_dir);
+    const std::string ckpt = (fs::path(out_dir) / "checkpoint.pt").string();
+    const std::string log_path = (fs::path(out_dir) / "log.jsonl").string();
+    const std::string policy_path = (fs::path(out_dir) / (config.name() + ".policy")).string();
+    const std::string curves_path = (fs::path(out_dir) / "curves.svg").string();
+    if (resume && fs::exists(ckpt)) {
+      trainer.load(ckpt);
+      // Log lines written after the checkpoint are from iterations that are run again.
+      std::string kept;
+      if (fs::exists(log_path))
+        for (const auto& r : train::read_log(log_path))
+          if (r.iteration() <= trainer.iteration()) {
+            std::string line;
+            (void)google::protobuf::util::MessageToJsonString(r, &line);
+            kept += line + "\n";
+          }
+      write_atomic(log_path, kept);
+      spdlog::info("resumed {} at iteration {}, {} steps", ckpt, trainer.iteration(), trainer.steps());
+    } else if (resume) {
+      spdlog::warn("--resume: no {} yet, starting a new run", ckpt);
+    } else if (fs::exists(ckpt)) {
+      throw ConfigError(ckpt + " exists: pass --resume to continue that run, or choose another --out");
+    } else {
+      write_atomic(log_path, "");
+    }
+    spdlog::info("training {}: {} envs, {} inputs, up to {} steps, git {}", config.name(), env.envs(), env.obs_size(), config.max_steps(),
+                 git_revision());
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+
+    const std::string config_text = pitwall::read_file(config_path);
+    auto checkpoint = [&] {
+      trainer.save(ckpt);
+      proto::Policy policy = trainer.export_policy();
+      policy.set_name(config.name());
+      auto* prov = policy.mutable_provenance();
+      prov->set_config_text(config_text);
+      prov->set_seed(config.seed());
+      prov->set_steps(trainer.steps());
+      prov->set_git_revision(git_revision());
+      prov->set_trainer("pitwall-train MA-POCA, libtorch " TORCH_VERSION);
+      write_atomic(policy_path, policy.SerializeAsString());
+      write_atomic(curves_path, train::curves_svg({{config.name(), train::read_log(log_path)}}));
+    };
+    long done = 0;
+    while (!trainer.finished() && (iterations < 0 || done < iterations) && !stop_requested) {
+      const proto::TrainRecord rec = trainer.iterate();
+      ++done;
+      std::string line;
+      (void)google::protobuf::util::MessageToJsonString(rec, &line);
+      std::ofstream(log_path, std::ios::app) << line << "\n";
+      const double rate = rec.steps_per_s();
+      const double eta = rate > 0 ? static_cast<double>(config.max_steps() - std::min(config.max_steps(), rec.steps())) / rate : 0;
+      spdlog::info("it {} | steps {}/{} | return {:.1f} | length {:.0f} | finish {:.0f}% | cps {:.1f} | vloss {:.3f} | ent {:.2f} | {:.0f} steps/s (rollout {:.1f} s, update {:.1f} s) | ETA {:.0f} min",
+                   rec.iteration(), rec.steps(), config.max_steps(), rec.mean_return(), rec.mean_length(), 100 * rec.finish_rate(),
+                   rec.checkpoints(), rec.value_loss(), rec.entropy(), rate, rec.rollout_s(), rec.update_s(), eta / 60);
+      if (rec.iteration() % std::max(1u, config.checkpoint_every()) == 0) checkpoint();
+    }
+    checkpoint();
+    spdlog::info("{} at iteration {}, {} steps, {:.0f} s of training: {}", trainer.finished() ? "finished" : "stopped", trainer.iteration(),
+                 trainer.steps(), trainer.wall_seconds(), policy_path);
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,377 @@
+#include "tools/train/poca/trainer.h"
+
+#include <dlfcn.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "tools/train/poca/returns.h"
+
+namespace pitwall::train::poca {
+namespace {
+
+const double kHalfLog2Pi = 0.5 * std::log(2.0 * std::numbers::pi);
+
+torch::Tensor blob(std::vector<float>& v, at::IntArrayRef shape) { return torch::from_blob(v.data(), shape, torch::kFloat32); }
+
+std::vector<float> flatten(const std::vector<torch::Tensor>& ts) {
+  std::vector<float> out;
+  for (const auto& t : ts) {
+    auto c = t.detach().contiguous().to(torch::kFloat32);
+    out.insert(out.end(), c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
+  }
+  return out;
+}
+
+}  // namespace
+
+Trainer::Trainer(VecEnv& env, const TrainerOptions& options)
+    : env_(env), options_(options), obs_size_(env.obs_size()), critic_size_(env.critic_obs_size()) {
+  if (critic_size_ < 1 || critic_size_ > obs_size_) throw std::invalid_argument("critic_obs_size must be in [1, obs_size]");
+  // One thread for libtorch and for the BLAS under it: the update is then
+  // the same on every machine (BLAS results depend on its thread count), and
+  // on 2 cores two torch threads made it 4x slower (docs/performance.md). Run
+  // trainings side by side to use more cores.
+  torch::set_num_threads(1);
+  if (auto* set_blas_threads = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set_blas_threads(1);
+  torch::manual_seed(options_.seed);
+  const auto& p = options_.poca;
+  actor_ = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(), p.init_last_logit_bias());
+  critic_ = Critic(critic_size_, static_cast<int>(p.critic_hidden()));
+  normalizer_ = std::make_unique<Normalizer>(obs_size_, p.normalizer_clip());
+  std::vector<torch::Tensor> params = actor_->parameters();
+  for (auto& t : critic_->parameters()) params.push_back(t);
+  optimizer_ = std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(p.learning_rate()));
+  rng_.seed(options_.seed);
+}
+
+void Trainer::act(Actor& actor, const Normalizer& norm, const float* obs, int rows, Sampled& out) {
+  out.steer.resize(static_cast<size_t>(rows));
+  out.logp.resize(static_cast<size_t>(rows));
+  out.pedal.resize(static_cast<size_t>(rows));
+  if (rows == 0) return;
+  torch::NoGradGuard guard;
+  auto x = torch::from_blob(const_cast<float*>(obs), {rows, obs_size_}, torch::kFloat32);
+  auto y = actor->forward(norm.apply(x)).contiguous();
+  const float* o = y.data_ptr<float>();
+  const double log_std = actor->log_std.item<double>(), sigma = std::exp(log_std);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> unif(0.0, 1.0);
+  for (int r = 0; r < rows; ++r) {
+    const float* row = o + 4 * r;
+    const double eps = gauss(rng_);
+    const double steer = row[0] + sigma * eps;
+    const double m = std::max({row[1], row[2], row[3]});
+    double z = 0.0;
+    std::array<double, 3> pr{};
+    for (int k = 0; k < 3; ++k) z += pr[static_cast<size_t>(k)] = std::exp(row[1 + k] - m);
+    const double u = unif(rng_) * z;
+    int pedal = 2;
+    double acc = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      acc += pr[static_cast<size_t>(k)];
+      if (u < acc) {
+        pedal = k;
+        break;
+      }
+    }
+    out.steer[static_cast<size_t>(r)] = static_cast<float>(steer);
+    out.pedal[static_cast<size_t>(r)] = pedal;
+    out.logp[static_cast<size_t>(r)] =
+        static_cast<float>(-0.5 * eps * eps - log_std - kHalfLog2Pi + std::log(pr[static_cast<size_t>(pedal)] / z));
+  }
+}
+
+proto::TrainRecord Trainer::iterate() {
+  const auto start = std::chrono::steady_clock::now();
+  const int E = env_.envs(), G = env_.learners(), O = env_.opponents(), D = obs_size_;
+  const auto& p = options_.poca;
+  env_.reset(options_.seed * 1000003ULL + iteration_);
+
+  // Who drives each env's opponents: -1 the current actor, k the pool's k-th snapshot.
+  std::vector<int> opponent(static_cast<size_t>(E), -1);
+  std::uniform_real_distribution<double> unif(0.0, 1.0);
+  for (auto& o : opponent)
+    if (!pool_.empty() && unif(rng_) >= options_.self_play.latest_ratio())
+      o = std::uniform_int_distribution<int>(0, static_cast<int>(pool_.size()) - 1)(rng_);
+
+  // Rollout.
+  std::vector<float> obs, steer, logp, reward;
+  std::vector<int> pedal;
+  std::vector<uint8_t> active;
+  std::vector<AgentAction> la(static_cast<size_t>(E * G)), oa(static_cast<size_t>(E * O));
+  Sampled s, so;
+  std::vector<float> rows;
+  int T = 0;
+  while (!env_.all_over()) {
+    obs.insert(obs.end(), env_.obs.begin(), env_.obs.end());
+    active.insert(active.end(), env_.active.begin(), env_.active.end());
+    act(actor_, *normalizer_, env_.obs.data(), E * G, s);
+    for (int k = 0; k < E * G; ++k) la[static_cast<size_t>(k)] = AgentAction{s.steer[static_cast<size_t>(k)], s.pedal[static_cast<size_t>(k)]};
+    steer.insert(steer.end(), s.steer.begin(), s.steer.end());
+    pedal.insert(pedal.end(), s.pedal.begin(), s.pedal.end());
+    logp.insert(logp.end(), s.logp.begin(), s.logp.end());
+    if (O > 0)
+      for (int who = -1; who < static_cast<int>(pool_.size()); ++who) {
+        std::vector<int> envs;
+        for (int e = 0; e < E; ++e)
+          if (opponent[static_cast<size_t>(e)] == who && !env_.over[static_cast<size_t>(e)]) envs.push_back(e);
+        if (envs.empty()) continue;
+        rows.resize(envs.size() * static_cast<size_t>(O * D));
+        for (size_t k = 0; k < envs.size(); ++k)
+          std::copy_n(&env_.opponent_obs[static_cast<size_t>(envs[k] * O * D)], O * D, &rows[k * static_cast<size_t>(O * D)]);
+        if (who < 0)
+          act(actor_, *normalizer_, rows.data(), static_cast<int>(envs.size()) * O, so);
+        else
+          act(pool_[static_cast<size_t>(who)].actor, *pool_[static_cast<size_t>(who)].normalizer, rows.data(), static_cast<int>(envs.size()) * O, so);
+        for (size_t k = 0; k < envs.size(); ++k)
+          for (int j = 0; j < O; ++j) {
+            const size_t src = k * static_cast<size_t>(O) + static_cast<size_t>(j);
+            oa[static_cast<size_t>(envs[k] * O + j)] = AgentAction{so.steer[src], so.pedal[src]};
+          }
+      }
+    env_.step(la, oa);
+    reward.insert(reward.end(), env_.reward.begin(), env_.reward.end());
+    if (++T > 1000000) throw std::runtime_error("an episode ran for a million steps: the environment never ends");
+  }
+  const auto rolled = std::chrono::steady_clock::now();
+  const int N = T * E;  // group-steps
+  uint64_t new_steps = 0;
+  for (uint8_t a : active) new_steps += a;
+
+  // Values, baselines, returns and advantages.
+  std::vector<float> mask_v(active.begin(), active.end());
+  auto obs_t = normalizer_->apply(blob(obs, {N, G, D})).contiguous();
+  auto cobs_t = obs_t.slice(-1, 0, critic_size_).contiguous();  // what the critic sees
+  auto mask_t = blob(mask_v, {N, G}).clone();
+  auto steer_t = blob(steer, {N, G}).clone();
+  auto pedal_t = torch::tensor(pedal, torch::kInt64).view({N, G});
+  auto logp_t = blob(logp, {N, G}).clone();
+  auto acts_t = action_features(steer_t, pedal_t);
+  std::vector<double> value(static_cast<size_t>(N)), base(static_cast<size_t>(N * G));
+  {
+    torch::NoGradGuard guard;
+    for (int64_t b = 0; b < N; b += 4096) {
+      const int64_t e = std::min<int64_t>(N, b + 4096);
+      auto v = critic_->value(cobs_t.slice(0, b, e), mask_t.slice(0, b, e)).contiguous();
+      auto q = critic_->baseline(cobs_t.slice(0, b, e), acts_t.slice(0, b, e), mask_t.slice(0, b, e)).contiguous();
+      for (int64_t k = b; k < e; ++k) {
+        value[static_cast<size_t>(k)] = v[k - b].item<float>();
+        for (int i = 0; i < G; ++i) base[static_cast<size_t>(k * G + i)] = q[k - b][i].item<float>();
+      }
+    }
+  }
+  std::vector<float> ret(static_cast<size_t>(N * G), 0.0f), adv(static_cast<size_t>(N * G), 0.0f);
+  for (int e = 0; e < E; ++e) {
+    std::vector<uint8_t> act_e(static_cast<size_t>(T * G));
+    std::vector<double> rew_e(static_cast<size_t>(T * G)), val_e(static_cast<size_t>(T));
+    for (int t = 0; t < T; ++t) {
+      val_e[static_cast<size_t>(t)] = value[static_cast<size_t>(t * E + e)];
+      for (int i = 0; i < G; ++i) {
+        const size_t src = static_cast<size_t>((t * E + e) * G + i);
+        act_e[static_cast<size_t>(t * G + i)] = active[src];
+        rew_e[static_cast<size_t>(t * G + i)] = reward[src];
+      }
+    }
+    for (const auto& a : group_returns(T, G, act_e, rew_e, val_e, p.gamma(), p.lambda()))
+      for (size_t k = 0; k < a.steps.size(); ++k) {
+        const size_t at = static_cast<size_t>((a.steps[k] * E + e) * G + a.agent);
+        ret[at] = static_cast<float>(a.returns[k]);
+        adv[at] = static_cast<float>(a.returns[k] - base[at]);
+      }
+  }
+  auto ret_t = blob(ret, {N, G}).clone();
+  auto adv_t = blob(adv, {N, G}).clone();
+  std::vector<int64_t> samples;
+  for (int n = 0; n < N; ++n)
+    for (int i = 0; i < G; ++i)
+      if (active[static_cast<size_t>(n * G + i)]) {
+        samples.push_back(n);
+        break;
+      }
+
+  // PPO epochs over the group-steps.
+  const double lr = std::max(1e-10, p.learning_rate() * (1.0 - static_cast<double>(steps_) / static_cast<double>(options_.max_steps)));
+  for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+  const int64_t mb = std::max<int64_t>(1, static_cast<int64_t>(p.batch_size()) / G);
+  double sum_pl = 0, sum_vl = 0, sum_bl = 0, sum_ent = 0;
+  int batches = 0;
+  for (uint32_t epoch = 0; epoch < p.epochs(); ++epoch) {
+    std::shuffle(samples.begin(), samples.end(), rng_);
+    for (size_t b = 0; b < samples.size(); b += static_cast<size_t>(mb)) {
+      const size_t e = std::min(samples.size(), b + static_cast<size_t>(mb));
+      auto idx = torch::tensor(std::vector<int64_t>(samples.begin() + static_cast<long>(b), samples.begin() + static_cast<long>(e)), torch::kInt64);
+      const int64_t B = idx.size(0);
+      auto o = obs_t.index_select(0, idx);
+      auto co = cobs_t.index_select(0, idx);
+      auto m = mask_t.index_select(0, idx);
+      auto msum = m.sum().clamp_min(1.0);
+      auto out = actor_->forward(o.view({B * G, D})).view({B, G, 4});
+      auto mu = out.select(-1, 0);
+      auto logits = out.slice(-1, 1, 4);
+      auto log_std = actor_->log_std;
+      auto z = (steer_t.index_select(0, idx) - mu) * torch::exp(-log_std);
+      auto logsm = torch::log_softmax(logits, -1);
+      auto lp = -0.5 * z * z - log_std - kHalfLog2Pi + logsm.gather(-1, pedal_t.index_select(0, idx).unsqueeze(-1)).squeeze(-1);
+      auto ratio = torch::exp(lp - logp_t.index_select(0, idx));
+      auto a = adv_t.index_select(0, idx);
+      auto a_mean = (a * m).sum() / msum;
+      auto a_std = torch::sqrt((((a - a_mean) * m).pow(2)).sum() / msum + 1e-8);
+      a = (a - a_mean) / a_std;
+      auto surr = torch::min(ratio * a, torch::clamp(ratio, 1.0 - p.epsilon(), 1.0 + p.epsilon()) * a);
+      auto policy_loss = -(surr * m).sum() / msum;
+      auto ent_d = -(torch::exp(logsm) * logsm).sum(-1);
+      auto entropy = ((ent_d + 0.5 + kHalfLog2Pi + log_std) * m).sum() / msum;
+      auto r = ret_t.index_select(0, idx);
+      auto target = (r * m).sum(1) / m.sum(1).clamp_min(1.0);
+      auto value_loss = (critic_->value(co, m) - target).pow(2).mean();
+      auto baseline_loss = ((critic_->baseline(co, acts_t.index_select(0, idx), m) - r).pow(2) * m).sum() / msum;
+      auto loss = policy_loss + p.value_coef() * (value_loss + baseline_loss) - p.beta() * entropy;
+      optimizer_->zero_grad();
+      loss.backward();
+      std::vector<torch::Tensor> params = actor_->parameters();
+      for (auto& t : critic_->parameters()) params.push_back(t);
+      torch::nn::utils::clip_grad_norm_(params, p.max_grad_norm());
+      optimizer_->step();
+      sum_pl += policy_loss.item<double>();
+      sum_vl += value_loss.item<double>();
+      sum_bl += baseline_loss.item<double>();
+      sum_ent += entropy.item<double>();
+      ++batches;
+    }
+  }
+
+  // The normaliser learns from this rollout after the update, so the
+  // update saw the inputs exactly as the rollout did.
+  rows.clear();
+  for (int n = 0; n < N; ++n)
+    for (int i = 0; i < G; ++i)
+      if (active[static_cast<size_t>(n * G + i)]) rows.insert(rows.end(), obs.begin() + static_cast<long>((n * G + i) * D),
+                                                             obs.begin() + static_cast<long>((n * G + i + 1) * D));
+  normalizer_->update(rows.data(), static_cast<int>(rows.size() / static_cast<size_t>(D)));
+
+  steps_ += new_steps;
+  ++iteration_;
+  if (options_.self_play.snapshot_every() > 0 && iteration_ % options_.self_play.snapshot_every() == 0) snapshot();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  elapsed_ += secs;
+
+  const EpisodeStats st = env_.stats();
+  proto::TrainRecord rec;
+  rec.set_iteration(iteration_);
+  rec.set_steps(steps_);
+  rec.set_wall_s(wall_seconds());
+  rec.set_mean_return(st.episodes ? st.return_sum / st.episodes : 0.0);
+  rec.set_mean_length(st.episodes ? st.length_sum / st.episodes : 0.0);
+  rec.set_finish_rate(st.episodes ? static_cast<double>(st.finished) / st.episodes : 0.0);
+  rec.set_checkpoints(st.episodes ? st.checkpoints / st.episodes : 0.0);
+  rec.set_value_loss(batches ? sum_vl / batches : 0.0);
+  rec.set_baseline_loss(batches ? sum_bl / batches : 0.0);
+  rec.set_policy_loss(batches ? sum_pl / batches : 0.0);
+  rec.set_entropy(batches ? sum_ent / batches : 0.0);
+  rec.set_steps_per_s(secs > 0 ? static_cast<double>(new_steps) / secs : 0.0);
+  rec.set_rollout_s(std::chrono::duration<double>(rolled - start).count());
+  rec.set_update_s(secs - rec.rollout_s());
+  return rec;
+}
+
+void Trainer::snapshot() {
+  Snapshot snap;
+  const auto& p = options_.poca;
+  snap.actor = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(), p.init_last_logit_bias());
+  {
+    torch::NoGradGuard guard;
+    auto src = actor_->parameters();
+    auto dst = snap.actor->parameters();
+    for (size_t k = 0; k < src.size(); ++k) dst[k].copy_(src[k]);
+  }
+  snap.normalizer = std::make_unique<Normalizer>(*normalizer_);
+  pool_.push_back(std::move(snap));
+  if (pool_.size() > options_.self_play.pool()) pool_.erase(pool_.begin());
+}
+
+void Trainer::save(const std::string& path) const {
+  torch::serialize::OutputArchive a;
+  torch::serialize::OutputArchive actor, critic, optim;
+  actor_->save(actor);
+  critic_->save(critic);
+  optimizer_->save(optim);
+  a.write("actor", actor);
+  a.write("critic", critic);
+  a.write("optimizer", optim);
+  normalizer_->save(a, "normalizer");
+  a.write("counters", torch::tensor({static_cast<int64_t>(iteration_), static_cast<int64_t>(steps_)}, torch::kInt64));
+  a.write("wall", torch::tensor({wall_seconds()}, torch::kFloat64));
+  std::ostringstream rs;
+  rs << rng_;
+  const std::string r = rs.str();
+  a.write("rng", torch::tensor(std::vector<uint8_t>(r.begin(), r.end()), torch::kUInt8));
+  a.write("pool", torch::tensor({static_cast<int64_t>(pool_.size())}, torch::kInt64));
+  for (size_t k = 0; k < pool_.size(); ++k) {
+    torch::serialize::OutputArchive s;
+    pool_[k].actor->save(s);
+    a.write("pool" + std::to_string(k), s);
+    pool_[k].normalizer->save(a, "pool" + std::to_string(k) + ".normalizer");
+  }
+  const std::string tmp = path + ".tmp";
+  a.save_to(tmp);
+  std::filesystem::rename(tmp, path);
+}
+
+void Trainer::load(const std::string& path) {
+  torch::serialize::InputArchive a;
+  a.load_from(path);
+  torch::serialize::InputArchive actor, critic, optim;
+  a.read("actor", actor);
+  a.read("critic", critic);
+  a.read("optimizer", optim);
+  actor_->load(actor);
+  critic_->load(critic);
+  optimizer_->load(optim);
+  normalizer_->load(a, "normalizer");
+  torch::Tensor counters, wall, rng, pool;
+  a.read("counters", counters);
+  a.read("wall", wall);
+  a.read("rng", rng);
+  a.read("pool", pool);
+  iteration_ = static_cast<uint64_t>(counters[0].item<int64_t>());
+  steps_ = static_cast<uint64_t>(counters[1].item<int64_t>());
+  wall_before_ = wall[0].item<double>();
+  elapsed_ = 0.0;
+  rng = rng.contiguous();
+  std::istringstream rs(std::string(rng.data_ptr<uint8_t>(), rng.data_ptr<uint8_t>() + rng.numel()));
+  rs >> rng_;
+  pool_.clear();
+  const auto& p = options_.poca;
+  for (int64_t k = 0; k < pool[0].item<int64_t>(); ++k) {
+    Snapshot snap;
+    snap.actor = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(), p.init_last_logit_bias());
+    torch::serialize::InputArchive s;
+    a.read("pool" + std::to_string(k), s);
+    snap.actor->load(s);
+    snap.normalizer = std::make_unique<Normalizer>(obs_size_, p.normalizer_clip());
+    snap.normalizer->load(a, "pool" + std::to_string(k) + ".normalizer");
+    pool_.push_back(std::move(snap));
+  }
+}
+
+proto::Policy Trainer::export_policy() const {
+  proto::Policy out;
+  Actor actor = actor_;
+  export_actor(actor, *normalizer_, out);
+  return out;
+}
+
+std::vector<float> Trainer::state_vector() const {
+  std::vector<torch::Tensor> ts = actor_->parameters();
+  for (auto& t : critic_->parameters()) ts.push_back(t);
+  return flatten(ts);
+}
+
+}  // namespace pitwall::train::poca
