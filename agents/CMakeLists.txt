@@ -17,6 +17,9 @@ list(FILTER AGENT_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 add_library(pitwall_agents STATIC ${AGENT_SOURCES})
 target_compile_options(pitwall_agents PRIVATE ${PITWALL_WARNINGS})
 target_link_libraries(pitwall_agents PUBLIC pitwall_common)
+# Trained policies (mcts-rl, fixed-rl, e2e) are looked up here unless a param or
+# $PITWALL_POLICY_DIR says otherwise.
+target_compile_definitions(pitwall_agents PRIVATE PITWALL_POLICY_DIR="${PROJECT_SOURCE_DIR}/policies")
 foreach(lib mcts racing_game lq lq_game policy)
   if(TARGET pitwall_${lib})
     target_link_libraries(pitwall_agents PUBLIC pitwall_${lib})

@@ -55,6 +55,7 @@
 #include "agents/controller.h"
 #include "agents/lq_game/racing_lq.h"
 #include "agents/controllers/mcts_planner.h"
+#include "agents/controllers/racing_line_param.h"
 #include "common/raceline.h"
 
 namespace pitwall {
@@ -89,35 +90,11 @@ lq_game::Options game_options(ControllerContext& ctx) {
   return o;
 }
 
-RacingLine racing_line_for(ControllerContext& ctx) {
-  std::string path = ctx.params.text("raceline", "");
-  if (path.empty()) {
-    const std::string beside = racing_line_path(ctx.config.track());
-    if (std::filesystem::exists(beside)) path = beside;
-  }
-  if (!path.empty()) {
-    try {
-      RacingLine line = load_racing_line(path);
-      if (line.size() > 0 && std::abs(line.centre_length() - ctx.track.length()) > 1e-6 * ctx.track.length())
-        throw ConfigError("lqng: racing line " + path + " is for a track of length " +
-                          std::to_string(line.centre_length()) + ", not " + std::to_string(ctx.track.length()));
-      return line;
-    } catch (const std::runtime_error& e) {
-      throw ConfigError(std::string("lqng: ") + e.what());
-    }
-  }
-  spdlog::info("lqng: no racing line file for track {}; optimising one", ctx.track.name());
-  RacingLineOptions ro;
-  ro.kart_width = ctx.config.physics().width();
-  ro.physics = ctx.config.physics();
-  return optimise_racing_line(ctx.track, ro);
-}
-
 class LqngTracker : public Tracker {
  public:
   LqngTracker(ControllerContext& ctx, Mode mode)
       : track_(ctx.track), physics_(ctx.config.physics()), index_(ctx.kart_index), mode_(mode),
-        game_(game_options(ctx)), line_(racing_line_for(ctx)) {
+        game_(game_options(ctx)), line_(racing_line_for(ctx, "lqng")) {
     lookahead_base_ = ctx.params.number("lookahead_base", 2.5);
     lookahead_gain_ = ctx.params.number("lookahead_gain", 0.25);
     grip_margin_ = ctx.params.number("grip_margin", 0.85);

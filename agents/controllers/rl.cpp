@@ -1,0 +1,144 @@
+// mcts-rl, fixed-rl and e2e: the paper's MARL low-level controllers. The
+// actor trained by pitwall-train (tools/train/) runs here with Eigen
+// (agents/policy/mlp.h), on the observation it was trained on
+// (agents/policy/driver.h), every `decision_ticks` physics ticks; the
+// command is held in between.
+//
+//   mcts-rl   targets = the MCTS plan in force (agents/controllers/mcts_planner.h);
+//             before the first plan: the kart's lane at the racing line's speed
+//   fixed-rl  targets = the racing line (param `raceline`, default beside the track)
+//   e2e       targets = checkpoint centres: the policy sees only the track ahead
+//
+// Param `policy`: the policy file (default: $PITWALL_POLICY_DIR/<controller>.policy,
+// else policies/<controller>.policy in the source tree). Frames, decision
+// ticks and the kind of targets come from the training config stored in the
+// policy's provenance; a policy trained for other targets is refused.
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+
+#include "agents/controller.h"
+#include "agents/controllers/mcts_planner.h"
+#include "agents/controllers/racing_line_param.h"
+#include "agents/policy/driver.h"
+#include "agents/policy/mlp.h"
+#include "common/textproto.h"
+#include "proto/train.pb.h"
+
+#ifndef PITWALL_POLICY_DIR
+#define PITWALL_POLICY_DIR "policies"
+#endif
+
+namespace pitwall {
+namespace {
+
+std::string default_policy_path(const std::string& controller) {
+  const char* dir = std::getenv("PITWALL_POLICY_DIR");
+  return (std::filesystem::path(dir != nullptr && *dir != '\0' ? dir : PITWALL_POLICY_DIR) / (controller + ".policy")).string();
+}
+
+class RlTracker : public Tracker {
+ public:
+  RlTracker(ControllerContext& ctx, const std::string& name, proto::TrainConfig::Targets targets)
+      : track_(ctx.track), config_(ctx.config), index_(ctx.kart_index), targets_(targets) {
+    const std::string path = ctx.params.text("policy", default_policy_path(name));
+    proto::Policy policy;
+    try {
+      policy = load_policy_proto(path);
+      mlp_.emplace(Mlp::from_proto(policy));
+    } catch (const std::exception& e) {
+      throw ConfigError(name + ": policy " + path + ": " + e.what());
+    }
+    proto::TrainConfig train;
+    try {
+      parse_text(policy.provenance().config_text(), path + " (provenance)", train, false);
+    } catch (const std::exception& e) {
+      throw ConfigError(name + ": policy " + path + " has no readable training config: " + e.what());
+    }
+    if (train.targets() != targets)
+      throw ConfigError(name + ": policy " + path + " was trained with " + proto::TrainConfig::Targets_Name(train.targets()) +
+                        ", this controller gives " + proto::TrainConfig::Targets_Name(targets));
+    spec_.frames = static_cast<int>(train.frames());
+    spec_.decision_ticks = static_cast<int>(train.decision_ticks());
+    if (ctx.config.karts_size() > spec_.observation.karts)
+      throw ConfigError(name + ": the policy observes at most " + std::to_string(spec_.observation.karts) + " karts, the race has " +
+                        std::to_string(ctx.config.karts_size()));
+    if (mlp_->inputs() != spec_.inputs() || mlp_->outputs() != policy::kOutputs)
+      throw ConfigError(name + ": policy " + path + " has " + std::to_string(mlp_->inputs()) + " inputs and " +
+                        std::to_string(mlp_->outputs()) + " outputs, the observation needs " + std::to_string(spec_.inputs()) +
+                        " and " + std::to_string(policy::kOutputs));
+    if (targets != proto::TrainConfig::TARGETS_CENTRES) line_ = racing_line_for(ctx, name);
+    observer_.emplace(spec_);
+    spdlog::info("{}: policy {} ({} steps, git {})", name, path, policy.provenance().steps(), policy.provenance().git_revision());
+  }
+
+  Command control(const proto::WorldState& state, const proto::Plan* plan) override {
+    if (next_decision_ && state.tick() < *next_decision_) return held_;
+    next_decision_ = state.tick() + static_cast<uint64_t>(spec_.decision_ticks);
+    const auto& me = state.karts(index_);
+    const int k = spec_.observation.targets;
+    std::vector<Target> targets;
+    switch (targets_) {
+      case proto::TrainConfig::TARGETS_PLAN:
+        targets = policy::plan_targets(track_, plan, me, k, line_.speed_at(me.s()));
+        break;
+      case proto::TrainConfig::TARGETS_RACING_LINE:
+        targets = policy::raceline_targets(track_, line_, me, k);
+        break;
+      case proto::TrainConfig::TARGETS_CENTRES:
+        targets = policy::centre_targets(k, config_.physics().top_speed());
+        break;
+    }
+    const auto& x = observer_->push(track_, config_, state, index_, targets);
+    const auto& y = mlp_->forward(x);
+    const policy::Action a = policy::greedy_action(y.data());
+    policy::to_controls(a, held_.throttle, held_.steer);
+    return held_;
+  }
+
+ private:
+  static proto::Policy load_policy_proto(const std::string& path) {
+    proto::Policy p;
+    const std::string bytes = read_file(path);
+    if (!p.ParseFromString(bytes)) throw std::runtime_error("not a policy file");
+    return p;
+  }
+
+  const Track& track_;
+  const proto::RaceConfig& config_;
+  int index_;
+  proto::TrainConfig::Targets targets_;
+  policy::DriverSpec spec_;
+  std::optional<Mlp> mlp_;
+  std::optional<policy::Observer> observer_;
+  RacingLine line_;
+  std::optional<uint64_t> next_decision_;
+  Command held_;
+};
+
+const RegisterController reg_mcts_rl("mcts-rl", "MCTS tactical planner + MARL (MA-POCA) policy tracking its waypoints",
+                                     [](ControllerContext& ctx) {
+                                       Controller c;
+                                       c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-rl");
+                                       c.tracker = std::make_unique<RlTracker>(ctx, "mcts-rl", proto::TrainConfig::TARGETS_PLAN);
+                                       return c;
+                                     });
+
+const RegisterController reg_fixed_rl("fixed-rl", "MARL (MA-POCA) policy tracking the precomputed racing line",
+                                      [](ControllerContext& ctx) {
+                                        Controller c;
+                                        c.tracker = std::make_unique<RlTracker>(ctx, "fixed-rl", proto::TrainConfig::TARGETS_RACING_LINE);
+                                        return c;
+                                      });
+
+const RegisterController reg_e2e("e2e", "MARL (MA-POCA) policy end to end: sees only the checkpoints ahead",
+                                 [](ControllerContext& ctx) {
+                                   Controller c;
+                                   c.tracker = std::make_unique<RlTracker>(ctx, "e2e", proto::TrainConfig::TARGETS_CENTRES);
+                                   return c;
+                                 });
+
+}  // namespace
+}  // namespace pitwall
