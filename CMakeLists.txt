@@ -20,6 +20,9 @@ find_package(spdlog REQUIRED)
 find_package(doctest REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# Optional: libtorch (Debian libtorch-dev) for the trainer, tools/train/.
+# Found here so its imported targets are visible to the tests too.
+find_package(Torch CONFIG QUIET)
 
 # Warnings as errors on project code only (generated code is compiled without them).
 set(PITWALL_WARNINGS -Wall -Wextra -Werror)

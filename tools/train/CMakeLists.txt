@@ -8,7 +8,6 @@ add_library(pitwall_train STATIC racing_env.cpp rewards.cpp curves.cpp poca/retu
 target_compile_options(pitwall_train PRIVATE ${PITWALL_WARNINGS})
 target_link_libraries(pitwall_train PUBLIC pitwall_sim pitwall_policy pitwall_common)
 
-find_package(Torch CONFIG QUIET)
 if(Torch_FOUND)
   message(STATUS "libtorch ${Torch_VERSION} found: building pitwall-train")
   add_library(pitwall_poca STATIC poca/networks.cpp poca/trainer.cpp)

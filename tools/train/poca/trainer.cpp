@@ -31,6 +31,50 @@ std::vector<float> flatten(const std::vector<torch::Tensor>& ts) {
 
 }  // namespace
 
+Estimates estimate(CriticImpl& critic, const torch::Tensor& critic_obs, const torch::Tensor& actions, const torch::Tensor& mask,
+                   const std::vector<uint8_t>& active, const std::vector<float>& reward, int T, int E, double gamma, double lambda) {
+  const int64_t N = critic_obs.size(0);
+  const int G = static_cast<int>(critic_obs.size(1));
+  if (N != static_cast<int64_t>(T) * E || active.size() != static_cast<size_t>(N * G) || reward.size() != active.size())
+    throw std::invalid_argument("estimate: a rollout of T x E group-steps of G agents was expected");
+  Estimates est;
+  est.value.resize(static_cast<size_t>(N));
+  est.baseline.resize(static_cast<size_t>(N * G));
+  {
+    torch::NoGradGuard guard;
+    for (int64_t b = 0; b < N; b += 4096) {
+      const int64_t e = std::min<int64_t>(N, b + 4096);
+      auto v = critic.value(critic_obs.slice(0, b, e), mask.slice(0, b, e)).contiguous();
+      auto q = critic.baseline(critic_obs.slice(0, b, e), actions.slice(0, b, e), mask.slice(0, b, e)).contiguous();
+      for (int64_t k = b; k < e; ++k) {
+        est.value[static_cast<size_t>(k)] = v[k - b].item<float>();
+        for (int i = 0; i < G; ++i) est.baseline[static_cast<size_t>(k * G + i)] = q[k - b][i].item<float>();
+      }
+    }
+  }
+  est.returns.assign(static_cast<size_t>(N * G), 0.0f);
+  est.advantages.assign(static_cast<size_t>(N * G), 0.0f);
+  for (int e = 0; e < E; ++e) {
+    std::vector<uint8_t> act_e(static_cast<size_t>(T * G));
+    std::vector<double> rew_e(static_cast<size_t>(T * G)), val_e(static_cast<size_t>(T));
+    for (int t = 0; t < T; ++t) {
+      val_e[static_cast<size_t>(t)] = est.value[static_cast<size_t>(t * E + e)];
+      for (int i = 0; i < G; ++i) {
+        const size_t src = static_cast<size_t>((t * E + e) * G + i);
+        act_e[static_cast<size_t>(t * G + i)] = active[src];
+        rew_e[static_cast<size_t>(t * G + i)] = reward[src];
+      }
+    }
+    for (const auto& a : group_returns(T, G, act_e, rew_e, val_e, gamma, lambda))
+      for (size_t k = 0; k < a.steps.size(); ++k) {
+        const size_t at = static_cast<size_t>((a.steps[k] * E + e) * G + a.agent);
+        est.returns[at] = static_cast<float>(a.returns[k]);
+        est.advantages[at] = static_cast<float>(a.returns[k] - est.baseline[at]);
+      }
+  }
+  return est;
+}
+
 Trainer::Trainer(VecEnv& env, const TrainerOptions& options)
     : env_(env), options_(options), obs_size_(env.obs_size()), critic_size_(env.critic_obs_size()) {
   if (critic_size_ < 1 || critic_size_ > obs_size_) throw std::invalid_argument("critic_obs_size must be in [1, obs_size]");
@@ -154,40 +198,9 @@ proto::TrainRecord Trainer::iterate() {
   auto pedal_t = torch::tensor(pedal, torch::kInt64).view({N, G});
   auto logp_t = blob(logp, {N, G}).clone();
   auto acts_t = action_features(steer_t, pedal_t);
-  std::vector<double> value(static_cast<size_t>(N)), base(static_cast<size_t>(N * G));
-  {
-    torch::NoGradGuard guard;
-    for (int64_t b = 0; b < N; b += 4096) {
-      const int64_t e = std::min<int64_t>(N, b + 4096);
-      auto v = critic_->value(cobs_t.slice(0, b, e), mask_t.slice(0, b, e)).contiguous();
-      auto q = critic_->baseline(cobs_t.slice(0, b, e), acts_t.slice(0, b, e), mask_t.slice(0, b, e)).contiguous();
-      for (int64_t k = b; k < e; ++k) {
-        value[static_cast<size_t>(k)] = v[k - b].item<float>();
-        for (int i = 0; i < G; ++i) base[static_cast<size_t>(k * G + i)] = q[k - b][i].item<float>();
-      }
-    }
-  }
-  std::vector<float> ret(static_cast<size_t>(N * G), 0.0f), adv(static_cast<size_t>(N * G), 0.0f);
-  for (int e = 0; e < E; ++e) {
-    std::vector<uint8_t> act_e(static_cast<size_t>(T * G));
-    std::vector<double> rew_e(static_cast<size_t>(T * G)), val_e(static_cast<size_t>(T));
-    for (int t = 0; t < T; ++t) {
-      val_e[static_cast<size_t>(t)] = value[static_cast<size_t>(t * E + e)];
-      for (int i = 0; i < G; ++i) {
-        const size_t src = static_cast<size_t>((t * E + e) * G + i);
-        act_e[static_cast<size_t>(t * G + i)] = active[src];
-        rew_e[static_cast<size_t>(t * G + i)] = reward[src];
-      }
-    }
-    for (const auto& a : group_returns(T, G, act_e, rew_e, val_e, p.gamma(), p.lambda()))
-      for (size_t k = 0; k < a.steps.size(); ++k) {
-        const size_t at = static_cast<size_t>((a.steps[k] * E + e) * G + a.agent);
-        ret[at] = static_cast<float>(a.returns[k]);
-        adv[at] = static_cast<float>(a.returns[k] - base[at]);
-      }
-  }
-  auto ret_t = blob(ret, {N, G}).clone();
-  auto adv_t = blob(adv, {N, G}).clone();
+  Estimates est = estimate(*critic_, cobs_t, acts_t, mask_t, active, reward, T, E, p.gamma(), p.lambda());
+  auto ret_t = blob(est.returns, {N, G}).clone();
+  auto adv_t = blob(est.advantages, {N, G}).clone();
   std::vector<int64_t> samples;
   for (int n = 0; n < N; ++n)
     for (int i = 0; i < G; ++i)

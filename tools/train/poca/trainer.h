@@ -36,6 +36,19 @@ struct TrainerOptions {
   uint64_t max_steps = 8000000;  // learner decisions; the learning rate reaches 0 there
 };
 
+// The critic's estimates and POCA's learning targets for a rollout of T
+// steps of E envs: group-step n = t * E + e, agent slot n * G + i.
+// critic_obs [N, G, C] (normalised), actions [N, G, kActionFeatures], mask
+// [N, G]; active and reward per agent slot.
+struct Estimates {
+  std::vector<double> value;       // V per group-step (over its active agents)
+  std::vector<double> baseline;    // b per agent slot
+  std::vector<float> returns;      // G^lambda per active agent slot (0 elsewhere)
+  std::vector<float> advantages;   // G^lambda - b
+};
+Estimates estimate(CriticImpl& critic, const torch::Tensor& critic_obs, const torch::Tensor& actions, const torch::Tensor& mask,
+                   const std::vector<uint8_t>& active, const std::vector<float>& reward, int T, int E, double gamma, double lambda);
+
 class Trainer {
  public:
   Trainer(VecEnv& env, const TrainerOptions& options);

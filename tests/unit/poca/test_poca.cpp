@@ -1,0 +1,153 @@
+// MA-POCA on libtorch: the exported actor runs identically in Eigen, the
+// critic's sets (who is in V, who is in each baseline), hand-computed
+// advantages, learning a toy problem to near its optimum, exact resume.
+// libtorch first: its c10 logging header defines a CHECK macro (abort on
+// failure) that would otherwise silently replace doctest's.
+#include "tools/train/poca/trainer.h"
+#undef CHECK
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "agents/policy/mlp.h"
+#include "tests/unit/poca/toy_env.h"
+
+using namespace pitwall;
+using namespace pitwall::train;
+using namespace pitwall::train::poca;
+
+namespace {
+
+TrainerOptions toy_options() {
+  TrainerOptions o;
+  o.poca.set_hidden(64);
+  o.poca.set_layers(2);
+  o.poca.set_critic_hidden(32);
+  o.poca.set_batch_size(64);
+  o.poca.set_learning_rate(3e-3);
+  o.poca.set_init_log_std(-0.5);
+  o.self_play.set_snapshot_every(0);
+  o.seed = 11;
+  o.max_steps = 200000;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("the exported actor gives libtorch's outputs in Eigen (3 x 256 on 624 inputs, within 1e-5)") {
+  torch::manual_seed(3);
+  Actor actor(624, 256, 3, -0.5, 1.0);
+  Normalizer norm(624, 5.0);
+  std::mt19937 rng(5);
+  std::normal_distribution<float> g(0.5f, 2.0f);
+  std::vector<float> data(624 * 200);
+  for (auto& v : data) v = g(rng);
+  norm.update(data.data(), 200);
+  proto::Policy p;
+  export_actor(actor, norm, p);
+  CHECK(p.layers_size() == 4);
+  Mlp mlp = Mlp::from_proto(p);
+  REQUIRE(mlp.inputs() == 624);
+  REQUIRE(mlp.outputs() == 4);
+  double worst = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    Eigen::VectorXf x(624);
+    for (int j = 0; j < 624; ++j) x[j] = 3.0f * g(rng);  // some beyond the clip
+    torch::NoGradGuard guard;
+    auto y = actor->forward(norm.apply(torch::from_blob(x.data(), {1, 624}).clone())).contiguous();
+    const Eigen::VectorXf& e = mlp.forward(x);
+    for (int j = 0; j < 4; ++j) worst = std::max(worst, static_cast<double>(std::abs(e[j] - y[0][j].item<float>())));
+  }
+  CHECK(worst < 1e-5);
+}
+
+TEST_CASE("the critic's sets: V ignores inactive agents; a baseline ignores the agent's own action") {
+  torch::manual_seed(1);
+  Critic critic(4, 16);
+  torch::NoGradGuard guard;
+  auto obs = torch::randn({1, 2, 4});
+  auto acts = action_features(torch::tensor({{0.3f, -0.7f}}), torch::tensor({{2, 0}}, torch::kInt64));
+  auto both = torch::ones({1, 2});
+  auto only0 = torch::tensor({{1.0f, 0.0f}});
+  // V over agent 0 alone does not change with the inactive agent's observation.
+  auto obs2 = obs.clone();
+  obs2[0][1] = torch::randn({4});
+  CHECK(critic->value(obs, only0).item<float>() == critic->value(obs2, only0).item<float>());
+  CHECK(critic->value(obs, both).item<float>() != critic->value(obs2, both).item<float>());
+  // Agent 0's baseline: the same for any action of agent 0, not for agent 1's.
+  auto own = acts.clone();
+  own[0][0] = action_features(torch::tensor({-1.0f}), torch::tensor({1}, torch::kInt64))[0];
+  auto other = acts.clone();
+  other[0][1] = action_features(torch::tensor({1.0f}), torch::tensor({2}, torch::kInt64))[0];
+  const float b0 = critic->baseline(obs, acts, both)[0][0].item<float>();
+  CHECK(critic->baseline(obs, own, both)[0][0].item<float>() == b0);
+  CHECK(critic->baseline(obs, other, both)[0][0].item<float>() != b0);
+  // Once agent 1 has left the group, its action no longer matters to agent 0.
+  CHECK(critic->baseline(obs, other, only0)[0][0].item<float>() == critic->baseline(obs, acts, only0)[0][0].item<float>());
+}
+
+TEST_CASE("advantages by hand: 2 agents, 3 steps, one finishing early, a critic that always says 2") {
+  torch::manual_seed(1);
+  Critic critic(4, 8);
+  {
+    torch::NoGradGuard guard;
+    auto* last = critic->head->children().back()->as<torch::nn::LinearImpl>();
+    last->weight.zero_();
+    last->bias.fill_(2.0);
+  }
+  // T = 3, E = 1, G = 2; rewards A: 1, 2, 3; B: 4, 5 then B is done.
+  const std::vector<uint8_t> active{1, 1, 1, 1, 1, 0};
+  const std::vector<float> reward{1, 4, 2, 5, 3, 0};
+  std::vector<float> mask(active.begin(), active.end());
+  auto m = torch::from_blob(mask.data(), {3, 2}).clone();
+  const Estimates est = estimate(*critic, torch::randn({3, 2, 4}), torch::zeros({3, 2, kActionFeatures}), m, active, reward, 3, 1, 0.9, 0.5);
+  for (double v : est.value) CHECK(v == doctest::Approx(2.0));
+  // A: G2 = 3; G1 = 2 + 0.9 (0.5 * 2 + 0.5 * 3) = 4.25; G0 = 1 + 0.9 (0.5 * 2 + 0.5 * 4.25) = 3.8125
+  // B: G1 = 5 + 0.9 * 2 = 6.8 (bootstrapped from A's group value); G0 = 4 + 0.9 (0.5 * 2 + 0.5 * 6.8) = 7.96
+  const std::vector<float> returns{3.8125f, 7.96f, 4.25f, 6.8f, 3.0f, 0.0f};
+  for (size_t k = 0; k < returns.size(); ++k) {
+    CHECK(est.returns[k] == doctest::Approx(returns[k]));
+    CHECK(est.advantages[k] == doctest::Approx(active[k] ? returns[k] - 2.0 : 0.0));
+  }
+}
+
+TEST_CASE("on the toy problem the return rises to near its optimum within 60 iterations") {
+  test::ToyEnv env(16);
+  Trainer trainer(env, toy_options());
+  double first = trainer.iterate().mean_return(), last = 0.0;
+  for (int it = 1; it < 60; ++it) last = trainer.iterate().mean_return();
+  MESSAGE("toy return: first ", first, ", after 60 iterations ", last, " (optimum ", test::ToyEnv::kOptimum, ")");
+  CHECK(first < 0.75 * test::ToyEnv::kOptimum);
+  CHECK(last > 0.9 * test::ToyEnv::kOptimum);
+}
+
+TEST_CASE("resuming from a checkpoint continues bit for bit") {
+  const auto dir = std::filesystem::temp_directory_path() / ("pitwall-poca-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string ckpt = (dir / "checkpoint.pt").string();
+  auto opt = toy_options();
+  opt.self_play.set_snapshot_every(2);  // the snapshot pool is part of the state
+  std::vector<float> straight, resumed;
+  std::vector<double> straight_returns, resumed_returns;
+  {
+    test::ToyEnv env(8);
+    Trainer t(env, opt);
+    for (int i = 0; i < 3; ++i) t.iterate();
+    t.save(ckpt);
+    for (int i = 0; i < 3; ++i) straight_returns.push_back(t.iterate().mean_return());
+    straight = t.state_vector();
+  }
+  {
+    test::ToyEnv env(8);
+    Trainer t(env, opt);
+    t.load(ckpt);
+    CHECK(t.iteration() == 3);
+    for (int i = 0; i < 3; ++i) resumed_returns.push_back(t.iterate().mean_return());
+    resumed = t.state_vector();
+  }
+  std::filesystem::remove_all(dir);
+  CHECK(straight_returns == resumed_returns);
+  REQUIRE(straight.size() == resumed.size());
+  CHECK(straight == resumed);  // every parameter, bit for bit
+}

@@ -1,0 +1,113 @@
+// The training environment: deterministic per seed, observed exactly as the
+// agents observe, rewards that follow the race, absorbing and retired karts.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "agents/policy/driver.h"
+#include "tools/train/racing_env.h"
+
+using namespace pitwall;
+using namespace pitwall::train;
+
+namespace {
+
+proto::TrainConfig config(proto::TrainConfig::Targets targets, int envs = 2) {
+  proto::TrainConfig c;
+  c.set_targets(targets);
+  c.add_tracks("tracks/oval.track");
+  c.add_tracks("tracks/oval-large-cw.track");
+  c.set_envs(static_cast<uint32_t>(envs));
+  c.set_time_limit_s(40);
+  return c;
+}
+
+const std::vector<TrainingTrack>& tracks() {
+  static const auto t = load_training_tracks(config(proto::TrainConfig::TARGETS_PLAN), PITWALL_SOURCE_DIR);
+  return t;
+}
+
+std::vector<AgentAction> all(const VecEnv& env, bool learners, AgentAction a) {
+  return std::vector<AgentAction>(static_cast<size_t>(env.envs() * (learners ? env.learners() : env.opponents())), a);
+}
+
+}  // namespace
+
+TEST_CASE("the same seed gives the same episodes, whatever the thread count") {
+  auto c1 = config(proto::TrainConfig::TARGETS_PLAN, 3);
+  c1.set_threads(1);
+  auto c2 = c1;
+  c2.set_threads(2);
+  RacingEnv a(c1, tracks()), b(c2, tracks());
+  a.reset(42);
+  b.reset(42);
+  CHECK(a.obs == b.obs);
+  for (int k = 0; k < 50; ++k) {
+    const AgentAction act{static_cast<float>(std::sin(k * 0.3)), k % 3};
+    a.step(all(a, true, act), all(a, false, act));
+    b.step(all(b, true, act), all(b, false, act));
+  }
+  CHECK(a.obs == b.obs);
+  CHECK(a.reward == b.reward);
+  RacingEnv c(c1, tracks());
+  c.reset(43);
+  CHECK(c.obs != a.obs);
+}
+
+TEST_CASE("learners see exactly what an agent's observer sees") {
+  RacingEnv env(config(proto::TrainConfig::TARGETS_RACING_LINE, 1), tracks());
+  env.reset(7);
+  const auto& sim = env.race(0);
+  const auto& state = env.state(0);
+  const auto spec = driver_spec(config(proto::TrainConfig::TARGETS_RACING_LINE));
+  const TrainingTrack* tt = nullptr;
+  for (const auto& t : tracks())
+    if (&t.track == &sim.track()) tt = &t;
+  REQUIRE(tt != nullptr);
+  for (int i = 0; i < 2; ++i) {
+    policy::Observer obs(spec);
+    const auto& x = obs.push(sim.track(), sim.config(), state, i,
+                             policy::raceline_targets(sim.track(), tt->line, state.karts(i), spec.observation.targets));
+    REQUIRE(x.size() == env.obs_size());
+    const float* got = &env.obs[static_cast<size_t>(i * env.obs_size())];
+    CHECK(std::equal(x.data(), x.data() + x.size(), got));
+  }
+  CHECK(env.critic_obs_size() == 78);
+  CHECK(env.obs_size() == 78 * 8);
+}
+
+TEST_CASE("full throttle down the straight earns speed and checkpoint rewards") {
+  RacingEnv env(config(proto::TrainConfig::TARGETS_CENTRES, 1), tracks());
+  env.reset(3);
+  double total = 0.0, best = 0.0;
+  for (int k = 0; k < 80 && !env.all_over(); ++k) {  // 3.2 s: past the next checkpoint (10 m)
+    env.step(all(env, true, {0.0f, 2}), all(env, false, {0.0f, 2}));
+    total += env.reward[0];
+    best = std::max(best, static_cast<double>(env.reward[0]));
+  }
+  CHECK(env.state(0).karts(0).passed() >= 1);
+  CHECK(env.state(0).karts(0).speed() > 5.0);
+  CHECK(best > 5.0);  // a checkpoint step: base (>= 0.4 * 5) + time (~10 * 0.97)
+  CHECK(total > 10.0);
+}
+
+TEST_CASE("karts that never move retire after stuck_after_s and the episode ends") {
+  auto c = config(proto::TrainConfig::TARGETS_PLAN, 2);
+  c.set_stuck_after_s(2.0);
+  RacingEnv env(c, tracks());
+  env.reset(5);
+  int steps = 0;
+  while (!env.all_over() && steps < 1000) {
+    env.step(all(env, true, {0.0f, 0}), all(env, false, {0.0f, 0}));
+    ++steps;
+  }
+  // 2 s at 4 ticks of 0.01 s per decision: 50 decisions, and one more to notice.
+  CHECK(steps >= 50);
+  CHECK(steps <= 52);
+  CHECK(std::all_of(env.active.begin(), env.active.end(), [](uint8_t a) { return a == 0; }));
+  const EpisodeStats s = env.stats();
+  CHECK(s.episodes == 4);
+  CHECK(s.finished == 0);
+  CHECK(s.length_sum == doctest::Approx(4.0 * steps));
+}
