@@ -14,7 +14,9 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -67,13 +69,38 @@ int plot(const std::vector<std::string>& logs, const std::string& svg_path) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  // libtorch allocates and frees large buffers on every update: with glibc's
-  // default thresholds each one is an mmap/munmap pair and page faults (a
-  // 3 x 256 update measured 16 ms stock, 5.7 ms with these; docs/performance.md).
-  mallopt(M_MMAP_THRESHOLD, 1 << 30);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+// One PPO minibatch step of the real networks on random data, timed: what the
+// trainer needs from the machine (docs/performance.md, tools/bench-train.sh).
+int bench_update(int count, int torch_threads) {
+  torch::set_num_threads(torch_threads);
+  torch::manual_seed(1);
+  const int B = 256, G = 2, D = 624, C = 78;  // 512 agent samples of the 2v2 observation
+  train::poca::Actor actor(D, 256, 3, -0.5, 1.0);
+  train::poca::Critic critic(C, 128);
+  std::vector<torch::Tensor> params = actor->parameters();
+  for (auto& t : critic->parameters()) params.push_back(t);
+  torch::optim::Adam opt(params, torch::optim::AdamOptions(3e-4));
+  auto obs = torch::randn({B, G, D});
+  auto acts = train::poca::action_features(torch::randn({B, G}), torch::randint(0, 3, {B, G}, torch::kInt64));
+  auto mask = torch::ones({B, G});
+  std::vector<double> ms;
+  for (int i = 0; i < count + 5; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto out = actor->forward(obs.view({B * G, D}));
+    auto co = obs.slice(-1, 0, C);
+    auto loss = out.pow(2).mean() + critic->value(co, mask).pow(2).mean() + critic->baseline(co, acts, mask).pow(2).mean();
+    opt.zero_grad();
+    loss.backward();
+    opt.step();
+    if (i >= 5) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  std::printf("update (actor 3x256 on %d inputs + attention critic, %d samples): p50 %.2f ms, p90 %.2f ms over %d, torch threads %d\n", D,
+              B * G, ms[ms.size() / 2], ms[ms.size() * 9 / 10], count, torch_threads);
+  return 0;
+}
 
+int main(int argc, char** argv) {
   CLI::App app{"pitwall-train: MA-POCA training of a low-level racing policy"};
   std::string config_path, out_dir, log_level = "info", svg_path = "curves.svg";
   std::vector<std::string> plot_logs;
@@ -86,8 +113,21 @@ int main(int argc, char** argv) {
   app.add_option("--plot", plot_logs, "only plot these log.jsonl files")->expected(1, -1);
   app.add_option("--svg", svg_path, "with --plot: the SVG to write");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  int bench = 0, bench_threads = 1;
+  bool stock_malloc = false;
+  app.add_option("--bench-update", bench, "only time this many minibatch updates on random data");
+  app.add_option("--bench-threads", bench_threads, "with --bench-update: libtorch threads");
+  app.add_flag("--stock-malloc", stock_malloc, "keep glibc's malloc thresholds (for comparison)");
   CLI11_PARSE(app, argc, argv);
+  // libtorch allocates and frees large buffers on every update: with glibc's
+  // default thresholds each one is an mmap/munmap pair plus page faults
+  // (docs/performance.md has the measured difference).
+  if (!stock_malloc) {
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  }
   init_logging("train", log_level);
+  if (bench > 0) return bench_update(bench, bench_threads);
   try {
     if (!plot_logs.empty()) return plot(plot_logs, svg_path);
     if (config_path.empty() || out_dir.empty()) throw ConfigError("--config and --out are required (or --plot)");

@@ -1,0 +1,97 @@
+// The MARL controllers (agents/controllers/rl.cpp): they refuse policies
+// that do not fit, hold their command between decisions, and the committed
+// policies drive headless races (RaceSim through the agent's ControlLoop).
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "agents/control_loop.h"
+#include "agents/controller.h"
+#include "agents/policy/driver.h"
+#include "common/config.h"
+#include "proto/policy.pb.h"
+#include "server/race_sim.h"
+
+using namespace pitwall;
+
+namespace {
+
+std::string source(const std::string& rel) { return std::string(PITWALL_SOURCE_DIR) + "/" + rel; }
+
+proto::RaceConfig race(const std::string& controller, const std::string& policy, int karts = 1) {
+  proto::RaceConfig c;
+  c.set_track(source("tracks/complex.track"));
+  c.set_laps(1);
+  c.set_time_limit_s(60);
+  c.set_mode(proto::MODE_LOCKSTEP);
+  for (int i = 0; i < karts; ++i) {
+    auto* k = c.add_karts();
+    k->set_id(static_cast<uint32_t>(i + 1));
+    k->set_team(static_cast<uint32_t>(i % 2 + 1));
+    k->set_controller(controller);
+    if (!policy.empty()) (*k->mutable_params())["policy"] = policy;
+  }
+  return c;
+}
+
+// A one-layer policy of the right shape: steer = input 0 (own speed / v_max),
+// pedal logits favour throttle; trained "for" `targets`.
+std::string write_policy(const std::string& name, const std::string& targets, int inputs) {
+  proto::Policy p;
+  p.set_name(name);
+  auto* l = p.add_layers();
+  l->set_inputs(static_cast<uint32_t>(inputs));
+  l->set_outputs(4);
+  for (int o = 0; o < 4; ++o)
+    for (int i = 0; i < inputs; ++i) l->add_weights(o == 0 && i == 0 ? 1.0f : 0.0f);
+  for (float b : {0.0f, 0.0f, 0.0f, 1.0f}) l->add_bias(b);
+  p.mutable_provenance()->set_config_text("targets: " + targets + "\nframes: 8\ndecision_ticks: 4\n");
+  const auto path = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".policy");
+  std::ofstream(path, std::ios::binary) << p.SerializeAsString();
+  return path.string();
+}
+
+}  // namespace
+
+TEST_CASE("a policy trained for other targets, of the wrong shape, or missing is refused with the reason") {
+  const Track track = Track::load(source("tracks/complex.track"));
+  const std::string centres = write_policy("centres", "TARGETS_CENTRES", 624);
+  auto c = race("fixed-rl", centres);
+  CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("TARGETS_CENTRES"), ConfigError);
+  const std::string small = write_policy("small", "TARGETS_CENTRES", 78);
+  c = race("e2e", small);
+  CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("78 inputs"), ConfigError);
+  c = race("e2e", "/nonexistent/e2e.policy");
+  CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("/nonexistent/e2e.policy"), ConfigError);
+  c = race("e2e", centres, 5);
+  CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("at most 4 karts"), ConfigError);
+  c = race("e2e", centres);
+  CHECK_NOTHROW(make_controller(track, c, 0));
+  std::filesystem::remove(centres);
+  std::filesystem::remove(small);
+}
+
+TEST_CASE("the command is decided every decision_ticks ticks and held in between") {
+  const Track track = Track::load(source("tracks/complex.track"));
+  const std::string path = write_policy("hold", "TARGETS_CENTRES", 624);
+  const auto c = race("e2e", path);
+  Controller ctl = make_controller(track, c, 0);
+  sim::RaceSim sim(track, c);
+  proto::WorldState s;
+  sim.fill_state(s);
+  const Command first = ctl.tracker->control(s, nullptr);
+  CHECK(first.throttle == 1.0);  // the throttle logit wins
+  CHECK(first.steer == doctest::Approx(0.0));  // standing still: steer = speed / v_max = 0
+  sim.set_control(0, {1.0, 0.0});
+  for (int t = 0; t < 2; ++t) sim.step();
+  sim.fill_state(s);  // tick 2: still the first decision's command
+  CHECK(ctl.tracker->control(s, nullptr).steer == first.steer);
+  for (int t = 0; t < 2; ++t) sim.step();
+  sim.fill_state(s);  // tick 4: a new decision, now moving
+  REQUIRE(s.karts(0).speed() > 0.0);
+  CHECK(ctl.tracker->control(s, nullptr).steer == doctest::Approx(s.karts(0).speed() / 15.0).epsilon(1e-4));
+  std::filesystem::remove(path);
+}

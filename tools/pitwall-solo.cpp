@@ -1,0 +1,107 @@
+// pitwall-solo: one controller alone on a track, over many seeds - can it
+// finish? Each seed is a real race (server + one agent process over DDS,
+// lockstep); the seed drives the race (and so the planners) and the kart's
+// initial tyre wear, drawn from U(--wear-min, --wear-max), so that
+// deterministic controllers meet different grip too.
+//
+//   pitwall-solo --controller fixed-rl --track tracks/complex.track --laps 3 --seeds 20 --out out/solo/fixed-rl
+//
+// Prints one line per seed and "finished k of n"; writes OUT/solo.md and
+// each race's folder (results.json, race.svg, logs).
+#include <google/protobuf/text_format.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "common/log.h"
+#include "proto/config.pb.h"
+#include "tools/lib/launch.h"
+
+using namespace pitwall;
+namespace fs = std::filesystem;
+
+int main(int argc, char** argv) {
+  CLI::App app{"pitwall-solo: a controller alone on a track, over many seeds"};
+  std::string controller, track, out = "out/solo", log_level = "warn";
+  std::vector<std::string> params;
+  int laps = 3, seeds = 20, first_seed = 1, domain = 160;
+  double time_limit = 150.0, wear_min = 0.0, wear_max = 0.6;
+  app.add_option("--controller", controller, "controller name")->required();
+  app.add_option("--param", params, "controller parameter key=value (repeatable)");
+  app.add_option("--track", track, "track file")->required();
+  app.add_option("--laps", laps, "laps");
+  app.add_option("--time-limit", time_limit, "race time limit, s");
+  app.add_option("--seeds", seeds, "number of seeds");
+  app.add_option("--first-seed", first_seed, "first seed");
+  app.add_option("--wear-min", wear_min, "initial tyre wear range, low");
+  app.add_option("--wear-max", wear_max, "initial tyre wear range, high");
+  app.add_option("--domain", domain, "DDS domain id of the races")->check(CLI::Range(0, 232));
+  app.add_option("--out", out, "output folder");
+  app.add_option("--log-level", log_level, "log level of the children");
+  CLI11_PARSE(app, argc, argv);
+  init_logging("solo", "info");
+  fs::create_directories(out);
+  int finished = 0;
+  std::ostringstream md;
+  md << "# " << controller << " alone on " << fs::path(track).stem().string() << ", " << laps << " laps, " << seeds << " seeds\n\n"
+     << "Command: `pitwall-solo --controller " << controller << " --track " << track << " --laps " << laps << " --seeds " << seeds
+     << "`\n\n| seed | initial wear | finished | time (s) | checkpoints | wall contacts |\n|---|---|---|---|---|---|\n";
+  for (int s = first_seed; s < first_seed + seeds; ++s) {
+    std::mt19937_64 rng(static_cast<uint64_t>(s));
+    const double wear = std::uniform_real_distribution<double>(wear_min, wear_max)(rng);
+    proto::RaceConfig c;
+    c.set_name(controller + " solo seed " + std::to_string(s));
+    c.set_track(fs::absolute(track).string());
+    c.set_laps(static_cast<uint32_t>(laps));
+    c.set_time_limit_s(time_limit);
+    c.set_seed(static_cast<uint64_t>(s));
+    c.set_mode(proto::MODE_LOCKSTEP);
+    c.mutable_transport()->set_domain(static_cast<uint32_t>(domain));
+    c.mutable_physics()->set_initial_wear(wear);
+    auto* k = c.add_karts();
+    k->set_id(1);
+    k->set_team(1);
+    k->set_controller(controller);
+    k->set_name(controller);
+    for (const auto& kv : params) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) {
+        spdlog::error("--param {}: expected key=value", kv);
+        return 2;
+      }
+      (*k->mutable_params())[kv.substr(0, eq)] = kv.substr(eq + 1);
+    }
+    const std::string dir = (fs::path(out) / ("seed-" + std::to_string(s))).string();
+    fs::create_directories(dir);
+    const std::string cfg = (fs::path(dir) / "race.race").string();
+    std::string text;
+    google::protobuf::TextFormat::PrintToString(c, &text);
+    std::ofstream(cfg) << text;
+    LaunchOptions lo;
+    lo.config_path = cfg;
+    lo.out_dir = dir;
+    lo.log_level = log_level;
+    const LaunchResult r = launch_race(lo);
+    if (!r.ok || r.results.karts_size() != 1) {
+      spdlog::error("seed {}: {}", s, r.error.empty() ? "no result" : r.error);
+      md << "| " << s << " | " << wear << " | race failed: " << r.error << " | | | |\n";
+      continue;
+    }
+    const auto& kr = r.results.karts(0);
+    finished += kr.finished() ? 1 : 0;
+    spdlog::info("seed {:2} wear {:.2f}: {} {:.2f} s, {} checkpoints, {} wall contacts", s, wear, kr.finished() ? "finished" : "DNF     ",
+                 kr.finished() ? kr.finish_time() : r.results.race_time(), kr.checkpoints(), kr.track_limits());
+    char line[256];
+    std::snprintf(line, sizeof line, "| %d | %.2f | %s | %.2f | %u | %u |\n", s, wear, kr.finished() ? "yes" : "no",
+                  kr.finished() ? kr.finish_time() : r.results.race_time(), kr.checkpoints(), kr.track_limits());
+    md << line;
+  }
+  md << "\n**Finished " << finished << " of " << seeds << ".**\n";
+  std::ofstream(fs::path(out) / "solo.md") << md.str();
+  spdlog::info("{}: finished {} of {} ({}/solo.md)", controller, finished, seeds, out);
+  return finished == seeds ? 0 : 1;
+}
