@@ -5,7 +5,9 @@
 // command is held in between.
 //
 //   mcts-rl   targets = the MCTS plan in force (agents/controllers/mcts_planner.h);
-//             before the first plan: the kart's lane at the racing line's speed
+//             before the first plan: the kart's lane at the racing line's speed;
+//             made drivable (policy::make_drivable, param min_lane_radius, 5 m:
+//             no lane tighter than that in a corner, speed within its grip)
 //   fixed-rl  targets = the racing line (param `raceline`, default beside the track)
 //   e2e       targets = checkpoint centres: the policy sees only the track ahead
 //
@@ -70,6 +72,7 @@ class RlTracker : public Tracker {
                         std::to_string(mlp_->outputs()) + " outputs, the observation needs " + std::to_string(spec_.inputs()) +
                         " and " + std::to_string(policy::kOutputs));
     if (targets != proto::TrainConfig::TARGETS_CENTRES) line_ = racing_line_for(ctx, name);
+    if (targets == proto::TrainConfig::TARGETS_PLAN) min_lane_radius_ = ctx.params.number("min_lane_radius", 5.0);
     observer_.emplace(spec_);
     spdlog::info("{}: policy {} ({} steps, git {})", name, path, policy.provenance().steps(), policy.provenance().git_revision());
   }
@@ -83,6 +86,7 @@ class RlTracker : public Tracker {
     switch (targets_) {
       case proto::TrainConfig::TARGETS_PLAN:
         targets = policy::plan_targets(track_, plan, me, k, line_.speed_at(me.s()));
+        if (min_lane_radius_ > 0.0) policy::make_drivable(track_, me, me.lateral_limit(), min_lane_radius_, targets);
         break;
       case proto::TrainConfig::TARGETS_RACING_LINE:
         targets = policy::raceline_targets(track_, line_, me, k);
@@ -114,6 +118,7 @@ class RlTracker : public Tracker {
   std::optional<Mlp> mlp_;
   std::optional<policy::Observer> observer_;
   RacingLine line_;
+  double min_lane_radius_ = 0.0;
   std::optional<uint64_t> next_decision_;
   Command held_;
 };
