@@ -384,6 +384,22 @@ TEST_CASE("large ovals") {
   }
 }
 
+TEST_CASE("small ovals: sharp corners of inside radius 2 m (training)") {
+  for (const char* name : {"oval-small", "oval-small-cw"}) {
+    CAPTURE(name);
+    const Track t = load(name);
+    CHECK(t.length() == doctest::Approx(120.0 + 14.0 * kPi));  // 2*40 + 2*20 + 4 * 7 pi/2
+    REQUIRE(t.num_checkpoints() == 20);                          // 4+2+4+2 straight + 8 curve
+    int straight = 0;
+    for (const auto& cp : t.checkpoints()) straight += cp.type == SectionType::Straight;
+    CHECK(straight == 12);
+    CHECK(t.checkpoint(4).s == doctest::Approx(40.0));
+    CHECK(t.checkpoint(4).radius == doctest::Approx(7.0));
+    // The inside wall turns at 2 m: the inner lane's radius is 7 - 3.5.
+    CHECK(t.checkpoint(4).lane_radius.front() + t.checkpoint(4).lane_radius.back() == doctest::Approx(14.0));
+  }
+}
+
 TEST_CASE("complex: the paper's checkpoint counts and a closed clockwise loop") {
   const Track t = load("complex");
   CHECK(t.name() == "complex");
