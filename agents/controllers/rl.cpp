@@ -11,12 +11,20 @@
 //   fixed-rl  targets = the racing line (param `raceline`, default beside the track)
 //   e2e       targets = checkpoint centres: the policy sees only the track ahead
 //
+// Recovery (params stuck_s 1.0, recover_s 1.0; stuck_s 0 turns it off): a
+// kart slower than 0.5 m/s for stuck_s of race time - wedged against a wall
+// or a kart, which the ovals rarely taught - reverses for recover_s with the
+// steer that turns its nose back towards the track's direction, then hands
+// back to the policy. A reflex beside the policy, not part of it: the
+// committed evaluations say how often it fired (the agent logs it).
+//
 // Param `policy`: the policy file (default: $PITWALL_POLICY_DIR/<controller>.policy,
 // else policies/<controller>.policy in the source tree). Frames, decision
 // ticks and the kind of targets come from the training config stored in the
 // policy's provenance; a policy trained for other targets is refused.
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
@@ -74,10 +82,26 @@ class RlTracker : public Tracker {
     if (targets != proto::TrainConfig::TARGETS_CENTRES) line_ = racing_line_for(ctx, name);
     if (targets == proto::TrainConfig::TARGETS_PLAN) min_lane_radius_ = ctx.params.number("min_lane_radius", 5.0);
     observer_.emplace(spec_);
+    stuck_s_ = ctx.params.number("stuck_s", 1.0);
+    recover_s_ = ctx.params.number("recover_s", 1.0);
     spdlog::info("{}: policy {} ({} steps, git {})", name, path, policy.provenance().steps(), policy.provenance().git_revision());
   }
 
   Command control(const proto::WorldState& state, const proto::Plan* plan) override {
+    const auto& ego = state.karts(index_);
+    if (stuck_s_ > 0.0 && !ego.finished()) {
+      if (state.time() < recover_until_) return recovering(ego);
+      if (std::abs(ego.speed()) >= 0.5) slow_since_ = state.time();
+      if (state.time() - slow_since_ >= stuck_s_) {
+        recover_until_ = state.time() + recover_s_;
+        slow_since_ = recover_until_;
+        ++recoveries_;
+        spdlog::info("kart {}: stuck at {:.1f} s (checkpoint {}): reversing for {:.1f} s (recovery {})", ego.kart(), state.time(),
+                     ego.checkpoint(), recover_s_, recoveries_);
+        next_decision_.reset();
+        return recovering(ego);
+      }
+    }
     if (next_decision_ && state.tick() < *next_decision_) return held_;
     next_decision_ = state.tick() + static_cast<uint64_t>(spec_.decision_ticks);
     const auto& me = state.karts(index_);
@@ -103,6 +127,13 @@ class RlTracker : public Tracker {
   }
 
  private:
+  // Reverse, steering so that the nose turns towards the track's direction
+  // (in reverse a left steer turns the nose right).
+  Command recovering(const proto::KartState& ego) const {
+    const double err = std::remainder(track_.heading(ego.s()) - ego.heading(), 2.0 * 3.141592653589793);
+    return Command{-1.0, err > 0.0 ? -1.0 : 1.0};
+  }
+
   static proto::Policy load_policy_proto(const std::string& path) {
     proto::Policy p;
     const std::string bytes = read_file(path);
@@ -119,6 +150,8 @@ class RlTracker : public Tracker {
   std::optional<policy::Observer> observer_;
   RacingLine line_;
   double min_lane_radius_ = 0.0;
+  double stuck_s_ = 1.0, recover_s_ = 1.0, slow_since_ = 0.0, recover_until_ = -1.0;
+  int recoveries_ = 0;
   std::optional<uint64_t> next_decision_;
   Command held_;
 };

@@ -95,3 +95,28 @@ TEST_CASE("the command is decided every decision_ticks ticks and held in between
   CHECK(ctl.tracker->control(s, nullptr).steer == doctest::Approx(s.karts(0).speed() / 15.0).epsilon(1e-4));
   std::filesystem::remove(path);
 }
+
+TEST_CASE("a kart stuck for stuck_s reverses for recover_s, then the policy drives again") {
+  const Track track = Track::load(source("tracks/complex.track"));
+  const std::string path = write_policy("stuck", "TARGETS_CENTRES", 624);
+  const auto c = race("e2e", path);
+  Controller ctl = make_controller(track, c, 0);
+  sim::RaceSim sim(track, c);
+  proto::WorldState s;
+  sim.fill_state(s);  // standing still on the grid, facing along the track
+  auto at = [&](double t) {
+    s.set_time(t);
+    s.set_tick(static_cast<uint64_t>(t * 100.0));
+    return ctl.tracker->control(s, nullptr);
+  };
+  CHECK(at(0.0).throttle == 1.0);
+  CHECK(at(0.98).throttle == 1.0);  // slow for less than 1 s: still the policy
+  const Command back = at(1.02);   // slow for 1 s: reverse
+  CHECK(back.throttle == -1.0);
+  CHECK(std::abs(back.steer) == 1.0);
+  CHECK(at(1.9).throttle == -1.0);  // for recover_s = 1 s
+  CHECK(at(2.1).throttle == 1.0);   // then the policy again, with a fresh stuck timer
+  CHECK(at(3.0).throttle == 1.0);
+  CHECK(at(3.1).throttle == -1.0);  // 1 s after the recovery ended: stuck again
+  std::filesystem::remove(path);
+}
