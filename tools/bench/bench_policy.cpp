@@ -5,7 +5,11 @@
 #include <cstdio>
 #include <random>
 
+#include <filesystem>
+
+#include "agents/controller.h"
 #include "agents/policy/mlp.h"
+#include "server/race_sim.h"
 #include "tools/bench/bench.h"
 
 namespace pitwall::bench {
@@ -48,6 +52,43 @@ int bench_policy(const Args& a) {
     for (double v : t) mean += v / n;
     std::nth_element(t.begin(), t.begin() + n / 2, t.end());
     std::printf("  624 -> 3 x %-3d -> 3      %10.2f %10.2f   (checksum %.3f)\n", hidden, t[static_cast<size_t>(n / 2)], mean, sink);
+  }
+  // The committed policies as the agents run them: one decision of the
+  // tracker = the observation (9 rays, 3 other karts, 5 targets) + the
+  // forward pass, in a 2v2 race on the complex track.
+  const std::string dir = std::string(PITWALL_SOURCE_DIR) + "/policies";
+  const Track track = Track::load(std::string(PITWALL_SOURCE_DIR) + "/tracks/complex.track");
+  std::printf("  %-22s %10s %10s   (a tracker decision: observation + forward pass)\n", "trained policy", "p50 us", "mean us");
+  for (const std::string name : {"mcts-rl", "fixed-rl", "e2e"}) {
+    const std::string path = dir + "/" + name + ".policy";
+    if (!std::filesystem::exists(path)) continue;
+    proto::RaceConfig c;
+    c.set_track(std::string(PITWALL_SOURCE_DIR) + "/tracks/complex.track");
+    c.set_mode(proto::MODE_LOCKSTEP);
+    for (int i = 0; i < 4; ++i) {
+      auto* k = c.add_karts();
+      k->set_id(static_cast<uint32_t>(i + 1));
+      k->set_team(static_cast<uint32_t>(i % 2 + 1));
+      k->set_controller(i == 0 ? name : "lane-follower");
+      if (i == 0) (*k->mutable_params())["policy"] = path;
+    }
+    Controller ctl = make_controller(track, c, 0);
+    sim::RaceSim sim(track, c);
+    proto::WorldState state;
+    sim.fill_state(state);
+    const int n = a.quick ? 2000 : 20000;
+    std::vector<double> t(static_cast<size_t>(n));
+    double sink = 0;
+    for (int i = 0; i < n; ++i) {
+      state.set_tick(static_cast<uint64_t>(i) * 1000);  // always a decision tick
+      const auto t0 = std::chrono::steady_clock::now();
+      sink += ctl.tracker->control(state, nullptr).steer;
+      t[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    }
+    double mean = 0;
+    for (double v : t) mean += v / n;
+    std::nth_element(t.begin(), t.begin() + n / 2, t.end());
+    std::printf("  %-22s %10.2f %10.2f   (checksum %.3f)\n", name.c_str(), t[static_cast<size_t>(n / 2)], mean, sink);
   }
   return 0;
 }

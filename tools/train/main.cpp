@@ -4,6 +4,7 @@
 //   pitwall-train --config configs/train-fixed-rl.train --out runs/fixed-rl
 //   pitwall-train --config ... --out runs/fixed-rl --resume      # continue a run
 //   pitwall-train --plot runs/a/log.jsonl runs/b/log.jsonl --svg curves.svg
+//   pitwall-train --describe policies/*.policy                   # provenance table
 //
 // The output folder holds checkpoint.pt (every checkpoint_every iterations
 // and at the end, or on SIGINT/SIGTERM after the current iteration),
@@ -59,6 +60,22 @@ void write_atomic(const std::string& path, const std::string& data) {
   fs::rename(tmp, path);
 }
 
+// A markdown table of policy files' provenance.
+int describe(const std::vector<std::string>& files) {
+  std::printf("| policy | layers | trained steps | seed | git revision | trainer |\n|---|---|---:|---:|---|---|\n");
+  for (const auto& f : files) {
+    proto::Policy p;
+    if (!p.ParseFromString(pitwall::read_file(f))) throw std::runtime_error(f + ": not a policy file");
+    std::string layers;
+    for (const auto& l : p.layers()) layers += (layers.empty() ? std::to_string(l.inputs()) : std::string()) + " -> " + std::to_string(l.outputs());
+    const auto& v = p.provenance();
+    std::printf("| %s (`%s`) | %s | %llu | %llu | %s | %s |\n", p.name().c_str(), fs::path(f).filename().c_str(), layers.c_str(),
+                static_cast<unsigned long long>(v.steps()), static_cast<unsigned long long>(v.seed()), v.git_revision().c_str(),
+                v.trainer().c_str());
+  }
+  return 0;
+}
+
 int plot(const std::vector<std::string>& logs, const std::string& svg_path) {
   std::vector<train::Run> runs;
   for (const auto& l : logs) runs.push_back({fs::path(l).parent_path().filename().string(), train::read_log(l)});
@@ -112,6 +129,8 @@ int main(int argc, char** argv) {
   app.add_option("--iterations", iterations, "stop after this many iterations of this invocation (default: until max_steps)");
   app.add_option("--plot", plot_logs, "only plot these log.jsonl files")->expected(1, -1);
   app.add_option("--svg", svg_path, "with --plot: the SVG to write");
+  std::vector<std::string> describe_files;
+  app.add_option("--describe", describe_files, "only print the provenance of these policy files (markdown)")->expected(1, -1);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
   int bench = 0, bench_threads = 1;
   bool stock_malloc = false;
@@ -130,6 +149,7 @@ int main(int argc, char** argv) {
   if (bench > 0) return bench_update(bench, bench_threads);
   try {
     if (!plot_logs.empty()) return plot(plot_logs, svg_path);
+    if (!describe_files.empty()) return describe(describe_files);
     if (config_path.empty() || out_dir.empty()) throw ConfigError("--config and --out are required (or --plot)");
     proto::TrainConfig config;
     parse_text_file(config_path, config);
@@ -168,8 +188,10 @@ int main(int argc, char** argv) {
     } else {
       write_atomic(log_path, "");
     }
+    // The code that trains is the code this process started with.
+    const std::string revision = git_revision();
     spdlog::info("training {}: {} envs, {} inputs, up to {} steps, git {}", config.name(), env.envs(), env.obs_size(), config.max_steps(),
-                 git_revision());
+                 revision);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
@@ -182,7 +204,7 @@ int main(int argc, char** argv) {
       prov->set_config_text(config_text);
       prov->set_seed(config.seed());
       prov->set_steps(trainer.steps());
-      prov->set_git_revision(git_revision());
+      prov->set_git_revision(revision);
       prov->set_trainer("pitwall-train MA-POCA, libtorch " TORCH_VERSION);
       write_atomic(policy_path, policy.SerializeAsString());
       write_atomic(curves_path, train::curves_svg({{config.name(), train::read_log(log_path)}}));
