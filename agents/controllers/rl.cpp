@@ -6,8 +6,9 @@
 //
 //   mcts-rl   targets = the MCTS plan in force (agents/controllers/mcts_planner.h);
 //             before the first plan: the kart's lane at the racing line's speed;
-//             made drivable (policy::make_drivable, param min_lane_radius, 5 m:
-//             no lane tighter than that in a corner, speed within its grip)
+//             made drivable (policy::make_drivable, param min_lane_radius, 12 m:
+//             no lane tighter than that in a corner, speed within its grip;
+//             chosen by solo trials on the complex track, docs/training.md)
 //   fixed-rl  targets = the racing line (param `raceline`, default beside the track)
 //   e2e       targets = checkpoint centres: the policy sees only the track ahead
 //
@@ -80,7 +81,7 @@ class RlTracker : public Tracker {
                         std::to_string(mlp_->outputs()) + " outputs, the observation needs " + std::to_string(spec_.inputs()) +
                         " and " + std::to_string(policy::kOutputs));
     if (targets != proto::TrainConfig::TARGETS_CENTRES) line_ = racing_line_for(ctx, name);
-    if (targets == proto::TrainConfig::TARGETS_PLAN) min_lane_radius_ = ctx.params.number("min_lane_radius", 5.0);
+    if (targets == proto::TrainConfig::TARGETS_PLAN) min_lane_radius_ = ctx.params.number("min_lane_radius", 12.0);
     observer_.emplace(spec_);
     stuck_s_ = ctx.params.number("stuck_s", 1.0);
     recover_s_ = ctx.params.number("recover_s", 1.0);

@@ -58,8 +58,7 @@ std::vector<Target> plan_targets(const Track& track, const proto::Plan* plan, co
 // would turn tighter than `min_radius` (the sections before and after its
 // checkpoint) moves out to the nearest lane that does not, or the outermost;
 // its speed is capped at the grip limit sqrt(a_lat r) of the lane it ends
-// on. The policy trained on ovals never saw a lane that tight (the complex
-// track's radius-1 corners); on the ovals this changes nothing.
+// on. mcts-rl uses 12 m (docs/training.md says how it was chosen).
 void make_drivable(const Track& track, const proto::KartState& me, double a_lat, double min_radius, std::vector<Target>& targets);
 
 std::vector<Target> raceline_targets(const Track& track, const RacingLine& line, const proto::KartState& me, int count);

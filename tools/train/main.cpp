@@ -11,6 +11,7 @@
 // log.jsonl (one proto::TrainRecord per iteration), <name>.policy (the
 // exported actor with its provenance) and curves.svg.
 #include <google/protobuf/util/json_util.h>
+#include <dlfcn.h>
 #include <malloc.h>
 #include <spdlog/spdlog.h>
 
@@ -90,6 +91,7 @@ int plot(const std::vector<std::string>& logs, const std::string& svg_path) {
 // trainer needs from the machine (docs/performance.md, tools/bench-train.sh).
 int bench_update(int count, int torch_threads) {
   torch::set_num_threads(torch_threads);
+  if (auto* set_blas_threads = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set_blas_threads(torch_threads);
   torch::manual_seed(1);
   const int B = 256, G = 2, D = 624, C = 78;  // 512 agent samples of the 2v2 observation
   train::poca::Actor actor(D, 256, 3, -0.5, 1.0);
@@ -112,7 +114,7 @@ int bench_update(int count, int torch_threads) {
     if (i >= 5) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(ms.begin(), ms.end());
-  std::printf("update (actor 3x256 on %d inputs + attention critic, %d samples): p50 %.2f ms, p90 %.2f ms over %d, torch threads %d\n", D,
+  std::printf("update (actor 3x256 on %d inputs + attention critic, %d samples): p50 %.2f ms, p90 %.2f ms over %d, torch and BLAS threads %d\n", D,
               B * G, ms[ms.size() / 2], ms[ms.size() * 9 / 10], count, torch_threads);
   return 0;
 }
