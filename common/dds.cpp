@@ -137,6 +137,10 @@ bool Writer::wait_matched(int count, std::chrono::milliseconds timeout) const {
   return wait_count<dds_publication_matched_status_t>(writer_, count, timeout, dds_get_publication_matched_status);
 }
 
+bool Writer::wait_for_acks(std::chrono::milliseconds timeout) const {
+  return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
+}
+
 Reader::Reader(Participant& p, Topic t, bool reliable_state) {
   Qos qos(TopicQos::for_topic(t, reliable_state));
   reader_ = check(dds_create_reader(p.handle(), p.topic(t), qos.qos, nullptr), "create reader");

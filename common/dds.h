@@ -72,6 +72,9 @@ class Writer {
   bool write_raw(uint32_t kart, std::string_view payload);
   int matched() const;
   bool wait_matched(int count, std::chrono::milliseconds timeout) const;
+  // Until every matched reliable reader has acknowledged what was written
+  // (true), or the timeout (false). Immediate for best-effort writers.
+  bool wait_for_acks(std::chrono::milliseconds timeout) const;
 
  private:
   bool send(uint32_t kart);  // buffer_ as the payload; mutex_ held

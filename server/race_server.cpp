@@ -474,8 +474,14 @@ class Server {
     results_writer_.write(0, results);
     std::filesystem::create_directories(options_.out_dir);
     write_results_json(options_.out_dir + "/results.json", results);
-    // Give reliable samples time to leave before the participant goes away.
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    // Give the samples time to leave before the participant goes away: until
+    // the agents acknowledged the final state (reliable in lockstep; on a
+    // loaded machine 300 ms was sometimes not enough and an agent waited in
+    // vain for the end), at least 300 ms (best effort in real time).
+    const auto acked_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+    if (!state_writer_.wait_for_acks(std::chrono::seconds(3)) || !results_writer_.wait_for_acks(std::chrono::seconds(1)))
+      spdlog::warn("not every agent acknowledged the final state within 3 s");
+    std::this_thread::sleep_until(acked_until);
     const uint64_t bad = rejected_.malformed + rejected_.non_finite + rejected_.out_of_range + rejected_.unknown_kart;
     spdlog::info("race {} after {:.1f} s race time, {:.2f} s wall time; {} bad messages rejected",
                  results.completed() ? "finished" : "stopped", results.race_time(), results.wall_time(), bad);

@@ -39,7 +39,7 @@ tracks { track: ")" + source("tracks/oval.track") + R"(" laps: 1 time_limit_s: 6
 races_per_pairing: )" + std::to_string(races) + R"(
 base_seed: 5
 workers: )" + std::to_string(workers) + R"(
-domain_base: 180
+domain_base: 60
 domain_span: 40
 )" + extra;
   const std::string path = dir + "/spec.txtpb";
@@ -194,7 +194,7 @@ TEST_CASE("a race that cannot run is retried once, then recorded as failed with 
                          "teams { name: \"ok\" controller: \"lane-follower\" }\n"
                          "teams { name: \"ghost\" controller: \"no-such-controller\" }\n"
                          "tracks { track: \"" + source("tracks/oval.track") + "\" laps: 1 time_limit_s: 60 }\n"
-                         "races_per_pairing: 1\nworkers: 1\ndomain_base: 180\ndomain_span: 40\n";
+                         "races_per_pairing: 1\nworkers: 1\ndomain_base: 60\ndomain_span: 40\n";
   const auto out = out_dir("tournament-fail");
   const auto st = run_tournament({"--spec", path, "--out", out}, dir + "/run.log");
   INFO(read_file(dir + "/run.log"));
