@@ -47,9 +47,11 @@ int main(int argc, char** argv) {
   fs::create_directories(out);
   int finished = 0;
   std::ostringstream md;
+  std::string param_args;
+  for (const auto& kv : params) param_args += " --param " + kv;
   md << "# " << controller << " alone on " << fs::path(track).stem().string() << ", " << laps << " laps, " << seeds << " seeds\n\n"
-     << "Command: `pitwall-solo --controller " << controller << " --track " << track << " --laps " << laps << " --seeds " << seeds
-     << "`\n\n| seed | initial wear | finished | time (s) | checkpoints | wall contacts |\n|---|---|---|---|---|---|\n";
+     << "Command: `pitwall-solo --controller " << controller << param_args << " --track " << track << " --laps " << laps << " --seeds "
+     << seeds << "`\n\nInitial tyre wear drawn from U(" << wear_min << ", " << wear_max << ") with the seed.\n\n| seed | initial wear | finished | time (s) | checkpoints | wall contacts |\n|---|---|---|---|---|---|\n";
   for (int s = first_seed; s < first_seed + seeds; ++s) {
     std::mt19937_64 rng(static_cast<uint64_t>(s));
     const double wear = std::uniform_real_distribution<double>(wear_min, wear_max)(rng);
@@ -88,7 +90,9 @@ int main(int argc, char** argv) {
     const LaunchResult r = launch_race(lo);
     if (!r.ok || r.results.karts_size() != 1) {
       spdlog::error("seed {}: {}", s, r.error.empty() ? "no result" : r.error);
-      md << "| " << s << " | " << wear << " | race failed: " << r.error << " | | | |\n";
+   char w[32];
+    std::snprintf(w, sizeof w, "%.2f", wear);
+    md << "| " << s << " | " << w << " | race failed: " << r.error << " | | | |\n";
       continue;
     }
     const auto& kr = r.results.karts(0);

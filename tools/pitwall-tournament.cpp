@@ -92,6 +92,18 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (backend == "local") {
+      // Every race of this run starts the same server and agent: copies made
+      // now, so a rebuild while the tournament runs (which used to make the
+      // races starting during the link fail, "Permission denied") changes
+      // nothing. A later run copies afresh.
+      const std::string snap = out + "/bin";
+      fs::create_directories(snap);
+      for (const char* prog : {"pitwall-server", "pitwall-agent"}) {
+        const fs::path tmp = fs::path(snap) / (std::string(prog) + ".tmp");
+        fs::copy_file(fs::path(opt.bin_dir) / prog, tmp, fs::copy_options::overwrite_existing);
+        fs::rename(tmp, fs::path(snap) / prog);
+      }
+      opt.bin_dir = snap;
       const auto s = run_local(schedule, opt);
       if (!s.interrupted) {
         const auto report = aggregate_dir(schedule, out);
