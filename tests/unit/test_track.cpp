@@ -463,9 +463,9 @@ TEST_CASE("every shipped track loads, closes and round-trips project") {
         CHECK(t.checkpoint_at(a.s) == t.checkpoint_at(s));
       }
     }
-    // Ovals 24 or 36 checkpoints, complex 41.
+    // Ovals 20 (small), 24 or 36 (large) checkpoints, complex 41.
     const int n = t.num_checkpoints();
-    CHECK((n == 24 || n == 36 || n == 41));
+    CHECK((n == 20 || n == 24 || n == 36 || n == 41));
   }
 }
 
