@@ -28,6 +28,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
 #include <optional>
 
 #include "agents/controller.h"
@@ -105,16 +106,15 @@ class RlTracker : public Tracker {
     }
     if (next_decision_ && state.tick() < *next_decision_) return held_;
     next_decision_ = state.tick() + static_cast<uint64_t>(spec_.decision_ticks);
-    const auto& me = state.karts(index_);
     const int k = spec_.observation.targets;
     std::vector<Target> targets;
     switch (targets_) {
       case proto::TrainConfig::TARGETS_PLAN:
-        targets = policy::plan_targets(track_, plan, me, k, line_.speed_at(me.s()));
-        if (min_lane_radius_ > 0.0) policy::make_drivable(track_, me, me.lateral_limit(), min_lane_radius_, targets);
+        targets = policy::plan_targets(track_, plan, ego, k, line_.speed_at(ego.s()));
+        if (min_lane_radius_ > 0.0) policy::make_drivable(track_, ego, ego.lateral_limit(), min_lane_radius_, targets);
         break;
       case proto::TrainConfig::TARGETS_RACING_LINE:
-        targets = policy::raceline_targets(track_, line_, me, k);
+        targets = policy::raceline_targets(track_, line_, ego, k);
         break;
       case proto::TrainConfig::TARGETS_CENTRES:
         targets = policy::centre_targets(k, config_.physics().top_speed());
@@ -131,7 +131,7 @@ class RlTracker : public Tracker {
   // Reverse, steering so that the nose turns towards the track's direction
   // (in reverse a left steer turns the nose right).
   Command recovering(const proto::KartState& ego) const {
-    const double err = std::remainder(track_.heading(ego.s()) - ego.heading(), 2.0 * 3.141592653589793);
+    const double err = std::remainder(track_.heading(ego.s()) - ego.heading(), 2.0 * std::numbers::pi);
     return Command{-1.0, err > 0.0 ? -1.0 : 1.0};
   }
 

@@ -39,10 +39,7 @@ std::vector<Target> plan_targets(const Track& track, const proto::Plan* plan, co
   return out;
 }
 
-namespace {
-
-// The tightest radius of a lane at `offset` over the sections either side of checkpoint c (0: straight).
-double tightest(const Track& track, int c, double offset) {
+double tightest_radius(const Track& track, int c, double offset) {
   double r = 0.0;
   for (int k : {c - 1, c}) {
     const auto& cp = track.checkpoint(k);
@@ -52,22 +49,20 @@ double tightest(const Track& track, int c, double offset) {
   return r;
 }
 
-}  // namespace
-
 void make_drivable(const Track& track, const proto::KartState& me, double a_lat, double min_radius, std::vector<Target>& targets) {
   for (size_t i = 0; i < targets.size(); ++i) {
     const int c = static_cast<int>(me.checkpoint()) + 1 + static_cast<int>(i);
     Target& t = targets[i];
-    double r = tightest(track, c, t.offset);
+    double r = tightest_radius(track, c, t.offset);
     if (r > 0.0 && r < min_radius) {
       // Lanes ordered from the target's outward: the side where the radius grows.
-      const double step = tightest(track, c, t.offset + 0.1) > r ? 1.0 : -1.0;
+      const double step = tightest_radius(track, c, t.offset + 0.1) > r ? 1.0 : -1.0;
       std::vector<double> lanes = track.lane_offsets();
       std::sort(lanes.begin(), lanes.end(), [&](double a, double b) { return step > 0 ? a < b : a > b; });
       for (double o : lanes) {
         if ((o - t.offset) * step <= 0.0) continue;
         t.offset = o;
-        r = tightest(track, c, o);
+        r = tightest_radius(track, c, o);
         if (r >= min_radius) break;
       }
     }

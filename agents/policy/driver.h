@@ -54,6 +54,10 @@ Action greedy_action(const float* outputs);
 // Targets for the checkpoints after the kart's last one (spec.targets of them).
 std::vector<Target> plan_targets(const Track& track, const proto::Plan* plan, const proto::KartState& me, int count,
                                  double fallback_speed);
+// The tightest radius of the lane at `offset` over the sections before and
+// after checkpoint c (0 when both are straight).
+double tightest_radius(const Track& track, int c, double offset);
+
 // A plan's targets made drivable (mcts-rl): a target in a corner whose lane
 // would turn tighter than `min_radius` (the sections before and after its
 // checkpoint) moves out to the nearest lane that does not, or the outermost;

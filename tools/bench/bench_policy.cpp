@@ -34,24 +34,36 @@ proto::Policy random_policy(int inputs, int hidden, int layers, int outputs, uin
   return p;
 }
 
+struct Timing {
+  double p50 = 0, mean = 0, sink = 0;
+};
+
+// Times n calls of `call(i)` (which returns a value kept as a checksum), in microseconds.
+template <class F>
+Timing time_calls(int n, F&& call) {
+  std::vector<double> t(static_cast<size_t>(n));
+  Timing r;
+  for (int i = 0; i < n; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r.sink += call(i);
+    t[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  }
+  for (double v : t) r.mean += v / n;
+  std::nth_element(t.begin(), t.begin() + n / 2, t.end());
+  r.p50 = t[static_cast<size_t>(n / 2)];
+  return r;
+}
+
 int bench_policy(const Args& a) {
   std::printf("  %-22s %10s %10s\n", "network", "p50 us", "mean us");
   for (int hidden : {128, 256}) {
     Mlp m = Mlp::from_proto(random_policy(78 * 8, hidden, 3, 3, 1));
     Eigen::VectorXf x = Eigen::VectorXf::Random(m.inputs());
-    const int n = a.quick ? 2000 : 20000;
-    std::vector<double> t(static_cast<size_t>(n));
-    float sink = 0;
-    for (int i = 0; i < n; ++i) {
+    const Timing t = time_calls(a.quick ? 2000 : 20000, [&](int i) {
       x[i % x.size()] += 1e-3f;
-      const auto t0 = std::chrono::steady_clock::now();
-      sink += m.forward(x)[0];
-      t[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    }
-    double mean = 0;
-    for (double v : t) mean += v / n;
-    std::nth_element(t.begin(), t.begin() + n / 2, t.end());
-    std::printf("  624 -> 3 x %-3d -> 3      %10.2f %10.2f   (checksum %.3f)\n", hidden, t[static_cast<size_t>(n / 2)], mean, sink);
+      return static_cast<double>(m.forward(x)[0]);
+    });
+    std::printf("  624 -> 3 x %-3d -> 3      %10.2f %10.2f   (checksum %.3f)\n", hidden, t.p50, t.mean, t.sink);
   }
   // The committed policies as the agents run them: one decision of the
   // tracker = the observation (9 rays, 3 other karts, 5 targets) + the
@@ -76,19 +88,11 @@ int bench_policy(const Args& a) {
     sim::RaceSim sim(track, c);
     proto::WorldState state;
     sim.fill_state(state);
-    const int n = a.quick ? 2000 : 20000;
-    std::vector<double> t(static_cast<size_t>(n));
-    double sink = 0;
-    for (int i = 0; i < n; ++i) {
+    const Timing t = time_calls(a.quick ? 2000 : 20000, [&](int i) {
       state.set_tick(static_cast<uint64_t>(i) * 1000);  // always a decision tick
-      const auto t0 = std::chrono::steady_clock::now();
-      sink += ctl.tracker->control(state, nullptr).steer;
-      t[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    }
-    double mean = 0;
-    for (double v : t) mean += v / n;
-    std::nth_element(t.begin(), t.begin() + n / 2, t.end());
-    std::printf("  %-22s %10.2f %10.2f   (checksum %.3f)\n", name.c_str(), t[static_cast<size_t>(n / 2)], mean, sink);
+      return ctl.tracker->control(state, nullptr).steer;
+    });
+    std::printf("  %-22s %10.2f %10.2f   (checksum %.3f)\n", name.c_str(), t.p50, t.mean, t.sink);
   }
   return 0;
 }

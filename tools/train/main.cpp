@@ -11,7 +11,6 @@
 // log.jsonl (one proto::TrainRecord per iteration), <name>.policy (the
 // exported actor with its provenance) and curves.svg.
 #include <google/protobuf/util/json_util.h>
-#include <dlfcn.h>
 #include <malloc.h>
 #include <spdlog/spdlog.h>
 
@@ -90,8 +89,7 @@ int plot(const std::vector<std::string>& logs, const std::string& svg_path) {
 // One PPO minibatch step of the real networks on random data, timed: what the
 // trainer needs from the machine (docs/performance.md, tools/bench-train.sh).
 int bench_update(int count, int torch_threads) {
-  torch::set_num_threads(torch_threads);
-  if (auto* set_blas_threads = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set_blas_threads(torch_threads);
+  train::poca::set_compute_threads(torch_threads);
   torch::manual_seed(1);
   const int B = 256, G = 2, D = 624, C = 78;  // 512 agent samples of the 2v2 observation
   train::poca::Actor actor(D, 256, 3, -0.5, 1.0);

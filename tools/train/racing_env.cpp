@@ -15,15 +15,6 @@ namespace {
 
 constexpr int kKarts = 4;
 
-double section_speed_cap(const Track& track, int checkpoint, double offset, double a_lat, double top) {
-  double cap = top;
-  for (int c : {checkpoint - 1, checkpoint}) {
-    const double r = track.radius_at(track.checkpoint(c).s + 0.5 * track.checkpoint(c).length, offset);
-    if (r > 0.0) cap = std::min(cap, std::sqrt(a_lat * r));
-  }
-  return cap;
-}
-
 }  // namespace
 
 std::vector<TrainingTrack> load_training_tracks(const proto::TrainConfig& config, const std::string& base_dir) {
@@ -140,7 +131,8 @@ void RacingEnv::reset(uint64_t seed) {
           lane = std::uniform_int_distribution<int>(0, track.num_lanes() - 1)(r.rng);
         const double band = 6.0 + static_cast<double>(std::uniform_int_distribution<int>(0, 9)(r.rng));
         const double offset = track.lane_offset(lane);
-        plan.push_back(Target{offset, std::min({band, vmax, section_speed_cap(track, p, offset, a_lat, vmax)})});
+        const double r = policy::tightest_radius(track, p, offset);
+        plan.push_back(Target{offset, std::min({band, vmax, r > 0.0 ? std::sqrt(a_lat * r) : vmax})});
       }
     }
     for (int i = 0; i < kKarts; ++i) r.observers[static_cast<size_t>(i)].reset();

@@ -31,6 +31,11 @@ std::vector<float> flatten(const std::vector<torch::Tensor>& ts) {
 
 }  // namespace
 
+void set_compute_threads(int threads) {
+  torch::set_num_threads(threads);
+  if (auto* set_blas_threads = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set_blas_threads(threads);
+}
+
 Estimates estimate(CriticImpl& critic, const torch::Tensor& critic_obs, const torch::Tensor& actions, const torch::Tensor& mask,
                    const std::vector<uint8_t>& active, const std::vector<float>& reward, int T, int E, double gamma, double lambda) {
   const int64_t N = critic_obs.size(0);
@@ -82,8 +87,7 @@ Trainer::Trainer(VecEnv& env, const TrainerOptions& options)
   // the same on every machine (BLAS results depend on its thread count), and
   // on 2 cores two torch threads made it 4x slower (docs/performance.md). Run
   // trainings side by side to use more cores.
-  torch::set_num_threads(1);
-  if (auto* set_blas_threads = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set_blas_threads(1);
+  set_compute_threads(1);
   torch::manual_seed(options_.seed);
   const auto& p = options_.poca;
   actor_ = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(), p.init_last_logit_bias());

@@ -29,6 +29,10 @@
 
 namespace pitwall::train::poca {
 
+// libtorch's intra-op threads and, when the BLAS under it is OpenBLAS, its
+// threads too (BLAS results depend on its thread count).
+void set_compute_threads(int threads);
+
 struct TrainerOptions {
   proto::PocaOptions poca;
   proto::SelfPlay self_play;
