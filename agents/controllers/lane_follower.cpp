@@ -17,7 +17,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "agents/controller.h"
+#include "agents/controllers/lane_follower.h"
 
 namespace pitwall {
 namespace {
@@ -118,9 +118,12 @@ class LaneFollower : public Tracker {
 const RegisterController reg("lane-follower", "pure pursuit along one lane with a curvature speed profile",
                              [](ControllerContext& ctx) {
                                Controller c;
-                               c.tracker = std::make_unique<LaneFollower>(ctx);
+                               c.tracker = make_lane_follower(ctx);
                                return c;
                              });
 
 }  // namespace
+
+std::unique_ptr<Tracker> make_lane_follower(ControllerContext& ctx) { return std::make_unique<LaneFollower>(ctx); }
+
 }  // namespace pitwall

@@ -6,7 +6,7 @@
 #                  built only when libtorch is found (Debian: libtorch-dev).
 add_library(pitwall_train STATIC racing_env.cpp rewards.cpp curves.cpp poca/returns.cpp)
 target_compile_options(pitwall_train PRIVATE ${PITWALL_WARNINGS})
-target_link_libraries(pitwall_train PUBLIC pitwall_sim pitwall_policy pitwall_common)
+target_link_libraries(pitwall_train PUBLIC pitwall_sim pitwall_agents pitwall_policy pitwall_common)
 
 if(Torch_FOUND)
   message(STATUS "libtorch ${Torch_VERSION} found: building pitwall-train")

@@ -8,6 +8,7 @@
 #include <numeric>
 #include <thread>
 
+#include "agents/controllers/lane_follower.h"
 #include "common/config.h"
 
 namespace pitwall::train {
@@ -61,8 +62,11 @@ struct RacingEnv::Race {
     int checkpoints = 0;
     bool finished = false;
     bool counted = false;
+    int collisions = 0;      // charged to this kart
   };
   std::vector<Kart> karts;
+  // Scripted traffic (config.traffic): the opposing team's lane followers, else empty.
+  std::vector<std::unique_ptr<Tracker>> traffic;
   std::mt19937_64 rng;
 };
 
@@ -94,8 +98,19 @@ void RacingEnv::reset(uint64_t seed) {
     r.config.set_seed(seed);
     *r.config.mutable_physics() = config_.physics();
     *r.config.mutable_rules() = config_.rules();
+    // Traffic envs put the two lane followers on the front row: slower karts
+    // ahead to follow and pass. (No draw when traffic is off, so configs
+    // without it see the same episodes as before it existed.)
+    const auto& tr = config_.traffic();
+    const bool traffic = tr.ratio() > 0.0 && std::uniform_real_distribution<double>(0, 1)(r.rng) < tr.ratio();
     std::array<uint32_t, kKarts> slots{0, 1, 2, 3};
-    std::shuffle(slots.begin(), slots.end(), r.rng);
+    if (traffic) {
+      slots = {2, 3, 0, 1};
+      std::shuffle(slots.begin(), slots.begin() + 2, r.rng);
+      std::shuffle(slots.begin() + 2, slots.end(), r.rng);
+    } else {
+      std::shuffle(slots.begin(), slots.end(), r.rng);
+    }
     std::vector<double> wear(kKarts);
     std::uniform_real_distribution<double> wear_dist(config_.wear_min(), config_.wear_max());
     for (int i = 0; i < kKarts; ++i) {
@@ -105,8 +120,25 @@ void RacingEnv::reset(uint64_t seed) {
       k->set_controller("training");
       k->set_grid_slot(slots[static_cast<size_t>(i)]);
       wear[static_cast<size_t>(i)] = wear_dist(r.rng);
+      if (traffic && i >= 2) {
+        k->set_controller("lane-follower");
+        const int lane = std::uniform_int_distribution<int>(0, r.track->track.num_lanes() - 1)(r.rng);
+        (*k->mutable_params())["lane"] = std::to_string(lane);
+        (*k->mutable_params())["max_speed"] = std::to_string(std::uniform_real_distribution<double>(tr.min_speed(), tr.max_speed())(r.rng));
+      }
     }
     r.sim = std::make_unique<sim::RaceSim>(r.track->track, r.config, wear);
+    r.traffic.clear();
+    if (traffic)
+      for (int i = 0; i < kKarts; ++i) {
+        if (i < 2) {
+          r.traffic.emplace_back();
+          continue;
+        }
+        Params params(r.config.karts(i).params(), "traffic kart " + std::to_string(i + 1));
+        ControllerContext ctx{r.track->track, r.config, r.config.karts(i), i, params};
+        r.traffic.push_back(make_lane_follower(ctx));
+      }
     r.sim->fill_state(r.state);
     const Track& track = r.track->track;
     const int n = track.num_checkpoints();
@@ -194,7 +226,12 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
   const double vmax = r.config.physics().top_speed();
   for (int i = 0; i < kKarts; ++i) {
     sim::KartCommand cmd{-1.0, 0.0};  // retired karts brake
-    if (!r.karts[static_cast<size_t>(i)].done) {
+    if (!r.traffic.empty() && r.traffic[static_cast<size_t>(i)]) {
+      if (!r.karts[static_cast<size_t>(i)].done) {
+        const Command c = r.traffic[static_cast<size_t>(i)]->control(r.state, nullptr);
+        cmd = sim::KartCommand{c.throttle, c.steer};
+      }
+    } else if (!r.karts[static_cast<size_t>(i)].done) {
       const AgentAction& a = i < 2 ? learner_actions[static_cast<size_t>(e * 2 + i)] : opponent_actions[static_cast<size_t>(e * 2 + i - 2)];
       policy::to_controls(policy::Action{a.steer, static_cast<policy::Pedal>(std::clamp(a.pedal, 0, 2))}, cmd.throttle, cmd.steer);
     }
@@ -210,6 +247,10 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
       const int i = static_cast<int>(ev.kart()) - 1;
       if (i < 0 || i >= kKarts) continue;
       if (ev.kind() == proto::Event::FINISH) finished[static_cast<size_t>(i)] = true;
+      if (ev.kind() == proto::Event::COLLISION) {  // kart = the one at fault
+        rew[static_cast<size_t>(i)] -= w.collision_at_fault();
+        ++r.karts[static_cast<size_t>(i)].collisions;
+      }
       if (ev.kind() != proto::Event::CHECKPOINT) continue;
       proto::KartState ks;
       r.sim->fill_kart(i, ks);
@@ -266,6 +307,7 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
     for (size_t j = 0; j < 9; ++j) {
       in.rays[j] = rays[j];
       in.forward[j] = std::abs(spec_.observation.ray_angles_deg[j]) <= 30.0;
+      in.edge[j] = body_edge(r.config.physics().length(), r.config.physics().width(), spec_.observation.ray_angles_deg[j]);
     }
     in.range = spec_.observation.range;
     in.top_speed = vmax;
@@ -305,6 +347,7 @@ EpisodeStats RacingEnv::stats() const {
       s.return_sum += k.ret;
       s.length_sum += k.length;
       s.checkpoints += k.checkpoints;
+      s.collisions += k.collisions;
       s.finished += k.finished ? 1 : 0;
       ++s.episodes;
     }

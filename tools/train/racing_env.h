@@ -1,12 +1,15 @@
 // The training environment: many 2v2 races in one process, headless, on the
 // server's own physics and referee (server/race_sim.h), observed exactly as
 // the agents observe them (agents/policy/driver.h) and rewarded as in the
-// paper's appendix (rewards.h).
+// paper's appendix (rewards.h), plus an optional penalty per collision the
+// referee charges to the learner.
 //
 // Each env races one team of learners (karts 0 and 1, team 1) against one
 // team driven by the opponent policy (karts 2 and 3, team 2) over `laps`
 // laps of a track drawn per episode from the config's tracks, grid slots
-// shuffled, every kart's tyre wear drawn from U(wear_min, wear_max). A
+// shuffled, every kart's tyre wear drawn from U(wear_min, wear_max). In a
+// share of the envs (config.traffic) the opposing team is two scripted lane
+// followers instead, slower, on the front row. A
 // learner's episode ends when it finishes (absorbing), when it has passed no
 // checkpoint for stuck_after_s (retired: it brakes and stays on the track as
 // an obstacle), or when the race ends (time limit).

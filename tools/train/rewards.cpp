@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace pitwall::train {
 
@@ -15,9 +16,16 @@ StepTerms step_reward(const proto::RewardWeights& w, const StepInput& in) {
   for (size_t j = 0; j < in.rays.size(); ++j) {
     const double v = in.rays[j];
     if (v > 0.0 && v < 1.0 && v < wall_h) t.wall -= w.wall();
-    if (v < 0.0 && -v < kart_h) t.kart -= w.kart() + (in.forward[j] ? w.kart_at_fault() : 0.0);
+    const double h = w.kart_gap() > 0.0 ? (w.kart_gap() + in.edge[j]) / in.range : kart_h;
+    if (v < 0.0 && -v < h) t.kart -= w.kart() + (in.forward[j] ? w.kart_at_fault() : 0.0);
   }
   return t;
+}
+
+double body_edge(double length, double width, double angle_deg) {
+  const double a = angle_deg * std::numbers::pi / 180.0;
+  const double c = std::abs(std::cos(a)), s = std::abs(std::sin(a));
+  return std::min(c > 1e-12 ? length / 2.0 / c : 1e300, s > 1e-12 ? width / 2.0 / s : 1e300);
 }
 
 double order_factor(int order) {

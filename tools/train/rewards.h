@@ -20,6 +20,7 @@ struct StepInput {
   int lane_change_limit = 0;
   std::array<float, 9> rays{};         // observation values: d / range, negative for karts, 1 = nothing
   std::array<bool, 9> forward{};       // rays in Theta (pointing ahead: 0, +-30 degrees)
+  std::array<double, 9> edge{};        // m from the kart's centre to its body's edge along each ray (body_edge)
   double range = 20.0;
   double top_speed = 15.0;
 };
@@ -30,6 +31,10 @@ struct StepTerms {
 };
 
 StepTerms step_reward(const proto::RewardWeights& w, const StepInput& in);
+
+// Distance from the centre of a length x width box to its edge along a ray
+// `angle_deg` off its heading.
+double body_edge(double length, double width, double angle_deg);
 
 // When a kart passes a checkpoint.
 struct CheckpointInput {

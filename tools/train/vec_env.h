@@ -26,6 +26,7 @@ struct EpisodeStats {
   double return_sum = 0.0;  // summed over learners' episodes
   double length_sum = 0.0;  // decisions
   double checkpoints = 0.0;
+  double collisions = 0.0;  // charged to the learner (at fault)
   int finished = 0;         // learners that reached an absorbing state by finishing
   int episodes = 0;         // learner episodes counted
 };

@@ -111,3 +111,66 @@ TEST_CASE("karts that never move retire after stuck_after_s and the episode ends
   CHECK(s.finished == 0);
   CHECK(s.length_sum == doctest::Approx(4.0 * steps));
 }
+
+TEST_CASE("traffic: the opposing team is two lane followers on the front row, whatever the opponent actions say") {
+  auto c = config(proto::TrainConfig::TARGETS_PLAN, 2);
+  c.set_stuck_after_s(30.0);
+  c.mutable_traffic()->set_ratio(1.0);
+  c.mutable_traffic()->set_min_speed(6.0);
+  c.mutable_traffic()->set_max_speed(8.0);
+  RacingEnv env(c, tracks());
+  env.reset(11);
+  for (int e = 0; e < env.envs(); ++e) {
+    const auto& karts = env.race(e).config().karts();
+    for (int i = 0; i < 4; ++i) CHECK((karts[i].grid_slot() >= 2) == (i < 2));  // learners behind
+    CHECK(karts[2].controller() == "lane-follower");
+    CHECK(karts[3].controller() == "lane-follower");
+  }
+  // Learners brake; the "opponent policy" asks for full reverse, hard left.
+  for (int k = 0; k < 150 && !env.all_over(); ++k) env.step(all(env, true, {0.0f, 0}), all(env, false, {1.0f, 0}));
+  for (int e = 0; e < env.envs(); ++e) {
+    const auto& track = env.race(e).track();
+    for (int i = 2; i < 4; ++i) {
+      const auto& ks = env.state(e).karts(i);
+      const auto& params = env.race(e).config().karts(i).params();
+      CAPTURE(e);
+      CAPTURE(i);
+      CHECK(ks.passed() >= 2);  // 6 s at up to 8 m/s, 10 m between checkpoints
+      CHECK(ks.speed() > 3.0);
+      CHECK(ks.speed() <= std::stod(params.at("max_speed")) + 0.3);
+      CHECK(std::abs(ks.offset() - track.lane_offset(std::stoi(params.at("lane")))) < 0.6);
+    }
+    CHECK(env.state(e).karts(0).passed() == 0);
+    CHECK(env.state(e).karts(1).passed() == 0);
+  }
+}
+
+TEST_CASE("a collision the referee charges to a learner costs collision_at_fault") {
+  // Learners at full throttle into traffic that crawls on random lanes: some
+  // of them run into its back. Same seed and actions with and without the
+  // penalty: the rewards differ by exactly the penalty per charged collision.
+  auto c = config(proto::TrainConfig::TARGETS_CENTRES, 8);
+  c.set_stuck_after_s(30.0);
+  c.set_time_limit_s(8.0);
+  c.mutable_traffic()->set_ratio(1.0);
+  c.mutable_traffic()->set_min_speed(0.5);
+  c.mutable_traffic()->set_max_speed(1.0);
+  auto run = [&](double penalty, EpisodeStats& stats) {
+    auto cc = c;
+    cc.mutable_rewards()->set_collision_at_fault(penalty);
+    RacingEnv env(cc, tracks());
+    env.reset(4);
+    double total = 0.0;
+    while (!env.all_over()) {
+      env.step(all(env, true, {0.0f, 2}), all(env, false, {0.0f, 2}));
+      for (float r : env.reward) total += r;
+    }
+    stats = env.stats();
+    return total;
+  };
+  EpisodeStats without, with;
+  const double a = run(0.0, without), b = run(10.0, with);
+  CHECK(with.collisions > 0);
+  CHECK(with.collisions == without.collisions);
+  CHECK(b - a == doctest::Approx(-10.0 * with.collisions).epsilon(1e-4));
+}

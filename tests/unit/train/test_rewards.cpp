@@ -1,7 +1,9 @@
 // The appendix's rewards, against values computed by hand from its equations.
 #include <doctest/doctest.h>
 
+#include <array>
 #include <cmath>
+#include <numbers>
 
 #include "tools/train/rewards.h"
 
@@ -39,6 +41,34 @@ TEST_CASE("per-decision rewards: speed, direction, swerve, wall and kart proximi
   in.on_straight = false;
   in.lane_changes = 9;  // the limit counts on straights only
   CHECK(step_reward(w, in).swerve == 0.0);
+}
+
+TEST_CASE("kart proximity measured from the ego's body (kart_gap)") {
+  // A 2 m x 0.9 m kart: its body's edge is 1 m ahead of the centre, 0.45 m
+  // to the side, min(1 / cos 30, 0.45 / sin 30) = 0.9 m along the 30-degree ray.
+  CHECK(body_edge(2.0, 0.9, 0.0) == doctest::Approx(1.0));
+  CHECK(body_edge(2.0, 0.9, -90.0) == doctest::Approx(0.45));
+  CHECK(body_edge(2.0, 0.9, 30.0) == doctest::Approx(0.9));
+  CHECK(body_edge(2.0, 0.9, 60.0) == doctest::Approx(0.45 / std::sin(std::numbers::pi / 3.0)));
+
+  proto::RewardWeights w;  // kart 2, at fault + 2
+  StepInput in;
+  in.range = 20.0;
+  in.rays.fill(1.0f);
+  const std::array<double, 9> angles{0, 30, -30, 45, -45, 60, -60, 90, -90};
+  for (size_t j = 0; j < 9; ++j) {
+    in.edge[j] = body_edge(2.0, 0.9, angles[j]);
+    in.forward[j] = std::abs(angles[j]) <= 30.0;
+  }
+  in.rays[0] = -1.8f / 20.0f;   // 0.8 m gap dead ahead
+  in.rays[1] = -1.85f / 20.0f;  // 0.95 m gap at 30 degrees
+  in.rays[7] = -1.6f / 20.0f;   // 1.15 m gap to the side
+  // From the centre with h = 0.5 m (the default) none of them is close.
+  CHECK(step_reward(w, in).kart == 0.0);
+  w.set_kart_gap(1.0);
+  CHECK(step_reward(w, in).kart == doctest::Approx(-2.0 * (2.0 + 2.0)));
+  in.rays[7] = -1.4f / 20.0f;   // 0.95 m to the side: close, not at fault
+  CHECK(step_reward(w, in).kart == doctest::Approx(-2.0 * (2.0 + 2.0) - 2.0));
 }
 
 TEST_CASE("checkpoint rewards: order, remaining time, target lane and speed, team share, reverse") {
