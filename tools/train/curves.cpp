@@ -33,11 +33,13 @@ std::string curves_svg(const std::vector<Run>& runs) {
       {"mean episode reward", [](const proto::TrainRecord& r) { return r.mean_return(); }},
       {"mean episode length (decisions)", [](const proto::TrainRecord& r) { return r.mean_length(); }},
       {"value loss", [](const proto::TrainRecord& r) { return r.value_loss(); }},
-      {"learners finishing", [](const proto::TrainRecord& r) { return r.finish_rate(); }}};
+      {"learners finishing", [](const proto::TrainRecord& r) { return r.finish_rate(); }},
+      {"checkpoints per episode", [](const proto::TrainRecord& r) { return r.checkpoints(); }},
+      {"collisions at fault per episode", [](const proto::TrainRecord& r) { return r.collisions(); }}};
   static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
-  const int W = 460, H = 260, cols = 2;
+  const int W = 460, H = 260, cols = 2, rows = static_cast<int>(panels.size() + cols - 1) / cols;
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W * cols << "\" height=\"" << H * 2 + 40
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W * cols << "\" height=\"" << H * rows + 40
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   double max_steps = 1;
   for (const auto& run : runs)
@@ -75,9 +77,9 @@ std::string curves_svg(const std::vector<Run>& runs) {
     }
   }
   for (size_t r = 0; r < runs.size(); ++r)
-    o << "<text x=\"" << 60 + 160 * static_cast<int>(r) << "\" y=\"" << H * 2 + 30 << "\" fill=\"" << colours[r % 5] << "\">"
+    o << "<text x=\"" << 60 + 160 * static_cast<int>(r) << "\" y=\"" << H * rows + 30 << "\" fill=\"" << colours[r % 5] << "\">"
       << svg::escape(runs[r].name) << "</text>\n";
-  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << H * 2 + 30 << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
+  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << H * rows + 30 << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
   o << "</svg>\n";
   return o.str();
 }

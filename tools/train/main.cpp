@@ -3,6 +3,7 @@
 //
 //   pitwall-train --config configs/train-fixed-rl.train --out runs/fixed-rl
 //   pitwall-train --config ... --out runs/fixed-rl --resume      # continue a run
+//   pitwall-train --config ... --out runs/b --init-from runs/a     # a new run from run a's networks
 //   pitwall-train --plot runs/a/log.jsonl runs/b/log.jsonl --svg curves.svg
 //   pitwall-train --describe policies/*.policy                   # provenance table
 //
@@ -22,6 +23,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "common/config.h"
@@ -69,11 +71,28 @@ int describe(const std::vector<std::string>& files) {
     std::string layers;
     for (const auto& l : p.layers()) layers += (layers.empty() ? std::to_string(l.inputs()) : std::string()) + " -> " + std::to_string(l.outputs());
     const auto& v = p.provenance();
-    std::printf("| %s (`%s`) | %s | %llu | %llu | %s | %s |\n", p.name().c_str(), fs::path(f).filename().c_str(), layers.c_str(),
-                static_cast<unsigned long long>(v.steps()), static_cast<unsigned long long>(v.seed()), v.git_revision().c_str(),
-                v.trainer().c_str());
+    // Steps of this run, then of each run it was initialised from.
+    std::string steps = std::to_string(v.steps()), revisions = v.git_revision();
+    for (const proto::PolicyProvenance* from = v.has_initialised_from() ? &v.initialised_from() : nullptr; from != nullptr;
+         from = from->has_initialised_from() ? &from->initialised_from() : nullptr) {
+      steps += " + " + std::to_string(from->steps());
+      revisions += " (from " + from->git_revision() + ")";
+    }
+    std::printf("| %s (`%s`) | %s | %s | %llu | %s | %s |\n", p.name().c_str(), fs::path(f).filename().c_str(), layers.c_str(),
+                steps.c_str(), static_cast<unsigned long long>(v.seed()), revisions.c_str(), v.trainer().c_str());
   }
   return 0;
+}
+
+// The provenance of the one policy file in a run's output folder.
+proto::PolicyProvenance policy_provenance_in(const std::string& run_dir) {
+  std::vector<fs::path> found;
+  for (const auto& entry : fs::directory_iterator(run_dir))
+    if (entry.path().extension() == ".policy") found.push_back(entry.path());
+  if (found.size() != 1) throw ConfigError("--init-from: " + run_dir + " must hold exactly one .policy file, it has " + std::to_string(found.size()));
+  proto::Policy p;
+  if (!p.ParseFromString(pitwall::read_file(found[0].string()))) throw ConfigError(found[0].string() + ": not a policy file");
+  return p.provenance();
 }
 
 int plot(const std::vector<std::string>& logs, const std::string& svg_path) {
@@ -122,10 +141,13 @@ int main(int argc, char** argv) {
   std::string config_path, out_dir, log_level = "info", svg_path = "curves.svg";
   std::vector<std::string> plot_logs;
   bool resume = false;
+  std::string init_from;
   long iterations = -1;
   app.add_option("--config", config_path, "training config (text proto::TrainConfig)");
   app.add_option("--out", out_dir, "output folder: checkpoint, log, policy, curves");
   app.add_flag("--resume", resume, "continue from OUT/checkpoint.pt");
+  app.add_option("--init-from", init_from,
+                 "start a new run from this earlier run's networks (RUN/checkpoint.pt; its policy file's provenance is kept)");
   app.add_option("--iterations", iterations, "stop after this many iterations of this invocation (default: until max_steps)");
   app.add_option("--plot", plot_logs, "only plot these log.jsonl files")->expected(1, -1);
   app.add_option("--svg", svg_path, "with --plot: the SVG to write");
@@ -188,6 +210,20 @@ int main(int argc, char** argv) {
     } else {
       write_atomic(log_path, "");
     }
+    // Where this run's networks started: the earlier run's policy provenance
+    // (kept in this run's policy file, so a resumed run still knows it).
+    std::optional<proto::PolicyProvenance> initialised_from;
+    if (!init_from.empty() && !(resume && trainer.iteration() > 0)) {
+      const std::string from_ckpt = (fs::path(init_from) / "checkpoint.pt").string();
+      if (!fs::exists(from_ckpt)) throw ConfigError("--init-from: " + from_ckpt + " does not exist");
+      trainer.load_weights(from_ckpt);
+      initialised_from = policy_provenance_in(init_from);
+      spdlog::info("initialised from {} ({} steps, git {})", from_ckpt, initialised_from->steps(), initialised_from->git_revision());
+    } else if (resume && trainer.iteration() > 0 && fs::exists(policy_path)) {
+      proto::Policy mine;
+      if (mine.ParseFromString(pitwall::read_file(policy_path)) && mine.provenance().has_initialised_from())
+        initialised_from = mine.provenance().initialised_from();
+    }
     // The code that trains is the code this process started with.
     const std::string revision = git_revision();
     spdlog::info("training {}: {} envs, {} inputs, up to {} steps, git {}", config.name(), env.envs(), env.obs_size(), config.max_steps(),
@@ -206,6 +242,7 @@ int main(int argc, char** argv) {
       prov->set_steps(trainer.steps());
       prov->set_git_revision(revision);
       prov->set_trainer("pitwall-train MA-POCA, libtorch " TORCH_VERSION);
+      if (initialised_from) *prov->mutable_initialised_from() = *initialised_from;
       write_atomic(policy_path, policy.SerializeAsString());
       write_atomic(curves_path, train::curves_svg({{config.name(), train::read_log(log_path)}}));
     };

@@ -288,6 +288,7 @@ proto::TrainRecord Trainer::iterate() {
   rec.set_mean_length(st.episodes ? st.length_sum / st.episodes : 0.0);
   rec.set_finish_rate(st.episodes ? static_cast<double>(st.finished) / st.episodes : 0.0);
   rec.set_checkpoints(st.episodes ? st.checkpoints / st.episodes : 0.0);
+  rec.set_collisions(st.episodes ? st.collisions / st.episodes : 0.0);
   rec.set_value_loss(batches ? sum_vl / batches : 0.0);
   rec.set_baseline_loss(batches ? sum_bl / batches : 0.0);
   rec.set_policy_loss(batches ? sum_pl / batches : 0.0);
@@ -376,6 +377,18 @@ void Trainer::load(const std::string& path) {
     snap.normalizer->load(a, "pool" + std::to_string(k) + ".normalizer");
     pool_.push_back(std::move(snap));
   }
+}
+
+void Trainer::load_weights(const std::string& checkpoint) {
+  torch::serialize::InputArchive a;
+  a.load_from(checkpoint);
+  torch::serialize::InputArchive actor, critic;
+  a.read("actor", actor);
+  a.read("critic", critic);
+  actor_->load(actor);
+  critic_->load(critic);
+  normalizer_->load(a, "normalizer");
+  pool_.clear();
 }
 
 proto::Policy Trainer::export_policy() const {

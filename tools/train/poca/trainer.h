@@ -67,6 +67,10 @@ class Trainer {
   // Atomic (written beside, then renamed). load() needs the same options and env.
   void save(const std::string& path) const;
   void load(const std::string& path);
+  // Starts this run from another run's networks (its checkpoint's actor,
+  // critic and input normaliser): a fresh optimiser, learning-rate schedule,
+  // step count and self-play pool. The networks must have the same shapes.
+  void load_weights(const std::string& checkpoint);
 
   proto::Policy export_policy() const;
   // Every parameter and optimiser value, flattened (for bit-for-bit comparisons).
