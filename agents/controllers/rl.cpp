@@ -21,7 +21,7 @@
 //
 // Param `policy`: the policy file (default: $PITWALL_POLICY_DIR/<controller>.policy,
 // else policies/<controller>.policy in the source tree). Frames, decision
-// ticks and the kind of targets come from the training config stored in the
+// ticks, the kart sensing range and the kind of targets come from the training config stored in the
 // policy's provenance; a policy trained for other targets is refused.
 #include <spdlog/spdlog.h>
 
@@ -74,6 +74,7 @@ class RlTracker : public Tracker {
                         ", this controller gives " + proto::TrainConfig::Targets_Name(targets));
     spec_.frames = static_cast<int>(train.frames());
     spec_.decision_ticks = static_cast<int>(train.decision_ticks());
+    spec_.observation.kart_range = train.kart_range();
     if (ctx.config.karts_size() > spec_.observation.karts)
       throw ConfigError(name + ": the policy observes at most " + std::to_string(spec_.observation.karts) + " karts, the race has " +
                         std::to_string(ctx.config.karts_size()));

@@ -105,10 +105,16 @@ void observe(const Track& track, const proto::RaceConfig& config, const proto::W
     for (int j = 0; j < state.karts_size(); ++j) {
       const auto& k = state.karts(j);
       if (j == ego || (k.team() == me.team()) != team) continue;
-      own_values(track, config, k, out);
       const Eigen::Vector2d p(k.x(), k.y());
+      const double distance = (p - Eigen::Vector2d(me.x(), me.y())).norm();
+      if (spec.kart_range > 0.0 && distance > spec.kart_range) {  // out of sensing range: as absent
+        std::fill(out, out + 12, 0.0f);
+        out += 12;
+        continue;
+      }
+      own_values(track, config, k, out);
       const Eigen::Vector2d rel = ego_frame(me, p, range);
-      out[8] = static_cast<float>((p - Eigen::Vector2d(me.x(), me.y())).norm() / range);
+      out[8] = static_cast<float>(distance / range);
       out[9] = static_cast<float>(rel.x());
       out[10] = static_cast<float>(rel.y());
       out[11] = static_cast<float>(std::remainder(k.heading() - me.heading(), 2 * std::numbers::pi) / std::numbers::pi);

@@ -5,7 +5,8 @@
 //                        lane changes / L, active, progress (0..1), on straight, wear
 //   every other kart (12 each; teammates first, then opponents, in config
 //   order): the same 8, distance / range, position in the ego frame
-//                        (x / range, y / range), heading relative to the ego / pi
+//                        (x / range, y / range), heading relative to the ego / pi;
+//                        zeros when absent or farther than kart_range
 //   next k targets (5 each): the target point in the ego frame (x / range,
 //                        y / range), its distance / range, target speed / v_max,
 //                        whether its checkpoint is on a straight
@@ -30,6 +31,10 @@ struct ObservationSpec {
   int targets = 5;
   int karts = 0;        // kart slots in a frame; absent karts read as zeros (0: as many as the state has)
   double range = 20.0;  // rays and relative positions, metres
+  // Other karts farther than this read as absent (zeros): a sensing range.
+  // 0: every kart is seen wherever it is (the first policies: far karts on a
+  // larger track than the training ovals put them out of distribution).
+  double kart_range = 0.0;
   std::array<double, 9> ray_angles_deg{0, 30, -30, 45, -45, 60, -60, 90, -90};
 };
 

@@ -41,6 +41,7 @@ policy::DriverSpec driver_spec(const proto::TrainConfig& config) {
   spec.frames = static_cast<int>(config.frames());
   spec.decision_ticks = static_cast<int>(config.decision_ticks());
   spec.observation.karts = kKarts;
+  spec.observation.kart_range = config.kart_range();
   return spec;
 }
 

@@ -114,6 +114,24 @@ TEST_CASE("own, other-kart and target values") {
   CHECK(o[24] == 1.0f);
 }
 
+TEST_CASE("kart_range: a kart farther away reads as absent, a nearer one as before") {
+  const Track t = oval();
+  proto::WorldState w;
+  kart(w, 1, 1, t, 10.0, 0.0);
+  kart(w, 2, 2, t, 14.0, -3.0);   // 5 m away
+  kart(w, 3, 1, t, 35.0, 0.0);    // 25 m ahead: the teammate, first slot
+  ObservationSpec spec;
+  std::vector<float> all(static_cast<size_t>(frame_size(spec, 3))), near(all.size());
+  observe(t, config(3), w, 0, {}, spec, all.data());
+  spec.kart_range = 20.0;
+  observe(t, config(3), w, 0, {}, spec, near.data());
+  CHECK(all[8 + 4] == 1.0f);                         // the teammate is racing...
+  CHECK(all[8 + 8] == doctest::Approx(25.0 / 20.0)); // ...25 m away
+  for (int v = 8; v < 20; ++v) CHECK(near[static_cast<size_t>(v)] == 0.0f);  // out of range: absent
+  for (size_t v = 20; v < near.size(); ++v) CHECK(near[v] == all[v]);          // the opponent 5 m away, targets, rays
+  CHECK(near[20 + 8] == doctest::Approx(5.0 / 20.0));
+}
+
 TEST_CASE("frame stack: newest first; the first frame fills the stack") {
   FrameStack fs(2, 3);
   const float a[2] = {1, 2}, b[2] = {3, 4};
