@@ -151,3 +151,31 @@ TEST_CASE("resuming from a checkpoint continues bit for bit") {
   REQUIRE(straight.size() == resumed.size());
   CHECK(straight == resumed);  // every parameter, bit for bit
 }
+
+TEST_CASE("--init-from: a new run takes an earlier run's networks, not its counters or optimiser") {
+  const auto dir = std::filesystem::temp_directory_path() / ("pitwall-poca-init-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string ckpt = (dir / "checkpoint.pt").string();
+  auto opt = toy_options();
+  test::ToyEnv env(8);
+  Trainer first(env, opt);
+  for (int i = 0; i < 40; ++i) first.iterate();
+  first.save(ckpt);
+  opt.seed = opt.seed + 1;
+  Trainer fresh(env, opt), second(env, opt);
+  second.load_weights(ckpt);
+  std::filesystem::remove_all(dir);
+  CHECK(second.iteration() == 0);
+  CHECK(second.steps() == 0);
+  // Networks and normaliser are the first run's: the same exported actor, bit for bit.
+  const proto::Policy a = first.export_policy(), b = second.export_policy(), c = fresh.export_policy();
+  CHECK(a.SerializeAsString() == b.SerializeAsString());
+  CHECK(a.SerializeAsString() != c.SerializeAsString());
+  CHECK(first.state_vector() == second.state_vector());
+  // It trains on from there: where a fresh run starts far below the optimum,
+  // this one starts near it.
+  const double from_scratch = fresh.iterate().mean_return(), initialised = second.iterate().mean_return();
+  MESSAGE("first iteration's return: fresh ", from_scratch, ", initialised ", initialised, " (optimum ", test::ToyEnv::kOptimum, ")");
+  CHECK(from_scratch < 0.75 * test::ToyEnv::kOptimum);
+  CHECK(initialised > 0.85 * test::ToyEnv::kOptimum);
+}
