@@ -39,7 +39,7 @@ std::string curves_svg(const std::vector<Run>& runs) {
   static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
   const int W = 460, H = 260, cols = 2, rows = static_cast<int>(panels.size() + cols - 1) / cols;
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W * cols << "\" height=\"" << H * rows + 40
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W * cols << "\" height=\"" << H * rows + 60
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   double max_steps = 1;
   for (const auto& run : runs)
@@ -79,7 +79,7 @@ std::string curves_svg(const std::vector<Run>& runs) {
   for (size_t r = 0; r < runs.size(); ++r)
     o << "<text x=\"" << 60 + 160 * static_cast<int>(r) << "\" y=\"" << H * rows + 30 << "\" fill=\"" << colours[r % 5] << "\">"
       << svg::escape(runs[r].name) << "</text>\n";
-  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << H * rows + 30 << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
+  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << H * rows + 52 << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
   o << "</svg>\n";
   return o.str();
 }
