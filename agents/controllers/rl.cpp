@@ -9,7 +9,8 @@
 //             made drivable (policy::make_drivable, param min_lane_radius, 12 m:
 //             no lane tighter than that in a corner, speed within its grip;
 //             chosen by solo trials on the complex track, docs/training.md)
-//   fixed-rl  targets = the racing line (param `raceline`, default beside the track)
+//   fixed-rl  targets = the racing line (param `raceline`, default beside the track);
+//             param min_lane_radius (default 0: off) makes them drivable as mcts-rl's
 //   e2e       targets = checkpoint centres: the policy sees only the track ahead
 //
 // Recovery (params stuck_s 1.0, recover_s 1.0; stuck_s 0 turns it off): a
@@ -83,7 +84,8 @@ class RlTracker : public Tracker {
                         std::to_string(mlp_->outputs()) + " outputs, the observation needs " + std::to_string(spec_.inputs()) +
                         " and " + std::to_string(policy::kOutputs));
     if (targets != proto::TrainConfig::TARGETS_CENTRES) line_ = racing_line_for(ctx, name);
-    if (targets == proto::TrainConfig::TARGETS_PLAN) min_lane_radius_ = ctx.params.number("min_lane_radius", 12.0);
+    if (targets != proto::TrainConfig::TARGETS_CENTRES)
+      min_lane_radius_ = ctx.params.number("min_lane_radius", targets == proto::TrainConfig::TARGETS_PLAN ? 12.0 : 0.0);
     observer_.emplace(spec_);
     stuck_s_ = ctx.params.number("stuck_s", 1.0);
     recover_s_ = ctx.params.number("recover_s", 1.0);
@@ -116,6 +118,7 @@ class RlTracker : public Tracker {
         break;
       case proto::TrainConfig::TARGETS_RACING_LINE:
         targets = policy::raceline_targets(track_, line_, ego, k);
+        if (min_lane_radius_ > 0.0) policy::make_drivable(track_, ego, ego.lateral_limit(), min_lane_radius_, targets);
         break;
       case proto::TrainConfig::TARGETS_CENTRES:
         targets = policy::centre_targets(k, config_.physics().top_speed());

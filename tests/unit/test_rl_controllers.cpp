@@ -120,3 +120,39 @@ TEST_CASE("a kart stuck for stuck_s reverses for recover_s, then the policy driv
   CHECK(at(3.1).throttle == -1.0);  // 1 s after the recovery ended: stuck again
   std::filesystem::remove(path);
 }
+
+TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corner outward; off by default") {
+  // A one-layer policy whose steer is the 4th target's lateral position in the
+  // ego frame (input 44 + 3 x 5 + 1: after the own 8 and 3 x 12 kart values).
+  // From the grid (offset 1.25 m) the 4th target is checkpoint 4, where the
+  // first S-bend's right turn (centre radius 12 m) begins: straight ahead,
+  // 40 m on. The racing line is at -0.20 m there, where the lane turns at
+  // 11.8 m; made drivable, the target moves out to the lane at 1.25 m.
+  const Track track = Track::load(source("tracks/complex.track"));
+  proto::Policy p;
+  p.set_name("lateral");
+  auto* l = p.add_layers();
+  l->set_inputs(624);
+  l->set_outputs(4);
+  for (int o = 0; o < 4; ++o)
+    for (int i = 0; i < 624; ++i) l->add_weights(o == 0 && i == 60 ? 1.0f : 0.0f);
+  for (float b : {0.0f, 0.0f, 0.0f, 1.0f}) l->add_bias(b);
+  p.mutable_provenance()->set_config_text("targets: TARGETS_RACING_LINE\nframes: 8\ndecision_ticks: 4\n");
+  const auto path = (std::filesystem::temp_directory_path() / ("lateral-" + std::to_string(::getpid()) + ".policy")).string();
+  std::ofstream(path, std::ios::binary) << p.SerializeAsString();
+  auto steer_with = [&](const char* radius) {
+    auto c = race("fixed-rl", path);
+    if (radius != nullptr) (*c.mutable_karts(0)->mutable_params())["min_lane_radius"] = radius;
+    Controller ctl = make_controller(track, c, 0);
+    sim::RaceSim sim(track, c);
+    proto::WorldState s;
+    sim.fill_state(s);
+    return ctl.tracker->control(s, nullptr).steer;
+  };
+  const double plain = steer_with(nullptr), off = steer_with("0"), drivable = steer_with("12");
+  MESSAGE("4th target y / 20 m: racing line ", plain, ", made drivable ", drivable);
+  CHECK(plain == off);
+  CHECK(plain == doctest::Approx((-0.20 - 1.25) / 20.0).epsilon(0.02));
+  CHECK(drivable == doctest::Approx(0.0));  // moved left, outward of the right turn: dead ahead
+  std::filesystem::remove(path);
+}
