@@ -9,7 +9,9 @@
 // laps of a track drawn per episode from the config's tracks, grid slots
 // shuffled, every kart's tyre wear drawn from U(wear_min, wear_max). In a
 // share of the envs (config.traffic) the opposing team is two scripted lane
-// followers instead, slower, on the front row. A
+// followers instead, slower, on the front row (driven by the controller's
+// own code, once per decision on that decision's state: 25 Hz where an
+// agent runs it at the state rate, 50 Hz). A
 // learner's episode ends when it finishes (absorbing), when it has passed no
 // checkpoint for stuck_after_s (retired: it brakes and stays on the track as
 // an obstacle), or when the race ends (time limit).
