@@ -121,7 +121,7 @@ TEST_CASE("a kart stuck for stuck_s reverses for recover_s, then the policy driv
   std::filesystem::remove(path);
 }
 
-TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corner outward; off by default") {
+TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corner outward, and is off by default") {
   // A one-layer policy whose steer is the 4th target's lateral position in the
   // ego frame (input 44 + 3 x 5 + 1: after the own 8 and 3 x 12 kart values).
   // From the grid (offset 1.25 m) the 4th target is checkpoint 4, where the

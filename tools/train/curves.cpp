@@ -36,10 +36,14 @@ std::string curves_svg(const std::vector<Run>& runs) {
       {"learners finishing", [](const proto::TrainRecord& r) { return r.finish_rate(); }},
       {"checkpoints per episode", [](const proto::TrainRecord& r) { return r.checkpoints(); }},
       {"collisions at fault per episode", [](const proto::TrainRecord& r) { return r.collisions(); }}};
-  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"};
+  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"};
+  constexpr size_t kColours = sizeof colours / sizeof colours[0];
+  constexpr int kLegendPerRow = 5;
   const int W = 460, H = 260, cols = 2, rows = static_cast<int>(panels.size() + cols - 1) / cols;
+  const int legend_rows = std::max(1, static_cast<int>(runs.size() + kLegendPerRow - 1) / kLegendPerRow);
+  const int legend_y = H * rows + 30, footer = legend_y + 18 * legend_rows + 4;
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W * cols << "\" height=\"" << H * rows + 60
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W * cols << "\" height=\"" << footer + 10
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   double max_steps = 1;
   for (const auto& run : runs)
@@ -67,7 +71,7 @@ std::string curves_svg(const std::vector<Run>& runs) {
         << "M</text>\n";
     }
     for (size_t r = 0; r < runs.size(); ++r) {
-      o << "<polyline fill=\"none\" stroke=\"" << colours[r % 5] << "\" stroke-width=\"1.5\" points=\"";
+      o << "<polyline fill=\"none\" stroke=\"" << colours[r % kColours] << "\" stroke-width=\"1.5\" points=\"";
       for (const auto& rec : runs[r].records) {
         const double v = panels[p].second(rec);
         if (!std::isfinite(v)) continue;
@@ -77,9 +81,10 @@ std::string curves_svg(const std::vector<Run>& runs) {
     }
   }
   for (size_t r = 0; r < runs.size(); ++r)
-    o << "<text x=\"" << 60 + 160 * static_cast<int>(r) << "\" y=\"" << H * rows + 30 << "\" fill=\"" << colours[r % 5] << "\">"
+    o << "<text x=\"" << 60 + 170 * static_cast<int>(r % kLegendPerRow) << "\" y=\"" << legend_y + 18 * static_cast<int>(r / kLegendPerRow)
+      << "\" fill=\"" << colours[r % kColours] << "\">"
       << svg::escape(runs[r].name) << "</text>\n";
-  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << H * rows + 52 << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
+  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << footer << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
   o << "</svg>\n";
   return o.str();
 }
