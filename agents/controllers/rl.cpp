@@ -114,16 +114,16 @@ class RlTracker : public Tracker {
     switch (targets_) {
       case proto::TrainConfig::TARGETS_PLAN:
         targets = policy::plan_targets(track_, plan, ego, k, line_.speed_at(ego.s()));
-        if (min_lane_radius_ > 0.0) policy::make_drivable(track_, ego, ego.lateral_limit(), min_lane_radius_, targets);
         break;
       case proto::TrainConfig::TARGETS_RACING_LINE:
         targets = policy::raceline_targets(track_, line_, ego, k);
-        if (min_lane_radius_ > 0.0) policy::make_drivable(track_, ego, ego.lateral_limit(), min_lane_radius_, targets);
         break;
       case proto::TrainConfig::TARGETS_CENTRES:
         targets = policy::centre_targets(k, config_.physics().top_speed());
         break;
     }
+    // mcts-rl by default, fixed-rl when asked (e2e never: min_lane_radius_ stays 0).
+    if (min_lane_radius_ > 0.0) policy::make_drivable(track_, ego, ego.lateral_limit(), min_lane_radius_, targets);
     const auto& x = observer_->push(track_, config_, state, index_, targets);
     const auto& y = mlp_->forward(x);
     const policy::Action a = policy::greedy_action(y.data());

@@ -76,6 +76,11 @@ RacingEnv::RacingEnv(const proto::TrainConfig& config, const std::vector<Trainin
   if (tracks_.empty()) throw ConfigError("tracks: at least one training track is required");
   if (config_.envs() == 0) throw ConfigError("envs: must be at least 1");
   if (config_.decision_ticks() == 0 || config_.frames() == 0) throw ConfigError("frames and decision_ticks: must be at least 1");
+  for (size_t j = 0; j < ray_edge_.size(); ++j) {
+    const double angle = spec_.observation.ray_angles_deg[j];
+    ray_forward_[j] = std::abs(angle) <= 30.0;
+    ray_edge_[j] = body_edge(config_.physics().length(), config_.physics().width(), angle);
+  }
   for (uint32_t e = 0; e < config_.envs(); ++e) races_.push_back(std::make_unique<Race>());
   allocate();
   std::fill(over.begin(), over.end(), 1);
@@ -130,16 +135,14 @@ void RacingEnv::reset(uint64_t seed) {
     }
     r.sim = std::make_unique<sim::RaceSim>(r.track->track, r.config, wear);
     r.traffic.clear();
-    if (traffic)
-      for (int i = 0; i < kKarts; ++i) {
-        if (i < 2) {
-          r.traffic.emplace_back();
-          continue;
-        }
+    if (traffic) {
+      r.traffic.resize(kKarts);  // the learners' slots stay empty
+      for (int i = 2; i < kKarts; ++i) {
         Params params(r.config.karts(i).params(), "traffic kart " + std::to_string(i + 1));
         ControllerContext ctx{r.track->track, r.config, r.config.karts(i), i, params};
-        r.traffic.push_back(make_lane_follower(ctx));
+        r.traffic[static_cast<size_t>(i)] = make_lane_follower(ctx);
       }
+    }
     r.sim->fill_state(r.state);
     const Track& track = r.track->track;
     const int n = track.num_checkpoints();
@@ -305,11 +308,9 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
     in.lane_changes = static_cast<int>(ks.lane_changes());
     in.lane_change_limit = L;
     const float* rays = &obs[static_cast<size_t>((e * 2 + i) * D + frame - 9)];
-    for (size_t j = 0; j < 9; ++j) {
-      in.rays[j] = rays[j];
-      in.forward[j] = std::abs(spec_.observation.ray_angles_deg[j]) <= 30.0;
-      in.edge[j] = body_edge(r.config.physics().length(), r.config.physics().width(), spec_.observation.ray_angles_deg[j]);
-    }
+    std::copy(rays, rays + 9, in.rays.begin());
+    in.forward = ray_forward_;
+    in.edge = ray_edge_;
     in.range = spec_.observation.range;
     in.top_speed = vmax;
     double total = rew[static_cast<size_t>(i)] + group + step_reward(w, in).total();

@@ -17,6 +17,7 @@
 // an obstacle), or when the race ends (time limit).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <random>
 #include <string>
@@ -70,6 +71,10 @@ class RacingEnv final : public VecEnv {
   proto::TrainConfig config_;
   const std::vector<TrainingTrack>& tracks_;
   policy::DriverSpec spec_;
+  // Per ray, fixed by the spec and the kart's size: whether it points ahead
+  // (Theta) and how far the kart's body reaches along it.
+  std::array<bool, 9> ray_forward_{};
+  std::array<double, 9> ray_edge_{};
   std::vector<std::unique_ptr<Race>> races_;
 };
 

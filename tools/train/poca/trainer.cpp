@@ -345,14 +345,10 @@ void Trainer::save(const std::string& path) const {
 void Trainer::load(const std::string& path) {
   torch::serialize::InputArchive a;
   a.load_from(path);
-  torch::serialize::InputArchive actor, critic, optim;
-  a.read("actor", actor);
-  a.read("critic", critic);
+  read_networks(a);
+  torch::serialize::InputArchive optim;
   a.read("optimizer", optim);
-  actor_->load(actor);
-  critic_->load(critic);
   optimizer_->load(optim);
-  normalizer_->load(a, "normalizer");
   torch::Tensor counters, wall, rng, pool;
   a.read("counters", counters);
   a.read("wall", wall);
@@ -379,15 +375,19 @@ void Trainer::load(const std::string& path) {
   }
 }
 
-void Trainer::load_weights(const std::string& checkpoint) {
-  torch::serialize::InputArchive a;
-  a.load_from(checkpoint);
+void Trainer::read_networks(torch::serialize::InputArchive& a) {
   torch::serialize::InputArchive actor, critic;
   a.read("actor", actor);
   a.read("critic", critic);
   actor_->load(actor);
   critic_->load(critic);
   normalizer_->load(a, "normalizer");
+}
+
+void Trainer::load_weights(const std::string& checkpoint) {
+  torch::serialize::InputArchive a;
+  a.load_from(checkpoint);
+  read_networks(a);
   pool_.clear();
 }
 

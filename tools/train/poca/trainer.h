@@ -89,6 +89,8 @@ class Trainer {
   // Samples actions of `rows` observations with `actor`.
   void act(Actor& actor, const Normalizer& norm, const float* obs, int rows, Sampled& out);
   void snapshot();
+  // The actor, critic and input normaliser of a checkpoint (load, load_weights).
+  void read_networks(torch::serialize::InputArchive& a);
 
   VecEnv& env_;
   TrainerOptions options_;
