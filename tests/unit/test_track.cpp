@@ -400,6 +400,25 @@ TEST_CASE("small ovals: sharp corners of inside radius 2 m (training)") {
   }
 }
 
+TEST_CASE("tight ovals: the complex track's tightest corner, twice in 10 m (training)") {
+  for (const char* name : {"oval-tight", "oval-tight-cw"}) {
+    CAPTURE(name);
+    const Track t = load(name);
+    CHECK(t.length() == doctest::Approx(100.0 + 12.0 * kPi));  // 2*40 + 2*10 + 4 * 6 pi/2
+    REQUIRE(t.num_checkpoints() == 14);                          // 4+1+4+1 straight + 4 curve
+    int straight = 0;
+    for (const auto& cp : t.checkpoints()) straight += cp.type == SectionType::Straight;
+    CHECK(straight == 10);
+    CHECK(t.checkpoint(4).s == doctest::Approx(40.0));
+    CHECK(t.checkpoint(4).radius == doctest::Approx(6.0));
+    CHECK(std::abs(t.checkpoint(4).angle) == doctest::Approx(kPi / 2));
+    // The same corner as the complex track's tight ones (centre radius 6, one checkpoint).
+    const Track complex = load("complex");
+    CHECK(complex.checkpoint(33).radius == doctest::Approx(t.checkpoint(4).radius));
+    CHECK(std::abs(complex.checkpoint(33).angle) == doctest::Approx(std::abs(t.checkpoint(4).angle)));
+  }
+}
+
 TEST_CASE("complex: the paper's checkpoint counts and a closed clockwise loop") {
   const Track t = load("complex");
   CHECK(t.name() == "complex");
@@ -463,9 +482,9 @@ TEST_CASE("every shipped track loads, closes and round-trips project") {
         CHECK(t.checkpoint_at(a.s) == t.checkpoint_at(s));
       }
     }
-    // Ovals 20 (small), 24 or 36 (large) checkpoints, complex 41.
+    // Ovals 14 (tight), 20 (small), 24 or 36 (large) checkpoints, complex 41.
     const int n = t.num_checkpoints();
-    CHECK((n == 20 || n == 24 || n == 36 || n == 41));
+    CHECK((n == 14 || n == 20 || n == 24 || n == 36 || n == 41));
   }
 }
 

@@ -35,7 +35,8 @@ std::string curves_svg(const std::vector<Run>& runs) {
       {"value loss", [](const proto::TrainRecord& r) { return r.value_loss(); }},
       {"learners finishing", [](const proto::TrainRecord& r) { return r.finish_rate(); }},
       {"checkpoints per episode", [](const proto::TrainRecord& r) { return r.checkpoints(); }},
-      {"collisions at fault per episode", [](const proto::TrainRecord& r) { return r.collisions(); }}};
+      {"collisions at fault per episode", [](const proto::TrainRecord& r) { return r.collisions(); }},
+      {"wall contacts per episode", [](const proto::TrainRecord& r) { return r.track_limits(); }}};
   static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"};
   constexpr size_t kColours = sizeof colours / sizeof colours[0];
   constexpr int kLegendPerRow = 5;

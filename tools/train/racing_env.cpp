@@ -64,6 +64,7 @@ struct RacingEnv::Race {
     bool finished = false;
     bool counted = false;
     int collisions = 0;      // charged to this kart
+    int track_limits = 0;    // wall contacts charged to this kart
   };
   std::vector<Kart> karts;
   // Scripted traffic (config.traffic): the opposing team's lane followers, else empty.
@@ -255,6 +256,10 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
         rew[static_cast<size_t>(i)] -= w.collision_at_fault();
         ++r.karts[static_cast<size_t>(i)].collisions;
       }
+      if (ev.kind() == proto::Event::TRACK_LIMIT) {
+        rew[static_cast<size_t>(i)] -= w.track_limit();
+        ++r.karts[static_cast<size_t>(i)].track_limits;
+      }
       if (ev.kind() != proto::Event::CHECKPOINT) continue;
       proto::KartState ks;
       r.sim->fill_kart(i, ks);
@@ -350,6 +355,7 @@ EpisodeStats RacingEnv::stats() const {
       s.length_sum += k.length;
       s.checkpoints += k.checkpoints;
       s.collisions += k.collisions;
+      s.track_limits += k.track_limits;
       s.finished += k.finished ? 1 : 0;
       ++s.episodes;
     }

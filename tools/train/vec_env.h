@@ -27,6 +27,7 @@ struct EpisodeStats {
   double length_sum = 0.0;  // decisions
   double checkpoints = 0.0;
   double collisions = 0.0;  // charged to the learner (at fault)
+  double track_limits = 0.0;  // wall contacts charged to the learner
   int finished = 0;         // learners that reached an absorbing state by finishing
   int episodes = 0;         // learner episodes counted
 };

@@ -174,3 +174,30 @@ TEST_CASE("a collision the referee charges to a learner costs collision_at_fault
   CHECK(with.collisions == without.collisions);
   CHECK(b - a == doctest::Approx(-10.0 * with.collisions).epsilon(1e-4));
 }
+
+TEST_CASE("a wall contact the referee charges to a learner costs track_limit") {
+  // Learners at full throttle with the wheel turned hard left run into the
+  // wall, and some stay on it. Same seed and actions with and without the
+  // penalty: the rewards differ by exactly the penalty per charged contact.
+  auto c = config(proto::TrainConfig::TARGETS_CENTRES, 4);
+  c.set_stuck_after_s(30.0);
+  c.set_time_limit_s(8.0);
+  auto run = [&](double penalty, EpisodeStats& stats) {
+    auto cc = c;
+    cc.mutable_rewards()->set_track_limit(penalty);
+    RacingEnv env(cc, tracks());
+    env.reset(5);
+    double total = 0.0;
+    while (!env.all_over()) {
+      env.step(all(env, true, {1.0f, 2}), all(env, false, {0.0f, 1}));
+      for (float r : env.reward) total += r;
+    }
+    stats = env.stats();
+    return total;
+  };
+  EpisodeStats without, with;
+  const double a = run(0.0, without), b = run(3.0, with);
+  CHECK(with.track_limits >= with.episodes);  // every learner touched a wall
+  CHECK(with.track_limits == without.track_limits);
+  CHECK(b - a == doctest::Approx(-3.0 * with.track_limits).epsilon(1e-4));
+}

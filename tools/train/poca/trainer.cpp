@@ -289,6 +289,7 @@ proto::TrainRecord Trainer::iterate() {
   rec.set_finish_rate(st.episodes ? static_cast<double>(st.finished) / st.episodes : 0.0);
   rec.set_checkpoints(st.episodes ? st.checkpoints / st.episodes : 0.0);
   rec.set_collisions(st.episodes ? st.collisions / st.episodes : 0.0);
+  rec.set_track_limits(st.episodes ? st.track_limits / st.episodes : 0.0);
   rec.set_value_loss(batches ? sum_vl / batches : 0.0);
   rec.set_baseline_loss(batches ? sum_bl / batches : 0.0);
   rec.set_policy_loss(batches ? sum_pl / batches : 0.0);
