@@ -7,6 +7,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -58,9 +59,27 @@ std::string hms(double s) {
   return b;
 }
 
+// A /proc file of a process that may exit while we read it: a failed read
+// (ESRCH, which libstdc++'s streams turn into an exception) reads as empty.
+std::string read_proc(const std::string& pid, const char* file) {
+  std::string out;
+  const int fd = ::open(("/proc/" + pid + "/" + file).c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return out;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) != 0;) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      out.clear();
+      break;
+    }
+    out.append(buf, static_cast<size_t>(n));
+  }
+  ::close(fd);
+  return out;
+}
+
 std::vector<std::string> cmdline_of(const std::string& pid) {
-  std::ifstream f("/proc/" + pid + "/cmdline", std::ios::binary);
-  std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::string all = read_proc(pid, "cmdline");
   std::vector<std::string> args;
   std::string cur;
   for (char c : all) {
@@ -110,8 +129,7 @@ void end_children() {
   for (const auto& entry : fs::directory_iterator("/proc", ec)) {
     const std::string pid = entry.path().filename().string();
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream f("/proc/" + pid + "/stat");
-    std::string stat((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const std::string stat = read_proc(pid, "stat");
     const auto close = stat.rfind(')');
     if (close == std::string::npos) continue;
     char state = 0;
