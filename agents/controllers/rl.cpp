@@ -13,12 +13,21 @@
 //             param min_lane_radius (default 0: off) makes them drivable as mcts-rl's
 //   e2e       targets = checkpoint centres: the policy sees only the track ahead
 //
-// Recovery (params stuck_s 1.0, recover_s 1.0; stuck_s 0 turns it off): a
-// kart slower than 0.5 m/s for stuck_s of race time - wedged against a wall
-// or a kart, which the ovals rarely taught - reverses for recover_s with the
-// steer that turns its nose back towards the track's direction, then hands
-// back to the policy. A reflex beside the policy, not part of it: the
-// committed evaluations say how often it fired (the agent logs it).
+// Recovery (params stuck_s 1.0, recover_s 1.0, rejoin_s 2.0, rejoin_speed
+// 6.0; stuck_s 0 turns it off): a kart slower than 0.5 m/s for stuck_s of
+// race time - wedged against a wall or a kart, which the ovals rarely taught -
+//   1. backs out: reverses for recover_s (at most 3 m/s) with the steer that
+//      turns its nose back towards the track's direction; with step 2 on, a
+//      kart facing backwards (more than 90 degrees off) skips this: the way
+//      out is ahead;
+//   2. rejoins for rejoin_s (0: skip): turns round at full lock at 3 m/s while
+//      it faces backwards, then the lane follower (lane_follower.h) on the
+//      lane nearest the centre line, capped at rejoin_speed, drives -
+//      the policy otherwise drove straight back into the wall it had backed
+//      away from (docs/training.md);
+// then hands back to the policy. A reflex beside the policy, not part of it:
+// the agent logs each recovery, and the committed evaluations are given with
+// and without it.
 //
 // Param `policy`: the policy file (default: $PITWALL_POLICY_DIR/<controller>.policy,
 // else policies/<controller>.policy in the source tree). Frames, decision
@@ -26,6 +35,7 @@
 // policy's provenance; a policy trained for other targets is refused.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -33,6 +43,7 @@
 #include <optional>
 
 #include "agents/controller.h"
+#include "agents/controllers/lane_follower.h"
 #include "agents/controllers/mcts_planner.h"
 #include "agents/controllers/racing_line_param.h"
 #include "agents/policy/driver.h"
@@ -89,6 +100,16 @@ class RlTracker : public Tracker {
     observer_.emplace(spec_);
     stuck_s_ = ctx.params.number("stuck_s", 1.0);
     recover_s_ = ctx.params.number("recover_s", 1.0);
+    rejoin_s_ = ctx.params.number("rejoin_s", 2.0);
+    const double rejoin_speed = ctx.params.number("rejoin_speed", 6.0);
+    if (stuck_s_ > 0.0 && rejoin_s_ > 0.0) {
+      google::protobuf::Map<std::string, std::string> lf;
+      lf["lane"] = std::to_string(track_.lane_at(0.0));
+      lf["max_speed"] = std::to_string(rejoin_speed);
+      Params params(lf, name + " rejoin");
+      ControllerContext rejoin_ctx{ctx.track, ctx.config, ctx.kart, ctx.kart_index, params};
+      rejoin_ = make_lane_follower(rejoin_ctx);
+    }
     spdlog::info("{}: policy {} ({} steps, git {})", name, path, policy.provenance().steps(), policy.provenance().git_revision());
   }
 
@@ -96,15 +117,21 @@ class RlTracker : public Tracker {
     const auto& ego = state.karts(index_);
     if (stuck_s_ > 0.0 && !ego.finished()) {
       if (state.time() < recover_until_) return recovering(ego);
+      if (state.time() < rejoin_until_) return rejoining(state, plan);
       if (std::abs(ego.speed()) >= 0.5) slow_since_ = state.time();
       if (state.time() - slow_since_ >= stuck_s_) {
-        recover_until_ = state.time() + recover_s_;
-        slow_since_ = recover_until_;
+        // Facing backwards, the way out is ahead (with no rejoin step, back out anyway).
+        const bool backwards = rejoin_ && std::abs(heading_error(ego)) > std::numbers::pi / 2;
+        recover_until_ = state.time() + (backwards ? 0.0 : recover_s_);
+        rejoin_until_ = recover_until_ + (rejoin_ ? rejoin_s_ : 0.0);
+        slow_since_ = rejoin_until_;
         ++recoveries_;
-        spdlog::info("kart {}: stuck at {:.1f} s (checkpoint {}): reversing for {:.1f} s (recovery {})", ego.kart(), state.time(),
-                     ego.checkpoint(), recover_s_, recoveries_);
+        spdlog::warn("kart {}: stuck at {:.1f} s (checkpoint {}{}): reversing for {:.1f} s, rejoining for {:.1f} s (recovery {})",
+                     ego.kart(), state.time(), ego.checkpoint(), backwards ? ", facing backwards" : "", recover_until_ - state.time(),
+                     rejoin_until_ - recover_until_, recoveries_);
         next_decision_.reset();
-        return recovering(ego);
+        if (state.time() < recover_until_) return recovering(ego);
+        if (state.time() < rejoin_until_) return rejoining(state, plan);
       }
     }
     if (next_decision_ && state.tick() < *next_decision_) return held_;
@@ -135,9 +162,23 @@ class RlTracker : public Tracker {
   // Reverse, steering so that the nose turns towards the track's direction
   // (in reverse a left steer turns the nose right).
   Command recovering(const proto::KartState& ego) const {
-    const double err = std::remainder(track_.heading(ego.s()) - ego.heading(), 2.0 * std::numbers::pi);
-    return Command{-1.0, err > 0.0 ? -1.0 : 1.0};
+    return Command{ego.speed() > -kMaxReverse ? -1.0 : 0.0, heading_error(ego) > 0.0 ? -1.0 : 1.0};
   }
+  // Facing more than 90 degrees off the track's direction: turn round at full
+  // lock, forward, at a walking pace (pure pursuit steers weakly with the
+  // target behind); then the lane follower.
+  Command rejoining(const proto::WorldState& state, const proto::Plan* plan) {
+    const auto& ego = state.karts(index_);
+    const double err = heading_error(ego);
+    if (std::abs(err) > std::numbers::pi / 2) return Command{std::clamp(0.6 * (kTurnRound - ego.speed()), -1.0, 1.0), err > 0.0 ? 1.0 : -1.0};
+    return rejoin_->control(state, plan);
+  }
+  // The track's direction minus the kart's heading, in (-pi, pi].
+  double heading_error(const proto::KartState& ego) const {
+    return std::remainder(track_.heading(ego.s()) - ego.heading(), 2.0 * std::numbers::pi);
+  }
+  static constexpr double kMaxReverse = 3.0;  // m/s: backing out, not racing backwards
+  static constexpr double kTurnRound = 3.0;   // m/s
 
   static proto::Policy load_policy_proto(const std::string& path) {
     proto::Policy p;
@@ -155,7 +196,8 @@ class RlTracker : public Tracker {
   std::optional<policy::Observer> observer_;
   RacingLine line_;
   double min_lane_radius_ = 0.0;
-  double stuck_s_ = 1.0, recover_s_ = 1.0, slow_since_ = 0.0, recover_until_ = -1.0;
+  double stuck_s_ = 1.0, recover_s_ = 1.0, rejoin_s_ = 2.0, slow_since_ = 0.0, recover_until_ = -1.0, rejoin_until_ = -1.0;
+  std::unique_ptr<Tracker> rejoin_;  // the lane follower of step 2, when rejoin_s > 0
   int recoveries_ = 0;
   std::optional<uint64_t> next_decision_;
   Command held_;

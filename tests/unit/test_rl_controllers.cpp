@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 #include <fstream>
 #include <memory>
 
@@ -96,14 +97,19 @@ TEST_CASE("the command is decided every decision_ticks ticks and held in between
   std::filesystem::remove(path);
 }
 
-TEST_CASE("a kart stuck for stuck_s reverses for recover_s, then the policy drives again") {
+TEST_CASE("a kart stuck for stuck_s backs out for recover_s, rejoins for rejoin_s, then the policy drives again") {
+  // The policy: full throttle, steer = own speed / v_max (0 standing still).
   const Track track = Track::load(source("tracks/complex.track"));
   const std::string path = write_policy("stuck", "TARGETS_CENTRES", 624);
   const auto c = race("e2e", path);
   Controller ctl = make_controller(track, c, 0);
   sim::RaceSim sim(track, c);
   proto::WorldState s;
-  sim.fill_state(s);  // standing still on the grid, facing along the track
+  sim.fill_state(s);  // standing still, facing along the start straight (east)
+  // Against the left wall: 4 m left of the centre line (+y on the straight).
+  auto* k = s.mutable_karts(0);
+  k->set_y(4.0);
+  k->set_offset(4.0);
   auto at = [&](double t) {
     s.set_time(t);
     s.set_tick(static_cast<uint64_t>(t * 100.0));
@@ -115,9 +121,71 @@ TEST_CASE("a kart stuck for stuck_s reverses for recover_s, then the policy driv
   CHECK(back.throttle == -1.0);
   CHECK(std::abs(back.steer) == 1.0);
   CHECK(at(1.9).throttle == -1.0);  // for recover_s = 1 s
-  CHECK(at(2.1).throttle == 1.0);   // then the policy again, with a fresh stuck timer
-  CHECK(at(3.0).throttle == 1.0);
-  CHECK(at(3.1).throttle == -1.0);  // 1 s after the recovery ended: stuck again
+  // Rejoin: the lane follower on a middle lane (1.25 m from the centre line)
+  // drives off, steering right, away from the wall; the policy would not steer.
+  const Command rejoin = at(2.1);
+  CHECK(rejoin.throttle == 1.0);
+  CHECK(rejoin.steer < -0.3);
+  CHECK(at(3.9).steer < -0.3);  // for rejoin_s = 2 s
+  const Command policy = at(4.1);  // then the policy again, with a fresh stuck timer
+  CHECK(policy.throttle == 1.0);
+  CHECK(policy.steer == doctest::Approx(0.0));
+  CHECK(at(5.0).steer == doctest::Approx(0.0));
+  CHECK(at(5.1).throttle == -1.0);  // 1 s after the recovery ended: stuck again
+  // Backing out stops adding speed beyond 3 m/s.
+  k->set_speed(-3.5);
+  CHECK(at(5.5).throttle == 0.0);
+  k->set_speed(-2.0);
+  CHECK(at(5.6).throttle == -1.0);
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("a stuck kart facing backwards skips backing out and rejoins at once") {
+  const Track track = Track::load(source("tracks/complex.track"));
+  const std::string path = write_policy("stuck-backwards", "TARGETS_CENTRES", 624);
+  const auto c = race("e2e", path);
+  Controller ctl = make_controller(track, c, 0);
+  sim::RaceSim sim(track, c);
+  proto::WorldState s;
+  sim.fill_state(s);
+  s.mutable_karts(0)->set_heading(std::numbers::pi - 0.3);  // facing west, nose a little to the north
+  auto at = [&](double t) {
+    s.set_time(t);
+    s.set_tick(static_cast<uint64_t>(t * 100.0));
+    return ctl.tracker->control(s, nullptr);
+  };
+  CHECK(at(0.0).throttle == 1.0);
+  const Command turn = at(1.02);  // stuck: forward, turning round at full lock (right, through north)
+  CHECK(turn.throttle > 0.0);
+  CHECK(turn.steer == -1.0);
+  s.mutable_karts(0)->set_heading(-std::numbers::pi + 0.3);  // west, nose a little to the south
+  CHECK(at(2.0).steer == 1.0);                               // turns left, through south
+  s.mutable_karts(0)->set_heading(0.5);                      // round: the lane follower drives on
+  CHECK(at(2.9).throttle == 1.0);
+  CHECK(at(2.9).steer < 0.0);                                // back right, towards its lane
+  CHECK(at(3.1).steer == doctest::Approx(0.0));  // the policy after rejoin_s = 2 s
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("rejoin_s 0 keeps the recovery to backing out") {
+  const Track track = Track::load(source("tracks/complex.track"));
+  const std::string path = write_policy("stuck-norejoin", "TARGETS_CENTRES", 624);
+  auto c = race("e2e", path);
+  (*c.mutable_karts(0)->mutable_params())["rejoin_s"] = "0";
+  Controller ctl = make_controller(track, c, 0);
+  sim::RaceSim sim(track, c);
+  proto::WorldState s;
+  sim.fill_state(s);
+  auto at = [&](double t) {
+    s.set_time(t);
+    s.set_tick(static_cast<uint64_t>(t * 100.0));
+    return ctl.tracker->control(s, nullptr);
+  };
+  CHECK(at(0.0).throttle == 1.0);
+  CHECK(at(1.02).throttle == -1.0);
+  CHECK(at(1.9).throttle == -1.0);
+  CHECK(at(2.1).throttle == 1.0);  // the policy again
+  CHECK(at(2.1).steer == doctest::Approx(0.0));
   std::filesystem::remove(path);
 }
 
