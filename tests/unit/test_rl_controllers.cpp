@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <numbers>
 #include <fstream>
+#include <map>
 #include <memory>
 
 #include "agents/control_loop.h"
@@ -55,6 +56,32 @@ std::string write_policy(const std::string& name, const std::string& targets, in
   return path.string();
 }
 
+// One e2e kart standing on the complex track's grid with the write_policy
+// policy (full throttle, steer = own speed / v_max), its controller, and the
+// state message to edit; at(t) asks the controller at race time t.
+struct StandingKart {
+  explicit StandingKart(const std::string& name, const std::map<std::string, std::string>& params = {})
+      : track(Track::load(source("tracks/complex.track"))), path(write_policy(name, "TARGETS_CENTRES", 624)), config(race("e2e", path)) {
+    for (const auto& [k, v] : params) (*config.mutable_karts(0)->mutable_params())[k] = v;
+    ctl = make_controller(track, config, 0);  // keeps references to track and config
+    sim::RaceSim sim(track, config);
+    sim.fill_state(state);  // standing still, facing along the start straight (east)
+  }
+  StandingKart(const StandingKart&) = delete;
+  StandingKart& operator=(const StandingKart&) = delete;
+  ~StandingKart() { std::filesystem::remove(path); }
+  Command at(double t) {
+    state.set_time(t);
+    state.set_tick(static_cast<uint64_t>(t * 100.0));
+    return ctl.tracker->control(state, nullptr);
+  }
+  Track track;
+  std::string path;
+  proto::RaceConfig config;
+  Controller ctl;
+  proto::WorldState state;
+};
+
 }  // namespace
 
 TEST_CASE("a policy trained for other targets, of the wrong shape, or missing is refused with the reason") {
@@ -98,23 +125,12 @@ TEST_CASE("the command is decided every decision_ticks ticks and held in between
 }
 
 TEST_CASE("a kart stuck for stuck_s backs out for recover_s, rejoins for rejoin_s, then the policy drives again") {
-  // The policy: full throttle, steer = own speed / v_max (0 standing still).
-  const Track track = Track::load(source("tracks/complex.track"));
-  const std::string path = write_policy("stuck", "TARGETS_CENTRES", 624);
-  const auto c = race("e2e", path);
-  Controller ctl = make_controller(track, c, 0);
-  sim::RaceSim sim(track, c);
-  proto::WorldState s;
-  sim.fill_state(s);  // standing still, facing along the start straight (east)
+  StandingKart kart("stuck");
+  auto at = [&](double t) { return kart.at(t); };
   // Against the left wall: 4 m left of the centre line (+y on the straight).
-  auto* k = s.mutable_karts(0);
+  auto* k = kart.state.mutable_karts(0);
   k->set_y(4.0);
   k->set_offset(4.0);
-  auto at = [&](double t) {
-    s.set_time(t);
-    s.set_tick(static_cast<uint64_t>(t * 100.0));
-    return ctl.tracker->control(s, nullptr);
-  };
   CHECK(at(0.0).throttle == 1.0);
   CHECK(at(0.98).throttle == 1.0);  // slow for less than 1 s: still the policy
   const Command back = at(1.02);   // slow for 1 s: reverse
@@ -137,56 +153,35 @@ TEST_CASE("a kart stuck for stuck_s backs out for recover_s, rejoins for rejoin_
   CHECK(at(5.5).throttle == 0.0);
   k->set_speed(-2.0);
   CHECK(at(5.6).throttle == -1.0);
-  std::filesystem::remove(path);
 }
 
 TEST_CASE("a stuck kart facing backwards skips backing out and rejoins at once") {
-  const Track track = Track::load(source("tracks/complex.track"));
-  const std::string path = write_policy("stuck-backwards", "TARGETS_CENTRES", 624);
-  const auto c = race("e2e", path);
-  Controller ctl = make_controller(track, c, 0);
-  sim::RaceSim sim(track, c);
-  proto::WorldState s;
-  sim.fill_state(s);
-  s.mutable_karts(0)->set_heading(std::numbers::pi - 0.3);  // facing west, nose a little to the north
-  auto at = [&](double t) {
-    s.set_time(t);
-    s.set_tick(static_cast<uint64_t>(t * 100.0));
-    return ctl.tracker->control(s, nullptr);
-  };
+  StandingKart kart("stuck-backwards");
+  auto at = [&](double t) { return kart.at(t); };
+  auto* k = kart.state.mutable_karts(0);
+  k->set_heading(std::numbers::pi - 0.3);  // facing west, nose a little to the north
   CHECK(at(0.0).throttle == 1.0);
   const Command turn = at(1.02);  // stuck: forward, turning round at full lock (right, through north)
   CHECK(turn.throttle > 0.0);
   CHECK(turn.steer == -1.0);
-  s.mutable_karts(0)->set_heading(-std::numbers::pi + 0.3);  // west, nose a little to the south
-  CHECK(at(2.0).steer == 1.0);                               // turns left, through south
-  s.mutable_karts(0)->set_heading(0.5);                      // round: the lane follower drives on
+  k->set_heading(-std::numbers::pi + 0.3);  // west, nose a little to the south
+  CHECK(at(2.0).steer == 1.0);              // turns left, through south
+  k->set_heading(0.5);                      // round: the lane follower drives on
   CHECK(at(2.9).throttle == 1.0);
-  CHECK(at(2.9).steer < 0.0);                                // back right, towards its lane
+  CHECK(at(2.9).steer < 0.0);               // back right, towards its lane
   CHECK(at(3.1).steer == doctest::Approx(0.0));  // the policy after rejoin_s = 2 s
-  std::filesystem::remove(path);
 }
 
-TEST_CASE("rejoin_s 0 keeps the recovery to backing out") {
-  const Track track = Track::load(source("tracks/complex.track"));
-  const std::string path = write_policy("stuck-norejoin", "TARGETS_CENTRES", 624);
-  auto c = race("e2e", path);
-  (*c.mutable_karts(0)->mutable_params())["rejoin_s"] = "0";
-  Controller ctl = make_controller(track, c, 0);
-  sim::RaceSim sim(track, c);
-  proto::WorldState s;
-  sim.fill_state(s);
-  auto at = [&](double t) {
-    s.set_time(t);
-    s.set_tick(static_cast<uint64_t>(t * 100.0));
-    return ctl.tracker->control(s, nullptr);
-  };
+TEST_CASE("rejoin_s 0 keeps the recovery to backing out, facing backwards too") {
+  StandingKart kart("stuck-norejoin", {{"rejoin_s", "0"}});
+  auto at = [&](double t) { return kart.at(t); };
   CHECK(at(0.0).throttle == 1.0);
   CHECK(at(1.02).throttle == -1.0);
   CHECK(at(1.9).throttle == -1.0);
   CHECK(at(2.1).throttle == 1.0);  // the policy again
   CHECK(at(2.1).steer == doctest::Approx(0.0));
-  std::filesystem::remove(path);
+  kart.state.mutable_karts(0)->set_heading(std::numbers::pi);
+  CHECK(at(3.2).throttle == -1.0);  // stuck again, facing backwards: backs out all the same
 }
 
 TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corner outward, and is off by default") {
