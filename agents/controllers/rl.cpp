@@ -116,23 +116,13 @@ class RlTracker : public Tracker {
   Command control(const proto::WorldState& state, const proto::Plan* plan) override {
     const auto& ego = state.karts(index_);
     if (stuck_s_ > 0.0 && !ego.finished()) {
+      // The stuck clock runs only outside a recovery (rejoin_until_ >= recover_until_).
+      if (state.time() >= rejoin_until_) {
+        if (std::abs(ego.speed()) >= 0.5) slow_since_ = state.time();
+        if (state.time() - slow_since_ >= stuck_s_) start_recovery(ego, state.time());
+      }
       if (state.time() < recover_until_) return recovering(ego);
       if (state.time() < rejoin_until_) return rejoining(state, plan);
-      if (std::abs(ego.speed()) >= 0.5) slow_since_ = state.time();
-      if (state.time() - slow_since_ >= stuck_s_) {
-        // Facing backwards, the way out is ahead (with no rejoin step, back out anyway).
-        const bool backwards = rejoin_ && std::abs(heading_error(ego)) > std::numbers::pi / 2;
-        recover_until_ = state.time() + (backwards ? 0.0 : recover_s_);
-        rejoin_until_ = recover_until_ + (rejoin_ ? rejoin_s_ : 0.0);
-        slow_since_ = rejoin_until_;
-        ++recoveries_;
-        spdlog::warn("kart {}: stuck at {:.1f} s (checkpoint {}{}): reversing for {:.1f} s, rejoining for {:.1f} s (recovery {})",
-                     ego.kart(), state.time(), ego.checkpoint(), backwards ? ", facing backwards" : "", recover_until_ - state.time(),
-                     rejoin_until_ - recover_until_, recoveries_);
-        next_decision_.reset();
-        if (state.time() < recover_until_) return recovering(ego);
-        if (state.time() < rejoin_until_) return rejoining(state, plan);
-      }
     }
     if (next_decision_ && state.tick() < *next_decision_) return held_;
     next_decision_ = state.tick() + static_cast<uint64_t>(spec_.decision_ticks);
@@ -159,6 +149,18 @@ class RlTracker : public Tracker {
   }
 
  private:
+  void start_recovery(const proto::KartState& ego, double now) {
+    // Facing backwards, the way out is ahead (with no rejoin step, back out anyway).
+    const bool backwards = rejoin_ && std::abs(heading_error(ego)) > std::numbers::pi / 2;
+    recover_until_ = now + (backwards ? 0.0 : recover_s_);
+    rejoin_until_ = recover_until_ + (rejoin_ ? rejoin_s_ : 0.0);
+    slow_since_ = rejoin_until_;
+    ++recoveries_;
+    spdlog::warn("kart {}: stuck at {:.1f} s (checkpoint {}{}): reversing for {:.1f} s, rejoining for {:.1f} s (recovery {})", ego.kart(),
+                 now, ego.checkpoint(), backwards ? ", facing backwards" : "", recover_until_ - now, rejoin_until_ - recover_until_,
+                 recoveries_);
+    next_decision_.reset();
+  }
   // Reverse, steering so that the nose turns towards the track's direction
   // (in reverse a left steer turns the nose right).
   Command recovering(const proto::KartState& ego) const {

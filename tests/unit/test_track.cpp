@@ -369,17 +369,24 @@ TEST_CASE("polyline: walls at +-width/2") {
   for (const auto& p : right) CHECK(t.project(p).offset == doctest::Approx(-5.0));
 }
 
+// An oval of four 90-degree corners: its length, checkpoints (all, on
+// straights) and the first corner's start and centre-line radius.
+static void check_oval(const Track& t, double length, int checkpoints, int straights, int first_corner, double corner_s, double radius) {
+  CHECK(t.length() == doctest::Approx(length));
+  REQUIRE(t.num_checkpoints() == checkpoints);
+  int straight = 0;
+  for (const auto& cp : t.checkpoints()) straight += cp.type == SectionType::Straight;
+  CHECK(straight == straights);
+  CHECK(t.checkpoint(first_corner).s == doctest::Approx(corner_s));
+  CHECK(t.checkpoint(first_corner).radius == doctest::Approx(radius));
+}
+
 TEST_CASE("large ovals") {
   for (const char* name : {"oval-large", "oval-large-cw"}) {
     CAPTURE(name);
     const Track t = load(name);
-    CHECK(t.length() == doctest::Approx(280.0 + 60.0 * kPi));  // 2*100 + 2*40 + 4 * 30 pi/2
-    REQUIRE(t.num_checkpoints() == 36);                          // 10+4+10+4 straight + 8 curve
-    int straight = 0;
-    for (const auto& cp : t.checkpoints()) straight += cp.type == SectionType::Straight;
-    CHECK(straight == 28);
-    CHECK(t.checkpoint(10).s == doctest::Approx(100.0));
-    CHECK(t.checkpoint(10).radius == doctest::Approx(30.0));
+    // 2*100 + 2*40 + 4 * 30 pi/2; 10+4+10+4 straight + 8 curve checkpoints.
+    check_oval(t, 280.0 + 60.0 * kPi, 36, 28, 10, 100.0, 30.0);
     CHECK(t.lane_change_limit() == 3);
   }
 }
@@ -388,32 +395,22 @@ TEST_CASE("small ovals: sharp corners of inside radius 2 m (training)") {
   for (const char* name : {"oval-small", "oval-small-cw"}) {
     CAPTURE(name);
     const Track t = load(name);
-    CHECK(t.length() == doctest::Approx(120.0 + 14.0 * kPi));  // 2*40 + 2*20 + 4 * 7 pi/2
-    REQUIRE(t.num_checkpoints() == 20);                          // 4+2+4+2 straight + 8 curve
-    int straight = 0;
-    for (const auto& cp : t.checkpoints()) straight += cp.type == SectionType::Straight;
-    CHECK(straight == 12);
-    CHECK(t.checkpoint(4).s == doctest::Approx(40.0));
-    CHECK(t.checkpoint(4).radius == doctest::Approx(7.0));
+    // 2*40 + 2*20 + 4 * 7 pi/2; 4+2+4+2 straight + 8 curve checkpoints.
+    check_oval(t, 120.0 + 14.0 * kPi, 20, 12, 4, 40.0, 7.0);
     // The inside wall turns at 2 m: the inner lane's radius is 7 - 3.5.
     CHECK(t.checkpoint(4).lane_radius.front() + t.checkpoint(4).lane_radius.back() == doctest::Approx(14.0));
   }
 }
 
 TEST_CASE("tight ovals: the complex track's tightest corner, twice in 10 m (training)") {
+  const Track complex = load("complex");
   for (const char* name : {"oval-tight", "oval-tight-cw"}) {
     CAPTURE(name);
     const Track t = load(name);
-    CHECK(t.length() == doctest::Approx(100.0 + 12.0 * kPi));  // 2*40 + 2*10 + 4 * 6 pi/2
-    REQUIRE(t.num_checkpoints() == 14);                          // 4+1+4+1 straight + 4 curve
-    int straight = 0;
-    for (const auto& cp : t.checkpoints()) straight += cp.type == SectionType::Straight;
-    CHECK(straight == 10);
-    CHECK(t.checkpoint(4).s == doctest::Approx(40.0));
-    CHECK(t.checkpoint(4).radius == doctest::Approx(6.0));
+    // 2*40 + 2*10 + 4 * 6 pi/2; 4+1+4+1 straight + 4 curve checkpoints.
+    check_oval(t, 100.0 + 12.0 * kPi, 14, 10, 4, 40.0, 6.0);
     CHECK(std::abs(t.checkpoint(4).angle) == doctest::Approx(kPi / 2));
     // The same corner as the complex track's tight ones (centre radius 6, one checkpoint).
-    const Track complex = load("complex");
     CHECK(complex.checkpoint(33).radius == doctest::Approx(t.checkpoint(4).radius));
     CHECK(std::abs(complex.checkpoint(33).angle) == doctest::Approx(std::abs(t.checkpoint(4).angle)));
   }

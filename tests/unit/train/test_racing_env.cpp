@@ -32,6 +32,20 @@ std::vector<AgentAction> all(const VecEnv& env, bool learners, AgentAction a) {
   return std::vector<AgentAction>(static_cast<size_t>(env.envs() * (learners ? env.learners() : env.opponents())), a);
 }
 
+// One episode in every env of `c` from seed `seed`, every learner and every
+// opponent acting alike: the summed learner reward; `stats` its statistics.
+double episode_reward(const proto::TrainConfig& c, uint64_t seed, AgentAction learner, AgentAction opponent, EpisodeStats& stats) {
+  RacingEnv env(c, tracks());
+  env.reset(seed);
+  double total = 0.0;
+  while (!env.all_over()) {
+    env.step(all(env, true, learner), all(env, false, opponent));
+    for (float r : env.reward) total += r;
+  }
+  stats = env.stats();
+  return total;
+}
+
 }  // namespace
 
 TEST_CASE("the same seed gives the same episodes, whatever the thread count") {
@@ -158,15 +172,7 @@ TEST_CASE("a collision the referee charges to a learner costs collision_at_fault
   auto run = [&](double penalty, EpisodeStats& stats) {
     auto cc = c;
     cc.mutable_rewards()->set_collision_at_fault(penalty);
-    RacingEnv env(cc, tracks());
-    env.reset(4);
-    double total = 0.0;
-    while (!env.all_over()) {
-      env.step(all(env, true, {0.0f, 2}), all(env, false, {0.0f, 2}));
-      for (float r : env.reward) total += r;
-    }
-    stats = env.stats();
-    return total;
+    return episode_reward(cc, 4, {0.0f, 2}, {0.0f, 2}, stats);
   };
   EpisodeStats without, with;
   const double a = run(0.0, without), b = run(10.0, with);
@@ -185,15 +191,7 @@ TEST_CASE("a wall contact the referee charges to a learner costs track_limit") {
   auto run = [&](double penalty, EpisodeStats& stats) {
     auto cc = c;
     cc.mutable_rewards()->set_track_limit(penalty);
-    RacingEnv env(cc, tracks());
-    env.reset(5);
-    double total = 0.0;
-    while (!env.all_over()) {
-      env.step(all(env, true, {1.0f, 2}), all(env, false, {0.0f, 1}));
-      for (float r : env.reward) total += r;
-    }
-    stats = env.stats();
-    return total;
+    return episode_reward(cc, 5, {1.0f, 2}, {0.0f, 1}, stats);
   };
   EpisodeStats without, with;
   const double a = run(0.0, without), b = run(3.0, with);
