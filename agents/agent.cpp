@@ -53,9 +53,10 @@ class Agent {
 
   int run(const AgentOptions& options) {
     announce_.write(kart_.id(), hello_);
-    spdlog::info("kart {} ({}, team {}) joining domain {}{}", kart_.id(), kart_.controller(), kart_.team(), config_.transport().domain(),
-                 loop_.hierarchical() ? ", hierarchical" : "");
-    const auto join_deadline = clock::now() + std::chrono::duration<double>(config_.timing().join_timeout_s() + options.server_timeout_s);
+    spdlog::info("kart {} ({}, team {}) joining domain {}{}", kart_.id(), kart_.controller(), kart_.team(),
+                 config_.transport().domain(), loop_.hierarchical() ? ", hierarchical" : "");
+    const auto join_deadline =
+        clock::now() + std::chrono::duration<double>(config_.timing().join_timeout_s() + options.server_timeout_s);
     const auto server_timeout = std::chrono::duration<double>(options.server_timeout_s);
     while (!done_) {
       waitset_.wait(std::chrono::milliseconds(100));

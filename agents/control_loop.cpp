@@ -12,7 +12,8 @@ namespace pitwall {
 PlanSchedule PlanSchedule::from_config(const proto::RaceConfig& config) {
   const uint64_t per_state = static_cast<uint64_t>(ticks_per_state(config));
   const double ticks = config.timing().physics_hz() / config.timing().planner_hz();
-  const uint64_t states = std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(ticks / static_cast<double>(per_state))));
+  const uint64_t states =
+      std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(ticks / static_cast<double>(per_state))));
   return PlanSchedule{states * per_state};
 }
 
@@ -56,7 +57,8 @@ void ControlLoop::planner_main() {
     ++plans_made_;
     plans_.post(plan);
     if (!lockstep_) {
-      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(planner_period_s_));
+      next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(planner_period_s_));
       const auto now = std::chrono::steady_clock::now();
       if (next < now) next = now;
       std::this_thread::sleep_until(next);
@@ -74,8 +76,10 @@ Command ControlLoop::on_state(const proto::WorldState& state) {
           // The plan made from `source` comes into force now: wait for it.
           auto plan = plans_.wait_for([&](const proto::Plan& p) { return static_cast<int64_t>(p.tick()) >= source; },
                                       std::chrono::seconds(60));
-          if (!plan) spdlog::error("plan from tick {} not ready at tick {}; keeping the previous plan", source, tick);
-          else in_force_ = plan;
+          if (!plan)
+            spdlog::error("plan from tick {} not ready at tick {}; keeping the previous plan", source, tick);
+          else
+            in_force_ = plan;
         }
         requests_.post(state);
       }

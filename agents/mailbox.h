@@ -48,7 +48,8 @@ class Mailbox {
   }
 
   // Waits for a version newer than `seen` (or close); returns it, or null.
-  std::shared_ptr<const T> wait_newer(uint64_t seen, std::chrono::microseconds timeout, uint64_t* version = nullptr) const {
+  std::shared_ptr<const T> wait_newer(uint64_t seen, std::chrono::microseconds timeout,
+                                      uint64_t* version = nullptr) const {
     std::unique_lock lock(mutex_);
     cv_.wait_for(lock, timeout, [&] { return closed_ || version_ > seen; });
     if (version) *version = version_;

@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   app.add_flag("--list-controllers", list, "print the registered controllers and exit");
   CLI11_PARSE(app, argc, argv);
   if (list) {
-    for (const auto& [name, what] : pitwall::Registry::instance().list()) std::printf("%-16s %s\n", name.c_str(), what.c_str());
+    for (const auto& [name, what] : pitwall::Registry::instance().list())
+      std::printf("%-16s %s\n", name.c_str(), what.c_str());
     return 0;
   }
   try {

@@ -27,7 +27,8 @@ void validate(const proto::RaceConfig& c) {
     require(ids.insert(k.id()).second, f + ".id: " + std::to_string(k.id()) + " is used twice");
     require(!k.controller().empty(), f + ".controller: required");
     const uint32_t slot = k.has_grid_slot() ? k.grid_slot() : static_cast<uint32_t>(i);
-    require(slot < static_cast<uint32_t>(c.karts_size()), f + ".grid_slot: " + std::to_string(slot) + " is beyond the grid");
+    require(slot < static_cast<uint32_t>(c.karts_size()),
+            f + ".grid_slot: " + std::to_string(slot) + " is beyond the grid");
     require(slots.insert(slot).second, f + ".grid_slot: " + std::to_string(slot) + " is used twice");
   }
   const auto& t = c.timing();
@@ -41,7 +42,8 @@ void validate(const proto::RaceConfig& c) {
   require(t.planner_hz() > 0 && t.planner_hz() <= t.state_hz(), "timing.planner_hz: must be in (0, state_hz]");
   require(c.transport().domain() <= 232, "transport.domain: must be in 0..232");
   const auto& p = c.physics();
-  require(p.max_accel() > 0 && p.max_brake() > 0 && p.top_speed() > 0, "physics: max_accel, max_brake and top_speed must be positive");
+  require(p.max_accel() > 0 && p.max_brake() > 0 && p.top_speed() > 0,
+          "physics: max_accel, max_brake and top_speed must be positive");
   require(p.mass() > 0 && p.length() > 0 && p.width() > 0, "physics: mass, length and width must be positive");
   require(p.min_g() > 0 && p.max_g() >= p.min_g(), "physics: need 0 < min_g <= max_g");
   require(p.initial_wear() >= 0 && p.initial_wear() <= 1, "physics.initial_wear: must be in [0, 1]");

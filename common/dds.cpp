@@ -18,8 +18,10 @@ dds_entity_t check(dds_entity_t e, const char* what) {
 
 struct Qos {
   explicit Qos(const TopicQos& q) : qos(dds_create_qos()) {
-    if (q.reliable) dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-    else dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+    if (q.reliable)
+      dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+    else
+      dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
     dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
     dds_qset_durability(qos, q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   }
@@ -44,11 +46,16 @@ bool wait_count(dds_entity_t e, int count, std::chrono::milliseconds timeout, Ge
 
 const char* topic_name(Topic t) {
   switch (t) {
-    case Topic::State: return "pitwall_state";
-    case Topic::Control: return "pitwall_control";
-    case Topic::Plan: return "pitwall_plan";
-    case Topic::Announce: return "pitwall_announce";
-    case Topic::Results: return "pitwall_results";
+    case Topic::State:
+      return "pitwall_state";
+    case Topic::Control:
+      return "pitwall_control";
+    case Topic::Plan:
+      return "pitwall_plan";
+    case Topic::Announce:
+      return "pitwall_announce";
+    case Topic::Results:
+      return "pitwall_results";
   }
   return "pitwall_unknown";
 }
@@ -66,7 +73,8 @@ Participant::Participant(uint32_t domain, const std::string& cyclone_config) : d
   if (config.empty() && (env == nullptr || *env == '\0')) config = loopback_config();
   if (!config.empty()) {
     const dds_entity_t d = dds_create_domain(domain, config.c_str());
-    if (d >= 0) domain_ = d;
+    if (d >= 0)
+      domain_ = d;
     else if (d != DDS_RETCODE_PRECONDITION_NOT_MET)  // already created in this process
       check(d, "create domain");
   }
@@ -80,17 +88,23 @@ Participant::~Participant() {
 
 dds_entity_t Participant::topic(Topic t) {
   auto& slot = topics_[static_cast<int>(t)];
-  if (slot == 0) slot = check(dds_create_topic(participant_, &pitwall_Frame_desc, topic_name(t), nullptr, nullptr), "create topic");
+  if (slot == 0)
+    slot = check(dds_create_topic(participant_, &pitwall_Frame_desc, topic_name(t), nullptr, nullptr), "create topic");
   return slot;
 }
 
 TopicQos TopicQos::for_topic(Topic t, bool reliable_state) {
   switch (t) {
-    case Topic::State: return {reliable_state, false, 1};
-    case Topic::Control: return {true, false, 4};  // depth 4: a bad writer on a key cannot push out the agent's sample
-    case Topic::Plan: return {true, false, 8};  // plans are few: keep every one until taken
-    case Topic::Announce: return {true, true, 1};
-    case Topic::Results: return {true, true, 1};
+    case Topic::State:
+      return {reliable_state, false, 1};
+    case Topic::Control:
+      return {true, false, 4};  // depth 4: a bad writer on a key cannot push out the agent's sample
+    case Topic::Plan:
+      return {true, false, 8};  // plans are few: keep every one until taken
+    case Topic::Announce:
+      return {true, true, 1};
+    case Topic::Results:
+      return {true, true, 1};
   }
   return {};
 }

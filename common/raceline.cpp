@@ -64,8 +64,10 @@ void box_qp(const Eigen::SparseMatrix<double>& H, const Eigen::VectorXd& g, doub
       for (Eigen::SparseMatrix<double>::InnerIterator it(H, k); it; ++it) {
         const Eigen::Index r = it.row(), c = it.col();
         const bool ar = status[static_cast<size_t>(r)] != 0, ac = status[static_cast<size_t>(c)] != 0;
-        if (!ar && !ac) trip.emplace_back(r, c, it.value());
-        else if (!ar && ac) rhs(r) -= it.value() * n(c);
+        if (!ar && !ac)
+          trip.emplace_back(r, c, it.value());
+        else if (!ar && ac)
+          rhs(r) -= it.value() * n(c);
       }
     for (Eigen::Index i = 0; i < N; ++i)
       if (status[static_cast<size_t>(i)] != 0) {
@@ -127,7 +129,8 @@ double lateral_limit_at(const proto::Physics& p, double wear) {
 std::vector<double> speed_profile(const std::vector<double>& curvature, const std::vector<double>& distance,
                                   double lateral_limit, double max_accel, double max_brake, double top_speed) {
   const size_t n = curvature.size();
-  if (distance.size() != n || n < 3) throw std::invalid_argument("speed_profile: need >= 3 stations, one distance each");
+  if (distance.size() != n || n < 3)
+    throw std::invalid_argument("speed_profile: need >= 3 stations, one distance each");
   std::vector<double> v(n, top_speed);
   for (size_t i = 0; i < n; ++i) {
     const double k = std::abs(curvature[i]);
@@ -155,9 +158,7 @@ double profile_lap_time(const std::vector<double>& speed, const std::vector<doub
 
 // ---------------------------------------------------------------------------
 
-const RacingLine::Station& RacingLine::station(int i) const {
-  return stations_[wrap_index(i, stations_.size())];
-}
+const RacingLine::Station& RacingLine::station(int i) const { return stations_[wrap_index(i, stations_.size())]; }
 
 void RacingLine::finish() {
   const size_t n = stations_.size();
@@ -283,7 +284,8 @@ std::vector<double> RacingLine::curvatures() const {
 
 RacingLine optimise_racing_line(const Track& track, const RacingLineOptions& o) {
   const double bound = track.width() / 2.0 - o.kart_width / 2.0 - o.margin;
-  if (!(bound > 0.0)) throw std::invalid_argument("racing line: bound width/2 - kart_width/2 - margin must be positive");
+  if (!(bound > 0.0))
+    throw std::invalid_argument("racing line: bound width/2 - kart_width/2 - margin must be positive");
   if (!(o.spacing > 0.0)) throw std::invalid_argument("racing line: spacing must be positive");
   const size_t N = static_cast<size_t>(std::max(8L, std::lround(track.length() / o.spacing)));
   const double ds = track.length() / static_cast<double>(N);

@@ -72,9 +72,9 @@ class RacingLine {
   int size() const { return static_cast<int>(stations_.size()); }
   const Station& station(int i) const;  // i modulo size()
   const std::vector<Station>& stations() const { return stations_; }
-  double spacing() const { return spacing_; }           // centre-line metres between stations
+  double spacing() const { return spacing_; }  // centre-line metres between stations
   double centre_length() const { return centre_length_; }
-  double length() const { return length_; }            // racing-line lap length
+  double length() const { return length_; }  // racing-line lap length
   double lap_time() const { return lap_time_; }
   double bound() const { return bound_; }
   const proto::RacingLine& info() const { return info_; }  // generation parameters (stations cleared)

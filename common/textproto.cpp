@@ -13,7 +13,8 @@ class Collector : public google::protobuf::io::ErrorCollector {
  public:
   explicit Collector(std::string origin) : origin_(std::move(origin)) {}
   void AddError(int line, google::protobuf::io::ColumnNumber column, const std::string& message) override {
-    if (first_.empty()) first_ = origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
+    if (first_.empty())
+      first_ = origin_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " + message;
   }
   void AddWarning(int, google::protobuf::io::ColumnNumber, const std::string&) override {}
   const std::string& first() const { return first_; }
@@ -51,7 +52,9 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-void parse_text_file(const std::string& path, google::protobuf::Message& msg) { parse_text(read_file(path), path, msg); }
+void parse_text_file(const std::string& path, google::protobuf::Message& msg) {
+  parse_text(read_file(path), path, msg);
+}
 
 std::string to_text(const google::protobuf::Message& msg) {
   std::string out;

@@ -4,7 +4,6 @@
 
 #include "common/textproto.h"
 
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -80,8 +79,7 @@ Track Track::from_proto(const proto::Track& spec) {
   t.spec_ = spec;
 
   if (!spec.has_name() || spec.name().empty()) fail("name: required");
-  if (!finite(spec.width()) || spec.width() <= 0)
-    fail("width: " + fmt(spec.width()) + " must be positive");
+  if (!finite(spec.width()) || spec.width() <= 0) fail("width: " + fmt(spec.width()) + " must be positive");
   const double half = spec.width() / 2.0;
   if (!finite(spec.checkpoint_spacing()) || spec.checkpoint_spacing() <= 0)
     fail("checkpoint_spacing: " + fmt(spec.checkpoint_spacing()) + " must be positive");
@@ -103,8 +101,7 @@ Track Track::from_proto(const proto::Track& spec) {
       const double o = spec.lane_offsets(i);
       const std::string f = "lane_offsets[" + std::to_string(i) + "]: ";
       if (!finite(o)) fail(f + "must be finite");
-      if (std::abs(o) >= half)
-        fail(f + fmt(o) + " is outside the track (half width " + fmt(half) + ")");
+      if (std::abs(o) >= half) fail(f + fmt(o) + " is outside the track (half width " + fmt(half) + ")");
       if (i > 0 && o <= spec.lane_offsets(i - 1))
         fail(f + fmt(o) + " must be greater than lane_offsets[" + std::to_string(i - 1) + "] (" +
              fmt(spec.lane_offsets(i - 1)) + ")");
@@ -208,8 +205,8 @@ Track Track::from_proto(const proto::Track& spec) {
     fail("segments: centre line does not close: ends with heading " + fmt(dh) +
          " deg off the start heading (net turning " + fmt(turned * 180.0 / kPi) + " deg)");
   if (std::abs(std::abs(turned) - kTwoPi) > 1e-6)
-    fail("segments: centre line must turn once around (net turning +-360 deg), turns " +
-         fmt(turned * 180.0 / kPi) + " deg");
+    fail("segments: centre line must turn once around (net turning +-360 deg), turns " + fmt(turned * 180.0 / kPi) +
+         " deg");
 
   // Walls must not cross themselves or each other.
   auto sample = [&](double offset) {
@@ -234,8 +231,8 @@ Track Track::from_proto(const proto::Track& spec) {
         if (same && i == 0 && j == nb - 1) continue;  // closing neighbours
         const Eigen::Vector2d& b0 = b.pts[j];
         const Eigen::Vector2d& b1 = b.pts[(j + 1) % nb];
-        if (std::max(b0.x(), b1.x()) < minx || std::min(b0.x(), b1.x()) > maxx ||
-            std::max(b0.y(), b1.y()) < miny || std::min(b0.y(), b1.y()) > maxy)
+        if (std::max(b0.x(), b1.x()) < minx || std::min(b0.x(), b1.x()) > maxx || std::max(b0.y(), b1.y()) < miny ||
+            std::min(b0.y(), b1.y()) > maxy)
           continue;
         if (segments_cross(a0, a1, b0, b1))
           fail(std::string("segments: ") + what + " near s = " + fmt(a.s[i]) + " and s = " + fmt(b.s[j]) +
@@ -294,8 +291,7 @@ double Track::signed_gap(double s_a, double s_b) const {
 
 const Track::Piece& Track::piece_at(double s) const {
   const double w = wrap(s);
-  auto it = std::upper_bound(pieces_.begin(), pieces_.end(), w,
-                             [](double v, const Piece& pc) { return v < pc.s0; });
+  auto it = std::upper_bound(pieces_.begin(), pieces_.end(), w, [](double v, const Piece& pc) { return v < pc.s0; });
   if (it == pieces_.begin()) return pieces_.front();
   return *(it - 1);
 }
@@ -349,8 +345,8 @@ int Track::lane_at(double offset) const {
 namespace {
 
 struct Candidate {
-  double t = 0;      // arc length inside the piece
-  double d2 = 0;     // squared distance
+  double t = 0;   // arc length inside the piece
+  double d2 = 0;  // squared distance
 };
 
 }  // namespace
@@ -408,8 +404,7 @@ TrackPoint Track::project(const Eigen::Vector2d& p, std::optional<double> s_hint
 
   // Search the pieces overlapping [a, b] with 0 <= a <= b <= length.
   auto search_range = [&](double a, double b) {
-    auto it = std::upper_bound(pieces_.begin(), pieces_.end(), a,
-                               [](double v, const Piece& pc) { return v < pc.s0; });
+    auto it = std::upper_bound(pieces_.begin(), pieces_.end(), a, [](double v, const Piece& pc) { return v < pc.s0; });
     size_t i = it == pieces_.begin() ? 0 : static_cast<size_t>(it - pieces_.begin()) - 1;
     for (; i < pieces_.size() && pieces_[i].s0 <= b; ++i) {
       const Piece& pc = pieces_[i];

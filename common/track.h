@@ -27,15 +27,15 @@ enum class SectionType { Straight, Curve };
 // The paper's checkpoint c_k and the section from it to c_{k+1}.
 struct Checkpoint {
   int index = 0;
-  double s = 0.0;                 // arc length of the checkpoint on the centre line
-  Eigen::Vector2d centre{0, 0};   // centre-line point
-  Eigen::Vector2d tangent{1, 0};  // unit direction of travel
-  Eigen::Vector2d normal{0, 1};   // unit, to the left
+  double s = 0.0;                            // arc length of the checkpoint on the centre line
+  Eigen::Vector2d centre{0, 0};              // centre-line point
+  Eigen::Vector2d tangent{1, 0};             // unit direction of travel
+  Eigen::Vector2d normal{0, 1};              // unit, to the left
   SectionType type = SectionType::Straight;  // y(k): type of the section [c_k, c_{k+1})
-  double length = 0.0;            // centre-line length of that section (upsilon_{k,k+1} on straights)
-  double angle = 0.0;             // signed central angle of the section (theta_k), 0 on straights
-  double radius = 0.0;            // centre-line radius of the section, 0 on straights
-  std::vector<double> lane_radius;// radius of each lane on the section, 0 on straights
+  double length = 0.0;                       // centre-line length of that section (upsilon_{k,k+1} on straights)
+  double angle = 0.0;                        // signed central angle of the section (theta_k), 0 on straights
+  double radius = 0.0;                       // centre-line radius of the section, 0 on straights
+  std::vector<double> lane_radius;           // radius of each lane on the section, 0 on straights
 };
 
 // A point expressed in track coordinates.
@@ -69,7 +69,7 @@ class Track {
   // Centre-line geometry at arc length s (wrapped into [0, length)).
   Eigen::Vector2d centre(double s) const;
   double heading(double s) const;
-  double curvature(double s) const;           // signed, 1/m, positive turning left
+  double curvature(double s) const;  // signed, 1/m, positive turning left
   Eigen::Vector2d point(double s, double offset) const;
   // Radius of the path at lateral offset `offset` at s (0 on a straight).
   double radius_at(double s, double offset) const;
@@ -77,8 +77,7 @@ class Track {
   // Closest centre-line point. With a hint, only the neighbourhood of the hint
   // (+-search metres) is searched, which keeps the answer on the right part of
   // the track where two parts pass close to each other.
-  TrackPoint project(const Eigen::Vector2d& p, std::optional<double> s_hint = std::nullopt,
-                     double search = 15.0) const;
+  TrackPoint project(const Eigen::Vector2d& p, std::optional<double> s_hint = std::nullopt, double search = 15.0) const;
 
   // p: index of the last checkpoint at or before arc length s.
   int checkpoint_at(double s) const;
@@ -98,11 +97,11 @@ class Track {
   std::vector<Eigen::Vector2d> polyline(double offset, double ds = 0.5) const;
 
  private:
-  struct Piece {          // one segment of the centre line
+  struct Piece {  // one segment of the centre line
     double s0 = 0, length = 0;
     Eigen::Vector2d p0{0, 0};
     double heading0 = 0;
-    double curvature = 0; // 0 on straights
+    double curvature = 0;  // 0 on straights
   };
   const Piece& piece_at(double s) const;
 

@@ -8,11 +8,16 @@ namespace pitwall::sim {
 
 const char* describe(ControlProblem p) {
   switch (p) {
-    case ControlProblem::None: return "ok";
-    case ControlProblem::Malformed: return "malformed";
-    case ControlProblem::UnknownKart: return "unknown kart";
-    case ControlProblem::NonFinite: return "non-finite";
-    case ControlProblem::OutOfRange: return "out of range";
+    case ControlProblem::None:
+      return "ok";
+    case ControlProblem::Malformed:
+      return "malformed";
+    case ControlProblem::UnknownKart:
+      return "unknown kart";
+    case ControlProblem::NonFinite:
+      return "non-finite";
+    case ControlProblem::OutOfRange:
+      return "out of range";
   }
   return "?";
 }

@@ -154,8 +154,7 @@ bool inside(const std::vector<Eigen::Vector2d>& loop, const Eigen::Vector2d& q) 
   for (size_t i = 0, j = loop.size() - 1; i < loop.size(); j = i++) {
     const Eigen::Vector2d& a = loop[i];
     const Eigen::Vector2d& b = loop[j];
-    if ((a.y() > q.y()) != (b.y() > q.y()) &&
-        q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) {
       in = !in;
     }
   }
@@ -205,9 +204,7 @@ struct PhysicsWorld::Impl : public b2ContactListener {
     bool active = true;
   };
 
-  explicit Impl(const proto::Physics& params) : p(params), world(b2Vec2(0.0f, 0.0f)) {
-    world.SetContactListener(this);
-  }
+  explicit Impl(const proto::Physics& params) : p(params), world(b2Vec2(0.0f, 0.0f)) { world.SetContactListener(this); }
 
   // Called by b2World::Step for every contact that was solved in this step, including
   // impacts found by the continuous (time of impact) solver that may have bounced apart by

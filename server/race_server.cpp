@@ -39,7 +39,8 @@ void write_results_json(const std::string& path, const proto::Results& results) 
   opts.add_whitespace = true;
   opts.always_print_primitive_fields = true;
   opts.preserve_proto_field_names = true;
-  if (!google::protobuf::util::MessageToJsonString(results, &json, opts).ok()) throw std::runtime_error("cannot encode results");
+  if (!google::protobuf::util::MessageToJsonString(results, &json, opts).ok())
+    throw std::runtime_error("cannot encode results");
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::trunc);
@@ -104,8 +105,10 @@ class Server {
     }
     spdlog::info("all {} karts joined: race starts ({} mode, {} laps of {})", sim_.num_karts(),
                  lockstep_ ? "lockstep" : "real-time", config_.laps(), track_.name());
-    if (lockstep_) run_lockstep();
-    else run_realtime();
+    if (lockstep_)
+      run_lockstep();
+    else
+      run_realtime();
     results = sim_.results();
     finish(results, wall_start);
     return kServerOk;
@@ -184,14 +187,22 @@ class Server {
     const auto problem = sim::check_control(parsed, c, s.kart, config_);
     if (problem != sim::ControlProblem::None) {
       switch (problem) {
-        case sim::ControlProblem::Malformed: ++rejected_.malformed; break;
-        case sim::ControlProblem::UnknownKart: ++rejected_.unknown_kart; break;
-        case sim::ControlProblem::NonFinite: ++rejected_.non_finite; break;
-        default: ++rejected_.out_of_range; break;
+        case sim::ControlProblem::Malformed:
+          ++rejected_.malformed;
+          break;
+        case sim::ControlProblem::UnknownKart:
+          ++rejected_.unknown_kart;
+          break;
+        case sim::ControlProblem::NonFinite:
+          ++rejected_.non_finite;
+          break;
+        default:
+          ++rejected_.out_of_range;
+          break;
       }
       if (bad_log_.allow())
-        spdlog::warn("rejected {} control (key {}, {} bytes, throttle {}, steer {})", sim::describe(problem), s.kart, s.size,
-                     c.throttle(), c.steer());
+        spdlog::warn("rejected {} control (key {}, {} bytes, throttle {}, steer {})", sim::describe(problem), s.kart,
+                     s.size, c.throttle(), c.steer());
       return;
     }
     const size_t k = static_cast<size_t>(kart_index(config_, c.kart()));
@@ -200,7 +211,8 @@ class Server {
         !accepting_ || (lockstep_ ? c.tick() != awaited_tick_ : static_cast<int64_t>(c.tick()) < last_control_tick_[k]);
     if (wrong_tick) {
       ++rejected_.stale;
-      if (bad_log_.allow()) spdlog::warn("ignored control from kart {} for tick {} (awaiting {})", c.kart(), c.tick(), awaited_tick_);
+      if (bad_log_.allow())
+        spdlog::warn("ignored control from kart {} for tick {} (awaiting {})", c.kart(), c.tick(), awaited_tick_);
       return;
     }
     if (static_cast<int64_t>(c.tick()) > last_control_tick_[k]) record_latency(c.tick());
@@ -216,7 +228,8 @@ class Server {
   void record_latency(uint64_t tick) {
     auto it = publish_time_.find(tick);
     if (it != publish_time_.end())
-      latency_us_.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(clock::now() - it->second).count()));
+      latency_us_.push_back(
+          static_cast<float>(std::chrono::duration<double, std::micro>(clock::now() - it->second).count()));
   }
 
   bool all_arrived() const {
@@ -240,7 +253,9 @@ class Server {
   void fall_silent(size_t k, const char* why) {
     ++late_[k];
     silent_[k] = 1;
-    if (late_log_.allow()) spdlog::warn("kart {}: {}; slowing it down until its controls return", config_.karts(static_cast<int>(k)).id(), why);
+    if (late_log_.allow())
+      spdlog::warn("kart {}: {}; slowing it down until its controls return", config_.karts(static_cast<int>(k)).id(),
+                   why);
     slow_down(k);
   }
 
@@ -351,8 +366,10 @@ class Server {
             if (awaiting_[k] && !pending_[k]) fall_silent(k, "no control within the lockstep timeout");
         }
         for (size_t k = 0; k < pending_.size(); ++k) {
-          if (pending_[k]) apply(k, *pending_[k]);
-          else if (silent_[k] && racing(k)) slow_down(k);
+          if (pending_[k])
+            apply(k, *pending_[k]);
+          else if (silent_[k] && racing(k))
+            slow_down(k);
         }
         accepting_ = false;  // late answers for this tick are stale
       }
@@ -411,13 +428,27 @@ class Server {
       return i < 0 ? std::to_string(id) : kart_name(config_.karts(i));
     };
     switch (e.kind()) {
-      case proto::Event::COLLISION: spdlog::info("t={:.2f} collision: {} at fault against {}", e.time(), kname(e.kart()), kname(e.other())); break;
-      case proto::Event::ILLEGAL_LANE_CHANGE: spdlog::info("t={:.2f} illegal lane change by {} ({} on this straight)", e.time(), kname(e.kart()), e.count()); break;
-      case proto::Event::TRACK_LIMIT: spdlog::info("t={:.2f} {} touched a wall", e.time(), kname(e.kart())); break;
-      case proto::Event::FINISH: spdlog::info("t={:.2f} {} finished P{}", e.time(), kname(e.kart()), e.position()); break;
-      case proto::Event::DNF: spdlog::info("t={:.2f} {} did not finish", e.time(), kname(e.kart())); break;
-      case proto::Event::LAP: spdlog::debug("t={:.2f} {} completed lap {}", e.time(), kname(e.kart()), e.lap()); break;
-      default: spdlog::trace("t={:.2f} event {} kart {}", e.time(), static_cast<int>(e.kind()), e.kart()); break;
+      case proto::Event::COLLISION:
+        spdlog::info("t={:.2f} collision: {} at fault against {}", e.time(), kname(e.kart()), kname(e.other()));
+        break;
+      case proto::Event::ILLEGAL_LANE_CHANGE:
+        spdlog::info("t={:.2f} illegal lane change by {} ({} on this straight)", e.time(), kname(e.kart()), e.count());
+        break;
+      case proto::Event::TRACK_LIMIT:
+        spdlog::info("t={:.2f} {} touched a wall", e.time(), kname(e.kart()));
+        break;
+      case proto::Event::FINISH:
+        spdlog::info("t={:.2f} {} finished P{}", e.time(), kname(e.kart()), e.position());
+        break;
+      case proto::Event::DNF:
+        spdlog::info("t={:.2f} {} did not finish", e.time(), kname(e.kart()));
+        break;
+      case proto::Event::LAP:
+        spdlog::debug("t={:.2f} {} completed lap {}", e.time(), kname(e.kart()), e.lap());
+        break;
+      default:
+        spdlog::trace("t={:.2f} event {} kart {}", e.time(), static_cast<int>(e.kind()), e.kart());
+        break;
     }
   }
 
@@ -458,7 +489,10 @@ class Server {
     results.set_wall_time(seconds_since(wall_start));
     if (!latency_us_.empty()) {
       std::sort(latency_us_.begin(), latency_us_.end());
-      const auto pct = [&](double q) { return latency_us_[std::min(latency_us_.size() - 1, static_cast<size_t>(q * static_cast<double>(latency_us_.size())))]; };
+      const auto pct = [&](double q) {
+        return latency_us_[std::min(latency_us_.size() - 1,
+                                    static_cast<size_t>(q * static_cast<double>(latency_us_.size())))];
+      };
       auto* l = results.mutable_control_latency();
       l->set_samples(latency_us_.size());
       l->set_p50_us(pct(0.5));
@@ -479,7 +513,8 @@ class Server {
     // loaded machine 300 ms was sometimes not enough and an agent waited in
     // vain for the end), at least 300 ms (best effort in real time).
     const auto acked_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
-    if (!state_writer_.wait_for_acks(std::chrono::seconds(3)) || !results_writer_.wait_for_acks(std::chrono::seconds(1)))
+    if (!state_writer_.wait_for_acks(std::chrono::seconds(3)) ||
+        !results_writer_.wait_for_acks(std::chrono::seconds(1)))
       spdlog::warn("not every agent acknowledged the final state within 3 s");
     std::this_thread::sleep_until(acked_until);
     const uint64_t bad = rejected_.malformed + rejected_.non_finite + rejected_.out_of_range + rejected_.unknown_kart;
@@ -512,13 +547,13 @@ class Server {
   std::vector<float> latency_us_;
   std::map<std::pair<uint64_t, uint32_t>, proto::Plan> pending_plans_;
   google::protobuf::RepeatedPtrField<proto::Event> unsent_events_;
-  std::mutex mutex_;                 // guards the control path shared with the receive thread
-  std::condition_variable arrived_;  // lockstep: every awaited control is in
-  std::vector<char> awaiting_;     // controls awaited this tick (lockstep)
-  std::vector<char> racing_;       // karts still racing
-  std::vector<char> silent_;       // karts whose controls stopped coming
-  std::vector<uint64_t> stop_tick_;// tick at which each kart stopped racing
-  bool accepting_ = false;         // controls are taken now
+  std::mutex mutex_;                             // guards the control path shared with the receive thread
+  std::condition_variable arrived_;              // lockstep: every awaited control is in
+  std::vector<char> awaiting_;                   // controls awaited this tick (lockstep)
+  std::vector<char> racing_;                     // karts still racing
+  std::vector<char> silent_;                     // karts whose controls stopped coming
+  std::vector<uint64_t> stop_tick_;              // tick at which each kart stopped racing
+  bool accepting_ = false;                       // controls are taken now
   std::unique_ptr<dds::Reader> control_reader_;  // last: destroyed first
 };
 

@@ -13,7 +13,7 @@
 namespace pitwall {
 
 struct ServerOptions {
-  std::string out_dir = ".";   // results.json and race.replay go here
+  std::string out_dir = ".";  // results.json and race.replay go here
   bool write_replay = true;
 };
 

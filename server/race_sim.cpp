@@ -38,8 +38,8 @@ RaceSim::RaceSim(const Track& track, const proto::RaceConfig& config, const std:
     throw std::invalid_argument("RaceSim: " + std::to_string(initial_wear.size()) + " initial wears for " +
                                 std::to_string(config_.karts_size()) + " karts");
   const double half = track.width() / 2.0;
-  world_ = std::make_unique<PhysicsWorld>(config_.physics(),
-                                          std::vector<std::vector<Eigen::Vector2d>>{track.polyline(half), track.polyline(-half)});
+  world_ = std::make_unique<PhysicsWorld>(
+      config_.physics(), std::vector<std::vector<Eigen::Vector2d>>{track.polyline(half), track.polyline(-half)});
   const auto grid = grid_positions(track, config_);
   for (size_t i = 0; i < grid.size(); ++i)
     world_->add_kart(track.point(grid[i].s, grid[i].offset), grid[i].heading,
@@ -66,7 +66,8 @@ void RaceSim::observe() {
     if (!active_[static_cast<size_t>(a)]) continue;
     for (int b = a + 1; b < n; ++b) {
       if (!active_[static_cast<size_t>(b)]) continue;
-      const double d = (obs_.karts[static_cast<size_t>(a)].position - obs_.karts[static_cast<size_t>(b)].position).norm();
+      const double d =
+          (obs_.karts[static_cast<size_t>(a)].position - obs_.karts[static_cast<size_t>(b)].position).norm();
       if (d < reach) obs_.gaps.push_back(KartGap{a, b, world_->gap(a, b)});
     }
   }

@@ -90,8 +90,8 @@ bool cooled_down(double last, double now, double cooldown) {
 }
 
 // Appends an event with the fields every event has.
-proto::Event& add_event(std::vector<proto::Event>& events, proto::Event::Kind kind, uint64_t tick, double time, uint32_t kart,
-                        int checkpoint, int lap, const Eigen::Vector2d& at) {
+proto::Event& add_event(std::vector<proto::Event>& events, proto::Event::Kind kind, uint64_t tick, double time,
+                        uint32_t kart, int checkpoint, int lap, const Eigen::Vector2d& at) {
   proto::Event& e = events.emplace_back();
   e.set_kind(kind);
   e.set_tick(tick);
@@ -109,7 +109,8 @@ proto::Event& add_event(std::vector<proto::Event>& events, proto::Event::Kind ki
 double points_for_position(const proto::Rules& rules, int position) {
   if (position < 1) return 0.0;
   const size_t i = static_cast<size_t>(position - 1);
-  if (rules.points_size() > 0) return i < static_cast<size_t>(rules.points_size()) ? rules.points(static_cast<int>(i)) : 0.0;
+  if (rules.points_size() > 0)
+    return i < static_cast<size_t>(rules.points_size()) ? rules.points(static_cast<int>(i)) : 0.0;
   return i < std::size(kDefaultPoints) ? kDefaultPoints[i] : 0.0;
 }
 
@@ -170,8 +171,8 @@ void Referee::observe(uint64_t tick, double time, const StepObservation& obs, st
     const uint32_t id = config_.karts(i).id();
 
     while (!k.finished) {
-      const double next_progress = race_progress(track_, k.lap, track_.checkpoint(k.checkpoint).s) +
-                                   section_length(track_, k.checkpoint);
+      const double next_progress =
+          race_progress(track_, k.lap, track_.checkpoint(k.checkpoint).s) + section_length(track_, k.checkpoint);
       if (k.progress < next_progress) break;
       const int next = (k.checkpoint + 1) % tau;
       double frac = moved > 0.0 ? (next_progress - prev_progress) / moved : 1.0;
@@ -180,8 +181,8 @@ void Referee::observe(uint64_t tick, double time, const StepObservation& obs, st
       const double off = prev_offset + frac * (k.offset - prev_offset);
       const int lane_now = track_.lane_at(off);
       const int l_prev = k.lane_changes;
-      k.lane_changes = next_lane_changes(l_prev, track_.is_straight(k.checkpoint), track_.is_straight(next), k.lane,
-                                         lane_now);
+      k.lane_changes =
+          next_lane_changes(l_prev, track_.is_straight(k.checkpoint), track_.is_straight(next), k.lane, lane_now);
       k.lane = lane_now;
       k.on_straight = track_.is_straight(next);
       k.checkpoint = next;
@@ -189,7 +190,9 @@ void Referee::observe(uint64_t tick, double time, const StepObservation& obs, st
       k.checkpoint_times[static_cast<size_t>(next)] = t;
       const Eigen::Vector2d at = track_.point(track_.checkpoint(next).s, off);
 
-      auto push = [&](proto::Event::Kind kind) -> proto::Event& { return add_event(events, kind, tick, t, id, next, k.lap, at); };
+      auto push = [&](proto::Event::Kind kind) -> proto::Event& {
+        return add_event(events, kind, tick, t, id, next, k.lap, at);
+      };
 
       if (k.on_straight && k.lane_changes > limit_ && k.lane_changes > l_prev) {
         ++k.illegal_lane_changes;
@@ -215,16 +218,16 @@ void Referee::observe(uint64_t tick, double time, const StepObservation& obs, st
       KartRaceState& k = karts_[static_cast<size_t>(i)];
       k.position = ++finishers_;
       const Eigen::Vector2d at = track_.point(track_.checkpoint(0).s, k.offset);
-      add_event(events, proto::Event::FINISH, tick, t, config_.karts(i).id(), 0, k.lap, at).set_position(static_cast<uint32_t>(k.position));
+      add_event(events, proto::Event::FINISH, tick, t, config_.karts(i).id(), 0, k.lap, at)
+          .set_position(static_cast<uint32_t>(k.position));
     }
   }
 
   // Collisions: gaps are authoritative; touching pairs without a gap entry count as gap 0.
   for (const KartGap& g : obs.gaps) judge_pair(tick, time, g.a, g.b, g.gap, obs, events);
   for (const auto& [a, b] : obs.kart_contacts) {
-    const bool listed = std::any_of(obs.gaps.begin(), obs.gaps.end(), [&](const KartGap& g) {
-      return (g.a == a && g.b == b) || (g.a == b && g.b == a);
-    });
+    const bool listed = std::any_of(obs.gaps.begin(), obs.gaps.end(),
+                                    [&](const KartGap& g) { return (g.a == a && g.b == b) || (g.a == b && g.b == a); });
     if (!listed) judge_pair(tick, time, a, b, 0.0, obs, events);
   }
 

@@ -19,8 +19,8 @@
 namespace pitwall::sim {
 
 struct KartGap {
-  int a = 0, b = 0;     // kart indices, a < b
-  double gap = 0.0;     // closest distance between their bodies, m
+  int a = 0, b = 0;  // kart indices, a < b
+  double gap = 0.0;  // closest distance between their bodies, m
 };
 
 // What the referee sees after one physics step.
@@ -33,23 +33,23 @@ struct StepObservation {
 
 // Track-relative race state of one kart.
 struct KartRaceState {
-  double s = 0.0;            // arc length on the centre line
-  double offset = 0.0;       // signed lateral offset
-  int checkpoint = 0;        // p: last checkpoint passed
-  int passed = 0;            // checkpoints passed since the start
-  int lap = 0;               // completed laps
-  int lane = 0;              // z at the last checkpoint passed
-  int lane_changes = 0;      // l
-  bool on_straight = true;   // y at the last checkpoint passed
+  double s = 0.0;                        // arc length on the centre line
+  double offset = 0.0;                   // signed lateral offset
+  int checkpoint = 0;                    // p: last checkpoint passed
+  int passed = 0;                        // checkpoints passed since the start
+  int lap = 0;                           // completed laps
+  int lane = 0;                          // z at the last checkpoint passed
+  int lane_changes = 0;                  // l
+  bool on_straight = true;               // y at the last checkpoint passed
   std::vector<double> checkpoint_times;  // last passage time per checkpoint, -1 if none
   bool finished = false;
   bool dnf = false;
   double finish_time = 0.0;
-  int position = 0;          // finishing position, 1-based
+  int position = 0;  // finishing position, 1-based
   int collisions_at_fault = 0;
   int illegal_lane_changes = 0;
   int track_limits = 0;
-  double progress = 0.0;     // race progress, metres (lap-aware)
+  double progress = 0.0;  // race progress, metres (lap-aware)
 };
 
 class Referee {
@@ -66,11 +66,11 @@ class Referee {
   // Ends the race at the time limit: unfinished karts become DNF (events).
   void close(uint64_t tick, double time, std::vector<proto::Event>& events);
 
-  bool race_over() const;                 // every kart finished or DNF
+  bool race_over() const;  // every kart finished or DNF
   int num_karts() const { return static_cast<int>(karts_.size()); }
   const KartRaceState& kart(int i) const { return karts_.at(static_cast<size_t>(i)); }
   void fill(int i, proto::KartState& out) const;  // track-relative fields of the state message
-  proto::Results results() const;         // finishing order, points, violations
+  proto::Results results() const;                 // finishing order, points, violations
 
   int lane_change_limit() const { return limit_; }
 
@@ -83,9 +83,9 @@ class Referee {
   std::vector<double> last_wall_;
   int finishers_ = 0;
   // Added by the referee implementation (private, no signature changes):
-  double last_time_ = 0.0;                   // time of the previous observation (race start: 0)
-  std::vector<Eigen::Vector2d> last_pos_;    // last observed position per kart (event x, y)
-  std::vector<char> racing_;                 // scratch: racing at the start of observe()
+  double last_time_ = 0.0;                         // time of the previous observation (race start: 0)
+  std::vector<Eigen::Vector2d> last_pos_;          // last observed position per kart (event x, y)
+  std::vector<char> racing_;                       // scratch: racing at the start of observe()
   std::vector<std::pair<double, int>> finishing_;  // scratch: (finish time, kart) in this step
 
   void judge_pair(uint64_t tick, double time, int a, int b, double gap, const StepObservation& obs,

@@ -57,14 +57,14 @@ int main(int argc, char** argv) {
     c.set_kart(kart);
     c.set_tick(tick);
     c.set_throttle(std::numeric_limits<double>::quiet_NaN());
-    controls.write(kart, c);                               // non-finite
+    controls.write(kart, c);                                      // non-finite
     controls.write_raw(kart, std::string("\x0a\x7fgarbage", 9));  // does not parse
     c.set_throttle(0.5);
     c.set_steer(7.0);
-    controls.write(kart, c);                               // out of range
+    controls.write(kart, c);  // out of range
     c.set_kart(999);
     c.set_steer(0.0);
-    controls.write(999, c);                                // unknown kart
+    controls.write(999, c);  // unknown kart
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   spdlog::info("sent {} rounds of bad controls on domain {}", rounds, domain);

@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
       spdlog::error("{}", r.error);
       return 1;
     }
-    std::printf("  wrote %s/results.json, %s/race.replay, %s/race.svg\n", opt.out_dir.c_str(), opt.out_dir.c_str(), opt.out_dir.c_str());
+    std::printf("  wrote %s/results.json, %s/race.replay, %s/race.svg\n", opt.out_dir.c_str(), opt.out_dir.c_str(),
+                opt.out_dir.c_str());
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -27,10 +27,11 @@ int main(int argc, char** argv) {
     pitwall::save_racing_line(line, out);
     double max_off = 0.0;
     for (const auto& s : line.stations()) max_off = std::max(max_off, std::abs(s.offset));
-    spdlog::info("{}: {} stations, bound {:.2f} m (max |offset| {:.3f}), line {:.1f} m vs centre {:.1f} m, "
-                 "profile lap {:.2f} s vs centre {:.2f} s, {} iterations -> {}",
-                 track.name(), line.size(), line.bound(), max_off, line.length(), track.length(), line.lap_time(),
-                 line.info().centre_lap_time(), line.info().iterations(), out);
+    spdlog::info(
+        "{}: {} stations, bound {:.2f} m (max |offset| {:.3f}), line {:.1f} m vs centre {:.1f} m, "
+        "profile lap {:.2f} s vs centre {:.2f} s, {} iterations -> {}",
+        track.name(), line.size(), line.bound(), max_off, line.length(), track.length(), line.lap_time(),
+        line.info().centre_lap_time(), line.info().iterations(), out);
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

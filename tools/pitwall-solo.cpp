@@ -49,9 +49,12 @@ int main(int argc, char** argv) {
   std::ostringstream md;
   std::string param_args;
   for (const auto& kv : params) param_args += " --param " + kv;
-  md << "# " << controller << " alone on " << fs::path(track).stem().string() << ", " << laps << " laps, " << seeds << " seeds\n\n"
-     << "Command: `pitwall-solo --controller " << controller << param_args << " --track " << track << " --laps " << laps << " --seeds "
-     << seeds << "`\n\nInitial tyre wear drawn from U(" << wear_min << ", " << wear_max << ") with the seed.\n\n| seed | initial wear | finished | time (s) | checkpoints | wall contacts |\n|---|---|---|---|---|---|\n";
+  md << "# " << controller << " alone on " << fs::path(track).stem().string() << ", " << laps << " laps, " << seeds
+     << " seeds\n\n"
+     << "Command: `pitwall-solo --controller " << controller << param_args << " --track " << track << " --laps " << laps
+     << " --seeds " << seeds << "`\n\nInitial tyre wear drawn from U(" << wear_min << ", " << wear_max
+     << ") with the seed.\n\n| seed | initial wear | finished | time (s) | checkpoints | wall contacts "
+        "|\n|---|---|---|---|---|---|\n";
   for (int s = first_seed; s < first_seed + seeds; ++s) {
     std::mt19937_64 rng(static_cast<uint64_t>(s));
     const double wear = std::uniform_real_distribution<double>(wear_min, wear_max)(rng);
@@ -90,15 +93,16 @@ int main(int argc, char** argv) {
     const LaunchResult r = launch_race(lo);
     if (!r.ok || r.results.karts_size() != 1) {
       spdlog::error("seed {}: {}", s, r.error.empty() ? "no result" : r.error);
-   char w[32];
-    std::snprintf(w, sizeof w, "%.2f", wear);
-    md << "| " << s << " | " << w << " | race failed: " << r.error << " | | | |\n";
+      char w[32];
+      std::snprintf(w, sizeof w, "%.2f", wear);
+      md << "| " << s << " | " << w << " | race failed: " << r.error << " | | | |\n";
       continue;
     }
     const auto& kr = r.results.karts(0);
     finished += kr.finished() ? 1 : 0;
-    spdlog::info("seed {:2} wear {:.2f}: {} {:.2f} s, {} checkpoints, {} wall contacts", s, wear, kr.finished() ? "finished" : "DNF     ",
-                 kr.finished() ? kr.finish_time() : r.results.race_time(), kr.checkpoints(), kr.track_limits());
+    spdlog::info("seed {:2} wear {:.2f}: {} {:.2f} s, {} checkpoints, {} wall contacts", s, wear,
+                 kr.finished() ? "finished" : "DNF     ", kr.finished() ? kr.finish_time() : r.results.race_time(),
+                 kr.checkpoints(), kr.track_limits());
     char line[256];
     std::snprintf(line, sizeof line, "| %d | %.2f | %s | %.2f | %u | %u |\n", s, wear, kr.finished() ? "yes" : "no",
                   kr.finished() ? kr.finish_time() : r.results.race_time(), kr.checkpoints(), kr.track_limits());

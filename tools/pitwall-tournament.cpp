@@ -23,17 +23,20 @@ using namespace pitwall::tournament;
 
 namespace {
 
-int exit_code(uint32_t failed, uint32_t missing, bool interrupted) { return interrupted ? 130 : (failed || missing) ? 2 : 0; }
+int exit_code(uint32_t failed, uint32_t missing, bool interrupted) {
+  return interrupted ? 130 : (failed || missing) ? 2 : 0;
+}
 
 std::string report_line(const proto::TournamentReport& r) {
-  return std::to_string(r.scheduled()) + " scheduled, " + std::to_string(r.finished()) + " finished, " + std::to_string(r.failed()) +
-         " failed, " + std::to_string(r.missing()) + " missing";
+  return std::to_string(r.scheduled()) + " scheduled, " + std::to_string(r.finished()) + " finished, " +
+         std::to_string(r.failed()) + " failed, " + std::to_string(r.missing()) + " missing";
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"pitwall tournaments: every pairing x track x grid assignment as real races, the paper's table and charts"};
+  CLI::App app{
+      "pitwall tournaments: every pairing x track x grid assignment as real races, the paper's table and charts"};
   std::string spec_path, out = "out/tournament", backend = "local", log_level = "info";
   int workers = 0;
   int64_t run_task = -1;
@@ -43,16 +46,20 @@ int main(int argc, char** argv) {
   double poll_s = 2.0, slurm_timeout_s = 0;
   app.add_option("--spec", spec_path, "tournament spec (text format, proto/tournament.proto TournamentSpec)");
   app.add_option("--out", out, "output folder (shared by every node for --backend slurm)");
-  app.add_option("--backend", backend, "local: worker threads on this host; slurm: an sbatch array job")->check(CLI::IsMember({"local", "slurm"}));
+  app.add_option("--backend", backend, "local: worker threads on this host; slurm: an sbatch array job")
+      ->check(CLI::IsMember({"local", "slurm"}));
   app.add_option("--workers", workers, "races at once (local backend; default: the spec's)")->check(CLI::Range(1, 64));
   app.add_option("--batch", batch, "races per array task (overrides the spec)")->check(CLI::Range(1, 100000));
-  app.add_option("--run-task", run_task, "run array task T (SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX) and exit")->check(CLI::Range(0, 10000000));
+  app.add_option("--run-task", run_task, "run array task T (SLURM_ARRAY_TASK_ID, JOB_COMPLETION_INDEX) and exit")
+      ->check(CLI::Range(0, 10000000));
   app.add_flag("--aggregate", aggregate, "build the table and charts from the records under --out");
-  app.add_flag("--recompute-metrics", recompute, "with --aggregate: recompute each race's metrics from its replay first");
+  app.add_flag("--recompute-metrics", recompute,
+               "with --aggregate: recompute each race's metrics from its replay first");
   app.add_flag("--plan-only", plan_only, "write OUT/schedule.json, print the number of array tasks, run nothing");
   app.add_option("--bin-dir", opt.bin_dir, "folder of pitwall-server and pitwall-agent (default: beside this program)");
   app.add_option("--poll", poll_s, "seconds between squeue polls (slurm backend)");
-  app.add_option("--slurm-timeout", slurm_timeout_s, "give up waiting for the Slurm job after this many seconds (0: never)");
+  app.add_option("--slurm-timeout", slurm_timeout_s,
+                 "give up waiting for the Slurm job after this many seconds (0: never)");
   app.add_option("--log-level", log_level, "log level of this program");
   CLI11_PARSE(app, argc, argv);
   init_logging("tournament", log_level);
@@ -87,8 +94,8 @@ int main(int argc, char** argv) {
     }
     const auto schedule = schedule_from_spec();
     if (plan_only) {
-      std::printf("%d races in %u array tasks of %u; schedule in %s/schedule.json\n", schedule.races_size(), schedule.tasks(),
-                  schedule.spec().batch(), out.c_str());
+      std::printf("%d races in %u array tasks of %u; schedule in %s/schedule.json\n", schedule.races_size(),
+                  schedule.tasks(), schedule.spec().batch(), out.c_str());
       return 0;
     }
     if (backend == "local") {
@@ -122,7 +129,8 @@ int main(int argc, char** argv) {
     const auto tasks = pending_tasks(schedule, out);
     if (!tasks.empty()) {
       const std::string job = submit_array(schedule, tasks, so);
-      if (!wait_for_job(job, schedule, so)) throw std::runtime_error("Slurm job " + job + " did not end within --slurm-timeout");
+      if (!wait_for_job(job, schedule, so))
+        throw std::runtime_error("Slurm job " + job + " did not end within --slurm-timeout");
       tlog().info("Slurm job {} has ended; aggregating", job);
     } else {
       tlog().info("every race is done already; aggregating");

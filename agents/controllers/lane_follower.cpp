@@ -34,14 +34,16 @@ class LaneFollower : public Tracker {
     speed_gain_ = ctx.params.number("speed_gain", 0.6);
     max_speed_ = std::min(ctx.params.number("max_speed", physics_.top_speed()), physics_.top_speed());
     follow_gap_ = ctx.params.number("follow_gap", 6.0);
-    if (lane_ >= track_.num_lanes()) throw ConfigError("lane-follower: lane " + std::to_string(lane_) + " does not exist");
+    if (lane_ >= track_.num_lanes())
+      throw ConfigError("lane-follower: lane " + std::to_string(lane_) + " does not exist");
   }
 
   Command control(const proto::WorldState& state, const proto::Plan*) override {
     const auto& me = state.karts(index_);
     if (lane_ < 0) lane_ = track_.lane_at(me.offset());
     const double offset = track_.lane_offset(lane_);
-    if (profile_.empty() || std::abs(me.lateral_limit() - profile_limit_) > 0.2) build_profile(offset, me.lateral_limit());
+    if (profile_.empty() || std::abs(me.lateral_limit() - profile_limit_) > 0.2)
+      build_profile(offset, me.lateral_limit());
 
     const double v = me.speed();
     const double s = me.s();
@@ -61,7 +63,8 @@ class LaneFollower : public Tracker {
       const auto& other = state.karts(j);
       if (other.finished() || other.dnf()) continue;
       const double ahead = track_.forward_distance(s, other.s());
-      if (ahead > 0.0 && ahead < follow_gap_ + physics_.length() && std::abs(other.offset() - me.offset()) < physics_.width() + 0.6) {
+      if (ahead > 0.0 && ahead < follow_gap_ + physics_.length() &&
+          std::abs(other.offset() - me.offset()) < physics_.width() + 0.6) {
         const double room = ahead - physics_.length() - 1.0;
         target_speed = std::min(target_speed, std::max(0.0, other.speed() + 0.5 * room));
       }

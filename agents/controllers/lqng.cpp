@@ -93,8 +93,12 @@ lq_game::Options game_options(ControllerContext& ctx) {
 class LqngTracker : public Tracker {
  public:
   LqngTracker(ControllerContext& ctx, Mode mode)
-      : track_(ctx.track), physics_(ctx.config.physics()), index_(ctx.kart_index), mode_(mode),
-        game_(game_options(ctx)), line_(racing_line_for(ctx, "lqng")) {
+      : track_(ctx.track),
+        physics_(ctx.config.physics()),
+        index_(ctx.kart_index),
+        mode_(mode),
+        game_(game_options(ctx)),
+        line_(racing_line_for(ctx, "lqng")) {
     lookahead_base_ = ctx.params.number("lookahead_base", 2.5);
     lookahead_gain_ = ctx.params.number("lookahead_gain", 0.25);
     grip_margin_ = ctx.params.number("grip_margin", 0.85);
@@ -106,19 +110,21 @@ class LqngTracker : public Tracker {
     solve_every_ = static_cast<int>(ctx.params.integer("solve_every", 1));
     if (solve_every_ < 1) throw ConfigError("lqng: solve_every must be at least 1");
     karts_.resize(static_cast<size_t>(ctx.config.karts_size()));
-    for (int i = 0; i < ctx.config.karts_size(); ++i) karts_[static_cast<size_t>(i)].team = static_cast<int>(ctx.config.karts(i).team());
+    for (int i = 0; i < ctx.config.karts_size(); ++i)
+      karts_[static_cast<size_t>(i)].team = static_cast<int>(ctx.config.karts(i).team());
     distances_ = line_.distances();
     curvature_.resize(static_cast<size_t>(line_.size()));
     const int n = line_.size();
     // Curvature over the kart's length counts (corner entry): max over +-1 station.
     for (int i = 0; i < n; ++i)
-      curvature_[static_cast<size_t>(i)] = std::max({std::abs(line_.station(i - 1).curvature), std::abs(line_.station(i).curvature),
-                                                     std::abs(line_.station(i + 1).curvature)});
+      curvature_[static_cast<size_t>(i)] =
+          std::max({std::abs(line_.station(i - 1).curvature), std::abs(line_.station(i).curvature),
+                    std::abs(line_.station(i + 1).curvature)});
   }
 
   ~LqngTracker() override {
-    spdlog::info("{} kart index {}: {} LQ games solved, {} stage Hessians regularised", mode_ == Mode::Fixed ? "fixed-lqng" : "mcts-lqng",
-                 index_, solves_, game_.total_regularisations());
+    spdlog::info("{} kart index {}: {} LQ games solved, {} stage Hessians regularised",
+                 mode_ == Mode::Fixed ? "fixed-lqng" : "mcts-lqng", index_, solves_, game_.total_regularisations());
   }
 
   Command control(const proto::WorldState& state, const proto::Plan* plan) override {
@@ -244,7 +250,8 @@ class LqngTracker : public Tracker {
   RacingLine line_;
   std::vector<double> distances_, curvature_, profile_;
   double profile_limit_ = 0.0;
-  double lookahead_base_, lookahead_gain_, grip_margin_, brake_margin_, follow_gap_, grip_reach_, plan_bonus_, wall_guard_;
+  double lookahead_base_, lookahead_gain_, grip_margin_, brake_margin_, follow_gap_, grip_reach_, plan_bonus_,
+      wall_guard_;
   int solve_every_ = 1;
   long count_ = 0;
   long solves_ = 0;

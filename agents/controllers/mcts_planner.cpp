@@ -5,7 +5,11 @@
 namespace pitwall {
 
 MctsPlanner::MctsPlanner(ControllerContext& ctx, std::string name)
-    : track_(ctx.track), config_(ctx.config), index_(ctx.kart_index), name_(std::move(name)), planner_(search_params(ctx, name_)) {
+    : track_(ctx.track),
+      config_(ctx.config),
+      index_(ctx.kart_index),
+      name_(std::move(name)),
+      planner_(search_params(ctx, name_)) {
   auto& p = ctx.params;
   game_.zeta = p.number("zeta", game_.zeta);
   game_.horizon = static_cast<int>(p.integer("horizon", game_.horizon));

@@ -65,7 +65,8 @@ class WaypointTracker : public Tracker {
     speed_gain_ = p.number("speed_gain", 0.6);
     max_speed_ = std::min(p.number("max_speed", physics_.top_speed()), physics_.top_speed());
     follow_gap_ = p.number("follow_gap", 6.0);
-    if (hold_lane_ >= track_.num_lanes()) throw ConfigError("mcts-pursuit: lane " + std::to_string(hold_lane_) + " does not exist");
+    if (hold_lane_ >= track_.num_lanes())
+      throw ConfigError("mcts-pursuit: lane " + std::to_string(hold_lane_) + " does not exist");
     if (!(blend_ > 0.0 && blend_ <= 1.0)) throw ConfigError("mcts-pursuit: blend_fraction must be in (0, 1]");
   }
 

@@ -17,8 +17,8 @@ RacingLine racing_line_for(ControllerContext& ctx, const std::string& who) {
     try {
       RacingLine line = load_racing_line(path);
       if (line.size() > 0 && std::abs(line.centre_length() - ctx.track.length()) > 1e-6 * ctx.track.length())
-        throw ConfigError(who + ": racing line " + path + " is for a track of length " + std::to_string(line.centre_length()) +
-                          ", not " + std::to_string(ctx.track.length()));
+        throw ConfigError(who + ": racing line " + path + " is for a track of length " +
+                          std::to_string(line.centre_length()) + ", not " + std::to_string(ctx.track.length()));
       return line;
     } catch (const std::runtime_error& e) {
       throw ConfigError(who + ": " + e.what());

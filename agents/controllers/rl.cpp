@@ -60,7 +60,8 @@ namespace {
 
 std::string default_policy_path(const std::string& controller) {
   const char* dir = std::getenv("PITWALL_POLICY_DIR");
-  return (std::filesystem::path(dir != nullptr && *dir != '\0' ? dir : PITWALL_POLICY_DIR) / (controller + ".policy")).string();
+  return (std::filesystem::path(dir != nullptr && *dir != '\0' ? dir : PITWALL_POLICY_DIR) / (controller + ".policy"))
+      .string();
 }
 
 class RlTracker : public Tracker {
@@ -82,18 +83,19 @@ class RlTracker : public Tracker {
       throw ConfigError(name + ": policy " + path + " has no readable training config: " + e.what());
     }
     if (train.targets() != targets)
-      throw ConfigError(name + ": policy " + path + " was trained with " + proto::TrainConfig::Targets_Name(train.targets()) +
-                        ", this controller gives " + proto::TrainConfig::Targets_Name(targets));
+      throw ConfigError(name + ": policy " + path + " was trained with " +
+                        proto::TrainConfig::Targets_Name(train.targets()) + ", this controller gives " +
+                        proto::TrainConfig::Targets_Name(targets));
     spec_.frames = static_cast<int>(train.frames());
     spec_.decision_ticks = static_cast<int>(train.decision_ticks());
     spec_.observation.kart_range = train.kart_range();
     if (ctx.config.karts_size() > spec_.observation.karts)
-      throw ConfigError(name + ": the policy observes at most " + std::to_string(spec_.observation.karts) + " karts, the race has " +
-                        std::to_string(ctx.config.karts_size()));
+      throw ConfigError(name + ": the policy observes at most " + std::to_string(spec_.observation.karts) +
+                        " karts, the race has " + std::to_string(ctx.config.karts_size()));
     if (mlp_->inputs() != spec_.inputs() || mlp_->outputs() != policy::kOutputs)
       throw ConfigError(name + ": policy " + path + " has " + std::to_string(mlp_->inputs()) + " inputs and " +
-                        std::to_string(mlp_->outputs()) + " outputs, the observation needs " + std::to_string(spec_.inputs()) +
-                        " and " + std::to_string(policy::kOutputs));
+                        std::to_string(mlp_->outputs()) + " outputs, the observation needs " +
+                        std::to_string(spec_.inputs()) + " and " + std::to_string(policy::kOutputs));
     if (targets != proto::TrainConfig::TARGETS_CENTRES) line_ = racing_line_for(ctx, name);
     if (targets != proto::TrainConfig::TARGETS_CENTRES)
       min_lane_radius_ = ctx.params.number("min_lane_radius", targets == proto::TrainConfig::TARGETS_PLAN ? 12.0 : 0.0);
@@ -110,7 +112,8 @@ class RlTracker : public Tracker {
       ControllerContext rejoin_ctx{ctx.track, ctx.config, ctx.kart, ctx.kart_index, params};
       rejoin_ = make_lane_follower(rejoin_ctx);
     }
-    spdlog::info("{}: policy {} ({} steps, git {})", name, path, policy.provenance().steps(), policy.provenance().git_revision());
+    spdlog::info("{}: policy {} ({} steps, git {})", name, path, policy.provenance().steps(),
+                 policy.provenance().git_revision());
   }
 
   Command control(const proto::WorldState& state, const proto::Plan* plan) override {
@@ -156,9 +159,10 @@ class RlTracker : public Tracker {
     rejoin_until_ = recover_until_ + (rejoin_ ? rejoin_s_ : 0.0);
     slow_since_ = rejoin_until_;
     ++recoveries_;
-    spdlog::warn("kart {}: stuck at {:.1f} s (checkpoint {}{}): reversing for {:.1f} s, rejoining for {:.1f} s (recovery {})", ego.kart(),
-                 now, ego.checkpoint(), backwards ? ", facing backwards" : "", recover_until_ - now, rejoin_until_ - recover_until_,
-                 recoveries_);
+    spdlog::warn(
+        "kart {}: stuck at {:.1f} s (checkpoint {}{}): reversing for {:.1f} s, rejoining for {:.1f} s (recovery {})",
+        ego.kart(), now, ego.checkpoint(), backwards ? ", facing backwards" : "", recover_until_ - now,
+        rejoin_until_ - recover_until_, recoveries_);
     next_decision_.reset();
   }
   // Reverse, steering so that the nose turns towards the track's direction
@@ -172,7 +176,8 @@ class RlTracker : public Tracker {
   Command rejoining(const proto::WorldState& state, const proto::Plan* plan) {
     const auto& ego = state.karts(index_);
     const double err = heading_error(ego);
-    if (std::abs(err) > std::numbers::pi / 2) return Command{std::clamp(0.6 * (kTurnRound - ego.speed()), -1.0, 1.0), err > 0.0 ? 1.0 : -1.0};
+    if (std::abs(err) > std::numbers::pi / 2)
+      return Command{std::clamp(0.6 * (kTurnRound - ego.speed()), -1.0, 1.0), err > 0.0 ? 1.0 : -1.0};
     return rejoin_->control(state, plan);
   }
   // The track's direction minus the kart's heading, in (-pi, pi].
@@ -198,7 +203,8 @@ class RlTracker : public Tracker {
   std::optional<policy::Observer> observer_;
   RacingLine line_;
   double min_lane_radius_ = 0.0;
-  double stuck_s_ = 1.0, recover_s_ = 1.0, rejoin_s_ = 2.0, slow_since_ = 0.0, recover_until_ = -1.0, rejoin_until_ = -1.0;
+  double stuck_s_ = 1.0, recover_s_ = 1.0, rejoin_s_ = 2.0, slow_since_ = 0.0, recover_until_ = -1.0,
+         rejoin_until_ = -1.0;
   std::unique_ptr<Tracker> rejoin_;  // the lane follower of step 2, when rejoin_s > 0
   int recoveries_ = 0;
   std::optional<uint64_t> next_decision_;
@@ -209,21 +215,24 @@ const RegisterController reg_mcts_rl("mcts-rl", "MCTS tactical planner + MARL (M
                                      [](ControllerContext& ctx) {
                                        Controller c;
                                        c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-rl");
-                                       c.tracker = std::make_unique<RlTracker>(ctx, "mcts-rl", proto::TrainConfig::TARGETS_PLAN);
+                                       c.tracker = std::make_unique<RlTracker>(ctx, "mcts-rl",
+                                                                               proto::TrainConfig::TARGETS_PLAN);
                                        return c;
                                      });
 
 const RegisterController reg_fixed_rl("fixed-rl", "MARL (MA-POCA) policy tracking the precomputed racing line",
                                       [](ControllerContext& ctx) {
                                         Controller c;
-                                        c.tracker = std::make_unique<RlTracker>(ctx, "fixed-rl", proto::TrainConfig::TARGETS_RACING_LINE);
+                                        c.tracker = std::make_unique<RlTracker>(
+                                            ctx, "fixed-rl", proto::TrainConfig::TARGETS_RACING_LINE);
                                         return c;
                                       });
 
 const RegisterController reg_e2e("e2e", "MARL (MA-POCA) policy end to end: sees only the checkpoints ahead",
                                  [](ControllerContext& ctx) {
                                    Controller c;
-                                   c.tracker = std::make_unique<RlTracker>(ctx, "e2e", proto::TrainConfig::TARGETS_CENTRES);
+                                   c.tracker =
+                                       std::make_unique<RlTracker>(ctx, "e2e", proto::TrainConfig::TARGETS_CENTRES);
                                    return c;
                                  });
 

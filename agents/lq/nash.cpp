@@ -145,8 +145,10 @@ SolveResult Solver::solve(const Game& game) {
       const Eigen::MatrixXd& R = game.R(i, t);
       auto Bi = B.middleCols(oi, mi);
       auto BtZ = BtZ_.topRows(mi);
-      if (lean && t == 0 && T >= 2) BtZ = proj_[static_cast<size_t>(i)];  // B_i(0)'Z_i(1), formed at stage 1
-      else BtZ.noalias() = Bi.transpose() * Zn;
+      if (lean && t == 0 && T >= 2)
+        BtZ = proj_[static_cast<size_t>(i)];  // B_i(0)'Z_i(1), formed at stage 1
+      else
+        BtZ.noalias() = Bi.transpose() * Zn;
 
       // Convexity of player i's own problem: H_i = R_ii + B_i' Z_i B_i > 0.
       Eigen::MatrixXd& Hi = Hi_[static_cast<size_t>(i)];

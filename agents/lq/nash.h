@@ -137,8 +137,8 @@ struct SolverOptions {
 };
 
 struct SolveResult {
-  bool ok = true;            // false: a Hessian stayed indefinite (NaN/inf data) or S was singular
-  int regularised = 0;       // (player, stage) pairs regularised in this solve
+  bool ok = true;       // false: a Hessian stayed indefinite (NaN/inf data) or S was singular
+  int regularised = 0;  // (player, stage) pairs regularised in this solve
 };
 
 class Solver {
@@ -154,9 +154,15 @@ class Solver {
   // Results of the last solve. P(t) is M x n (player i's gain = rows of its
   // block), alpha(t) is M; u_t = -P(t) x - alpha(t).
   const Eigen::MatrixXd& P(int t) const { return P_[static_cast<size_t>(t)]; }
-  auto P(int t, int i) const { return P_[static_cast<size_t>(t)].middleRows(offsets_[static_cast<size_t>(i)], dims_.inputs[static_cast<size_t>(i)]); }
+  auto P(int t, int i) const {
+    return P_[static_cast<size_t>(t)].middleRows(offsets_[static_cast<size_t>(i)],
+                                                 dims_.inputs[static_cast<size_t>(i)]);
+  }
   const Eigen::VectorXd& alpha(int t) const { return alpha_[static_cast<size_t>(t)]; }
-  auto alpha(int t, int i) const { return alpha_[static_cast<size_t>(t)].segment(offsets_[static_cast<size_t>(i)], dims_.inputs[static_cast<size_t>(i)]); }
+  auto alpha(int t, int i) const {
+    return alpha_[static_cast<size_t>(t)].segment(offsets_[static_cast<size_t>(i)],
+                                                  dims_.inputs[static_cast<size_t>(i)]);
+  }
   // Value of player i from stage t: 0.5 x'Z x + zeta'x + k, t in [0, T].
   const Eigen::MatrixXd& Z(int i, int t) const { return Z_[vidx(i, t)]; }
   const Eigen::VectorXd& zeta(int i, int t) const { return zeta_[vidx(i, t)]; }
@@ -182,7 +188,7 @@ class Solver {
   // Workspace.
   Eigen::MatrixXd S_, Y_, F_, BtZ_, ZF_, RP_, H_;
   Eigen::VectorXd y_, beta_, Zb_, Ra_;
-  std::vector<Eigen::MatrixXd> proj_;             // per player: B_i(0)' Z_i(1), m_i x n (gains-only mode)
+  std::vector<Eigen::MatrixXd> proj_;  // per player: B_i(0)' Z_i(1), m_i x n (gains-only mode)
   Eigen::MatrixXd PB_, HPB_, FB_, FBZ_;
   std::vector<Eigen::LLT<Eigen::MatrixXd>> llt_;  // one per player (size m_i)
   std::vector<Eigen::MatrixXd> Hi_;               // per player m_i x m_i

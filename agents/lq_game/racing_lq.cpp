@@ -42,7 +42,8 @@ RacingGame::RacingGame(Options options) : options_(options) {
     solvers_.push_back(std::make_unique<lq::Solver>(d, so));
   }
   participants_.reserve(static_cast<size_t>(options_.max_players));
-  ref_.assign(static_cast<size_t>(options_.max_players), Eigen::Matrix<double, 4, Eigen::Dynamic>::Zero(4, options_.steps + 1));
+  ref_.assign(static_cast<size_t>(options_.max_players),
+              Eigen::Matrix<double, 4, Eigen::Dynamic>::Zero(4, options_.steps + 1));
   a_ref_.assign(static_cast<size_t>(options_.max_players), 0.0);
   w_ref_.assign(static_cast<size_t>(options_.max_players), 0.0);
 }

@@ -58,23 +58,23 @@
 namespace pitwall::lq_game {
 
 struct Weights {
-  double rho1 = 0.05;   // own waypoint distance
-  double rho2 = 1.0;    // own speed error
-  double rho3 = 20.0;   // own heading error (towards the pursuit arc)
-  double rho4 = 0.02;   // teammates' waypoint distance (help)
-  double rho5 = 0.02;   // opponents' waypoint distance (hinder)
-  double rho6 = 2.0;    // separation from every other kart
+  double rho1 = 0.05;  // own waypoint distance
+  double rho2 = 1.0;   // own speed error
+  double rho3 = 20.0;  // own heading error (towards the pursuit arc)
+  double rho4 = 0.02;  // teammates' waypoint distance (help)
+  double rho5 = 0.02;  // opponents' waypoint distance (hinder)
+  double rho6 = 2.0;   // separation from every other kart
   double r_accel = 0.01;
   double r_yaw = 0.01;
 };
 
 struct Options {
   double dt = 0.02;
-  int steps = 3;                 // horizon 0.06 s
-  double radius = 8.0;           // karts within this distance are in the game
-  int max_players = 4;           // ego + the nearest others
-  double separation_scale = 2.0; // metres, see w_ij
-  double speed_gain = 3.0;       // k_v of the reference acceleration, 1/s
+  int steps = 3;                  // horizon 0.06 s
+  double radius = 8.0;            // karts within this distance are in the game
+  int max_players = 4;            // ego + the nearest others
+  double separation_scale = 2.0;  // metres, see w_ij
+  double speed_gain = 3.0;        // k_v of the reference acceleration, 1/s
   double max_accel = 7.0;
   double max_brake = 16.0;
   double min_turn_radius = 2.0;
@@ -95,8 +95,8 @@ struct Result {
   double yaw_rate = 0.0;   // ego yaw rate, rad/s
   double accel_ref = 0.0;  // the pure-pursuit reference the game started from
   double yaw_ref = 0.0;
-  int players = 0;         // players in the game
-  int regularised = 0;     // (player, stage) Hessians regularised in this solve
+  int players = 0;      // players in the game
+  int regularised = 0;  // (player, stage) Hessians regularised in this solve
   bool ok = true;
 };
 
@@ -131,7 +131,7 @@ class RacingGame {
   void build(const std::vector<Kart>& karts, lq::Game& g);
 
   Options options_;
-  std::vector<std::unique_ptr<lq::Game>> games_;      // index p - 1: p players
+  std::vector<std::unique_ptr<lq::Game>> games_;  // index p - 1: p players
   std::vector<std::unique_ptr<lq::Solver>> solvers_;
   std::vector<int> participants_;
   std::vector<std::pair<double, int>> candidates_;

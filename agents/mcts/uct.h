@@ -66,9 +66,9 @@ struct UniformRollout {
 
 struct Config {
   uint64_t seed = 1;
-  int64_t max_iterations = 10000;  // 0: no iteration limit
-  double max_seconds = 0.0;        // 0: no wall-time limit
-  double exploration = 1.0;        // UCT constant c
+  int64_t max_iterations = 10000;      // 0: no iteration limit
+  double max_seconds = 0.0;            // 0: no wall-time limit
+  double exploration = 1.0;            // UCT constant c
   size_t max_nodes = size_t{1} << 20;  // node pool cap (40 bytes a node)
 };
 
@@ -86,13 +86,13 @@ struct PvStep {
 };
 
 struct Result {
-  Action best_action = -1;               // most visited child of the root
+  Action best_action = -1;  // most visited child of the root
   int root_player = -1;
   uint32_t root_visits = 0;
-  std::vector<ChildStats> root_children; // in expansion (legal-list) order
+  std::vector<ChildStats> root_children;    // in expansion (legal-list) order
   std::vector<PvStep> principal_variation;  // most visited path from the root
-  int64_t iterations = 0;                // of this call
-  size_t nodes = 0;                      // in the pool after the call
+  int64_t iterations = 0;                   // of this call
+  size_t nodes = 0;                         // in the pool after the call
   bool pool_full = false;
   double seconds = 0.0;
 };
@@ -178,8 +178,10 @@ class Search {
         copy.next_sibling = -1;
         const int32_t idx = static_cast<int32_t>(spare_.size());
         spare_.push_back(copy);
-        if (prev_new < 0) spare_[i].first_child_new = idx;
-        else spare_[static_cast<size_t>(prev_new)].next_sibling = idx;
+        if (prev_new < 0)
+          spare_[i].first_child_new = idx;
+        else
+          spare_[static_cast<size_t>(prev_new)].next_sibling = idx;
         prev_new = idx;
       }
       if (prev_new < 0) spare_[i].first_child_new = -1;
@@ -213,10 +215,10 @@ class Search {
     int32_t first_child_new = -1;  // scratch for compaction
     double total = 0.0;            // sum of returns of `player`
     uint32_t visits = 0;
-    Action action = -1;            // action leading here
-    int16_t num_legal = -1;        // of this node's state, -1 until known
+    Action action = -1;      // action leading here
+    int16_t num_legal = -1;  // of this node's state, -1 until known
     int16_t num_children = 0;
-    int8_t player = -1;            // who chose `action`
+    int8_t player = -1;  // who chose `action`
   };
 
   void reset_tree() {
@@ -257,7 +259,8 @@ class Search {
     int32_t node = 0;
     for (const Action a : path) {
       int32_t next = -1;
-      for (int32_t c = nodes_[static_cast<size_t>(node)].first_child; c >= 0; c = nodes_[static_cast<size_t>(c)].next_sibling)
+      for (int32_t c = nodes_[static_cast<size_t>(node)].first_child; c >= 0;
+           c = nodes_[static_cast<size_t>(c)].next_sibling)
         if (nodes_[static_cast<size_t>(c)].action == a) next = c;
       if (next < 0) return -1;
       node = next;
@@ -302,7 +305,8 @@ class Search {
   // Most visited child; ties: higher mean, then earlier expansion.
   int32_t most_visited(int32_t node) const {
     int32_t pick = -1;
-    for (int32_t c = nodes_[static_cast<size_t>(node)].first_child; c >= 0; c = nodes_[static_cast<size_t>(c)].next_sibling) {
+    for (int32_t c = nodes_[static_cast<size_t>(node)].first_child; c >= 0;
+         c = nodes_[static_cast<size_t>(c)].next_sibling) {
       const Node& ch = nodes_[static_cast<size_t>(c)];
       if (pick < 0) {
         pick = c;
@@ -318,7 +322,8 @@ class Search {
   std::vector<ChildStats> children_of(int32_t node) const {
     std::vector<ChildStats> out;
     if (nodes_.empty()) return out;
-    for (int32_t c = nodes_[static_cast<size_t>(node)].first_child; c >= 0; c = nodes_[static_cast<size_t>(c)].next_sibling) {
+    for (int32_t c = nodes_[static_cast<size_t>(node)].first_child; c >= 0;
+         c = nodes_[static_cast<size_t>(c)].next_sibling) {
       const Node& ch = nodes_[static_cast<size_t>(c)];
       out.insert(out.begin(), ChildStats{ch.action, ch.visits, ch.visits ? ch.total / ch.visits : 0.0});
     }
@@ -344,7 +349,7 @@ class Search {
   Rollout rollout_;
   Rng rng_;
   std::optional<G> root_, work_;
-    std::vector<Node> nodes_, spare_;
+  std::vector<Node> nodes_, spare_;
   Action buf_[G::kMaxActions];
   double returns_[kMaxPlayers] = {};
 };

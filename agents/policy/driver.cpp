@@ -49,7 +49,8 @@ double tightest_radius(const Track& track, int c, double offset) {
   return r;
 }
 
-void make_drivable(const Track& track, const proto::KartState& me, double a_lat, double min_radius, std::vector<Target>& targets) {
+void make_drivable(const Track& track, const proto::KartState& me, double a_lat, double min_radius,
+                   std::vector<Target>& targets) {
   for (size_t i = 0; i < targets.size(); ++i) {
     const int c = static_cast<int>(me.checkpoint()) + 1 + static_cast<int>(i);
     Target& t = targets[i];
@@ -70,7 +71,8 @@ void make_drivable(const Track& track, const proto::KartState& me, double a_lat,
   }
 }
 
-std::vector<Target> raceline_targets(const Track& track, const RacingLine& line, const proto::KartState& me, int count) {
+std::vector<Target> raceline_targets(const Track& track, const RacingLine& line, const proto::KartState& me,
+                                     int count) {
   std::vector<Target> out(static_cast<size_t>(count));
   for (int i = 0; i < count; ++i) {
     const double s = track.checkpoint(static_cast<int>(me.checkpoint()) + 1 + i).s;

@@ -63,7 +63,8 @@ double tightest_radius(const Track& track, int c, double offset);
 // checkpoint) moves out to the nearest lane that does not, or the outermost;
 // its speed is capped at the grip limit sqrt(a_lat r) of the lane it ends
 // on. mcts-rl uses 12 m (docs/training.md says how it was chosen).
-void make_drivable(const Track& track, const proto::KartState& me, double a_lat, double min_radius, std::vector<Target>& targets);
+void make_drivable(const Track& track, const proto::KartState& me, double a_lat, double min_radius,
+                   std::vector<Target>& targets);
 
 std::vector<Target> raceline_targets(const Track& track, const RacingLine& line, const proto::KartState& me, int count);
 std::vector<Target> centre_targets(int count, double top_speed);
@@ -72,11 +73,12 @@ std::vector<Target> centre_targets(int count, double top_speed);
 class Observer {
  public:
   explicit Observer(const DriverSpec& spec)
-      : spec_(spec), frame_(static_cast<size_t>(frame_size(spec.observation, spec.observation.karts))),
+      : spec_(spec),
+        frame_(static_cast<size_t>(frame_size(spec.observation, spec.observation.karts))),
         stack_(static_cast<int>(frame_.size()), spec.frames) {}
   // Observes `ego` in `state` and pushes the frame; returns the stacked input.
-  const Eigen::VectorXf& push(const Track& track, const proto::RaceConfig& config, const proto::WorldState& state, int ego,
-                              const std::vector<Target>& targets) {
+  const Eigen::VectorXf& push(const Track& track, const proto::RaceConfig& config, const proto::WorldState& state,
+                              int ego, const std::vector<Target>& targets) {
     observe(track, config, state, ego, targets, spec_.observation, frame_.data());
     stack_.push(frame_.data());
     return stack_.stacked();

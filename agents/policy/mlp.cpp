@@ -15,8 +15,9 @@ Mlp Mlp::from_proto(const proto::Policy& p) {
   m.inv_std_ = Eigen::VectorXf::Ones(m.inputs_);
   if (norm.mean_size() > 0) {
     if (norm.mean_size() != m.inputs_ || norm.variance_size() != m.inputs_)
-      throw std::invalid_argument("policy '" + p.name() + "': input_normalizer has " + std::to_string(norm.mean_size()) + " means for " +
-                                  std::to_string(m.inputs_) + " inputs");
+      throw std::invalid_argument("policy '" + p.name() + "': input_normalizer has " +
+                                  std::to_string(norm.mean_size()) + " means for " + std::to_string(m.inputs_) +
+                                  " inputs");
     for (int i = 0; i < m.inputs_; ++i) {
       m.mean_[i] = norm.mean(i);
       m.inv_std_[i] = 1.0f / std::sqrt(norm.variance(i) + norm.epsilon());
@@ -29,12 +30,15 @@ Mlp Mlp::from_proto(const proto::Policy& p) {
     const auto& d = p.layers(l);
     const std::string where = "policy '" + p.name() + "': layers[" + std::to_string(l) + "]";
     if (static_cast<int>(d.inputs()) != width)
-      throw std::invalid_argument(where + ": " + std::to_string(d.inputs()) + " inputs after a layer of " + std::to_string(width));
-    if (d.weights_size() != static_cast<int>(d.inputs() * d.outputs()) || d.bias_size() != static_cast<int>(d.outputs()))
+      throw std::invalid_argument(where + ": " + std::to_string(d.inputs()) + " inputs after a layer of " +
+                                  std::to_string(width));
+    if (d.weights_size() != static_cast<int>(d.inputs() * d.outputs()) ||
+        d.bias_size() != static_cast<int>(d.outputs()))
       throw std::invalid_argument(where + ": weights/bias sizes do not match " + std::to_string(d.outputs()) + " x " +
                                   std::to_string(d.inputs()));
     Layer layer;
-    layer.w = Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(d.weights().data(), d.outputs(), d.inputs());
+    layer.w = Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        d.weights().data(), d.outputs(), d.inputs());
     layer.b = Eigen::Map<const Eigen::VectorXf>(d.bias().data(), d.outputs());
     layer.activation = d.activation();
     layer.out.resize(d.outputs());
@@ -59,10 +63,17 @@ const Eigen::VectorXf& Mlp::forward(const Eigen::Ref<const Eigen::VectorXf>& x) 
     l.out.noalias() = l.w * *in;
     l.out += l.b;
     switch (l.activation) {
-      case proto::DenseLayer::RELU: l.out = l.out.cwiseMax(0.0f); break;
-      case proto::DenseLayer::TANH: l.out = l.out.array().tanh(); break;
-      case proto::DenseLayer::SWISH: l.out = l.out.array() / (1.0f + (-l.out.array()).exp()); break;
-      default: break;
+      case proto::DenseLayer::RELU:
+        l.out = l.out.cwiseMax(0.0f);
+        break;
+      case proto::DenseLayer::TANH:
+        l.out = l.out.array().tanh();
+        break;
+      case proto::DenseLayer::SWISH:
+        l.out = l.out.array() / (1.0f + (-l.out.array()).exp());
+        break;
+      default:
+        break;
     }
     in = &l.out;
   }

@@ -10,8 +10,8 @@ namespace pitwall {
 namespace {
 
 // Ray against an oriented box (slab test in the box frame); distance or -1.
-double ray_box(const Eigen::Vector2d& o, const Eigen::Vector2d& d, const Eigen::Vector2d& centre, double heading, double half_l,
-               double half_w) {
+double ray_box(const Eigen::Vector2d& o, const Eigen::Vector2d& d, const Eigen::Vector2d& centre, double heading,
+               double half_l, double half_w) {
   const double c = std::cos(heading), s = std::sin(heading);
   const Eigen::Vector2d rel = o - centre;
   const double ox = c * rel.x() + s * rel.y(), oy = -s * rel.x() + c * rel.y();
@@ -33,7 +33,8 @@ double ray_box(const Eigen::Vector2d& o, const Eigen::Vector2d& d, const Eigen::
 
 void own_values(const Track& track, const proto::RaceConfig& config, const proto::KartState& k, float* out) {
   const double vmax = config.physics().top_speed();
-  const int L = config.rules().has_lane_change_limit() ? static_cast<int>(config.rules().lane_change_limit()) : track.lane_change_limit();
+  const int L = config.rules().has_lane_change_limit() ? static_cast<int>(config.rules().lane_change_limit())
+                                                       : track.lane_change_limit();
   const double total = static_cast<double>(config.laps()) * track.num_checkpoints();
   out[0] = static_cast<float>(k.speed() / vmax);
   out[1] = k.throttle() > 0.0 ? 1.0f : 0.0f;
@@ -59,8 +60,8 @@ int frame_size(const ObservationSpec& spec, int karts) {
   return 8 + 12 * (karts - 1) + 5 * spec.targets + static_cast<int>(spec.ray_angles_deg.size());
 }
 
-double cast_ray(const Track& track, const proto::WorldState& state, int ego, const Eigen::Vector2d& origin, double heading, double range,
-                double kart_length, double kart_width, bool& hit_kart) {
+double cast_ray(const Track& track, const proto::WorldState& state, int ego, const Eigen::Vector2d& origin,
+                double heading, double range, double kart_length, double kart_width, bool& hit_kart) {
   const Eigen::Vector2d d(std::cos(heading), std::sin(heading));
   // Walls: sphere tracing. A point at offset q lies at least width/2 - |q|
   // from either wall, so that far along the ray is always safe.
@@ -82,7 +83,8 @@ double cast_ray(const Track& track, const proto::WorldState& state, int ego, con
   for (int j = 0; j < state.karts_size(); ++j) {
     const auto& k = state.karts(j);
     if (j == ego || k.finished() || k.dnf()) continue;
-    const double h = ray_box(origin, d, Eigen::Vector2d(k.x(), k.y()), k.heading(), kart_length / 2.0, kart_width / 2.0);
+    const double h =
+        ray_box(origin, d, Eigen::Vector2d(k.x(), k.y()), k.heading(), kart_length / 2.0, kart_width / 2.0);
     if (h >= 0.0 && h < best) {
       best = h;
       hit_kart = true;
@@ -128,7 +130,8 @@ void observe(const Track& track, const proto::RaceConfig& config, const proto::W
   }
   for (int i = 0; i < spec.targets; ++i) {
     const int c = static_cast<int>(me.checkpoint()) + 1 + i;
-    const Target t = i < static_cast<int>(targets.size()) ? targets[static_cast<size_t>(i)] : Target{0.0, config.physics().top_speed()};
+    const Target t = i < static_cast<int>(targets.size()) ? targets[static_cast<size_t>(i)]
+                                                          : Target{0.0, config.physics().top_speed()};
     const Eigen::Vector2d p = track.point(track.checkpoint(c).s, t.offset);
     const Eigen::Vector2d rel = ego_frame(me, p, range);
     out[0] = static_cast<float>(rel.x());
@@ -141,8 +144,8 @@ void observe(const Track& track, const proto::RaceConfig& config, const proto::W
   const Eigen::Vector2d origin(me.x(), me.y());
   for (double a : spec.ray_angles_deg) {
     bool kart = false;
-    const double d = cast_ray(track, state, ego, origin, me.heading() + a * std::numbers::pi / 180.0, range, config.physics().length(),
-                              config.physics().width(), kart);
+    const double d = cast_ray(track, state, ego, origin, me.heading() + a * std::numbers::pi / 180.0, range,
+                              config.physics().length(), config.physics().width(), kart);
     *out++ = d >= range ? 1.0f : static_cast<float>((kart ? -d : d) / range);
   }
 }

@@ -50,8 +50,8 @@ int frame_size(const ObservationSpec& spec, int karts);
 // Distance along a ray from `origin` in direction `heading` to the first wall
 // or other kart (not `ego`) within `range`; `hit_kart` says which it was.
 // Returns range when nothing is hit.
-double cast_ray(const Track& track, const proto::WorldState& state, int ego, const Eigen::Vector2d& origin, double heading, double range,
-                double kart_length, double kart_width, bool& hit_kart);
+double cast_ray(const Track& track, const proto::WorldState& state, int ego, const Eigen::Vector2d& origin,
+                double heading, double range, double kart_length, double kart_width, bool& hit_kart);
 
 // Writes one frame for kart `ego` into out (frame_size values). `targets`
 // holds one Target per coming checkpoint (checkpoint + 1, + 2, ...); missing

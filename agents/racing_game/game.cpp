@@ -110,8 +110,8 @@ void RacingGame::update_turn() {
       continue;
     }
     const PlayerState& q = players_[static_cast<size_t>(best)];
-    if (p.step < q.step || (p.step == q.step && (p.time_cs < q.time_cs ||
-                                                 (p.time_cs == q.time_cs && p.speed_cms > q.speed_cms))))
+    if (p.step < q.step ||
+        (p.step == q.step && (p.time_cs < q.time_cs || (p.time_cs == q.time_cs && p.speed_cms > q.speed_cms))))
       best = i;
   }
   to_move_ = static_cast<int8_t>(best);
@@ -153,7 +153,7 @@ Outcome RacingGame::evaluate_lane(int player, int lane, int band, double vs, int
   const TimeUpdate tu = time_update(d, v0, v1, vs, m.accel, m.brake);
   o.time_case = tu.kind;
   if (!tu.legal()) {
-    o.verdict = tu.kind == TimeCase::AboveVStar ? Verdict::AboveVStar
+    o.verdict = tu.kind == TimeCase::AboveVStar    ? Verdict::AboveVStar
                 : tu.kind == TimeCase::CannotReach ? Verdict::CannotReach
                                                    : Verdict::NoRoom;
     return o;
@@ -255,7 +255,9 @@ void RacingGame::returns(double* out) const {
 
 namespace {
 
-int abs_checkpoint(const proto::KartState& k, int tau) { return static_cast<int>(k.lap()) * tau + static_cast<int>(k.checkpoint()); }
+int abs_checkpoint(const proto::KartState& k, int tau) {
+  return static_cast<int>(k.lap()) * tau + static_cast<int>(k.checkpoint());
+}
 
 double passage_time(const proto::KartState& k) {
   const int c = static_cast<int>(k.checkpoint());
@@ -287,7 +289,7 @@ RacingGame make_game(const proto::WorldState& state, const Track& track, const p
   m.a_max = ph.max_g() * 9.81;
   m.a_min = ph.min_g() * 9.81;
   m.lane_limit = config.rules().has_lane_change_limit() ? static_cast<int>(config.rules().lane_change_limit())
-                                                         : track.lane_change_limit();
+                                                        : track.lane_change_limit();
   m.lane_limit = std::max(0, m.lane_limit - std::max(0, params.lane_change_reserve));
   m.collision_window_cs = static_cast<int32_t>(std::lround(params.collision_window_s * 100.0));
   m.lanes = track.num_lanes();
@@ -332,7 +334,8 @@ RacingGame make_game(const proto::WorldState& state, const Track& track, const p
     std::stable_sort(others.begin(), others.end(),
                      [](const Candidate& a, const Candidate& b) { return std::abs(a.gap) < std::abs(b.gap); });
     others.resize(static_cast<size_t>(kMaxPlayers - 1));
-    std::stable_sort(others.begin(), others.end(), [](const Candidate& a, const Candidate& b) { return a.kart < b.kart; });
+    std::stable_sort(others.begin(), others.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.kart < b.kart; });
   }
 
   auto initial = [&](const proto::KartState& k, int step) {
@@ -382,9 +385,9 @@ RacingGame make_game(const proto::WorldState& state, const Track& track, const p
           s.wear_fixed[a][b] = wear_update(true, d, 0.0, 0.0, 0.0, params.wear_straight, params.wear_curve);
         } else {
           // de = 2 d L_curve v1^2 / (r_k + r_{k+1}) = wear_per_v2 * v1^2.
-          s.wear_per_v2[a][b] = wear_update(false, d, 1.0, cp.lane_radius[static_cast<size_t>(a)],
-                                            cp.lane_radius[static_cast<size_t>(b)], params.wear_straight,
-                                            params.wear_curve);
+          s.wear_per_v2[a][b] =
+              wear_update(false, d, 1.0, cp.lane_radius[static_cast<size_t>(a)], cp.lane_radius[static_cast<size_t>(b)],
+                          params.wear_straight, params.wear_curve);
         }
       }
     }

@@ -47,19 +47,19 @@ inline constexpr int kMaxBands = 16;
 inline constexpr int kMaxSteps = 32;  // game sections: horizon + the others' spread
 
 struct GameParams {
-  int horizon = 8;                   // the "final" checkpoint is this many after the ego's
-  double band_min = 6.0;             // m/s
-  double band_max = 15.0;            // m/s (top speed caps it further)
-  double band_width = 1.0;           // m/s
-  double zeta = 0.75;                // team weight
-  double collision_window_s = 0.1;   // same lane at a checkpoint closer than this in time: ruled out
-  int others_checkpoints = 1;        // others within this many checkpoints of the ego are in the game
-  double others_radius_m = 0.0;      // > 0: and within this distance along the track
-  double wear_straight = 1e-5;       // L_straight, wear per metre
-  double wear_curve = 1e-5;          // L_curve, wear per metre per m/s^2 of lateral acceleration
-  double time_scale_s = 1.0;         // returns are score / time_scale_s (see RacingGame::returns)
-  int lane_change_reserve = 0;       // plan with at most L - reserve changes per straight (tracking margin)
-  int max_lane_step = 0;             // > 0: at most this many lanes sideways per section (0: any)
+  int horizon = 8;                  // the "final" checkpoint is this many after the ego's
+  double band_min = 6.0;            // m/s
+  double band_max = 15.0;           // m/s (top speed caps it further)
+  double band_width = 1.0;          // m/s
+  double zeta = 0.75;               // team weight
+  double collision_window_s = 0.1;  // same lane at a checkpoint closer than this in time: ruled out
+  int others_checkpoints = 1;       // others within this many checkpoints of the ego are in the game
+  double others_radius_m = 0.0;     // > 0: and within this distance along the track
+  double wear_straight = 1e-5;      // L_straight, wear per metre
+  double wear_curve = 1e-5;         // L_curve, wear per metre per m/s^2 of lateral acceleration
+  double time_scale_s = 1.0;        // returns are score / time_scale_s (see RacingGame::returns)
+  int lane_change_reserve = 0;      // plan with at most L - reserve changes per straight (tracking margin)
+  int max_lane_step = 0;            // > 0: at most this many lanes sideways per section (0: any)
 };
 
 // ---- The equations (SI units, doubles). ----
@@ -73,12 +73,12 @@ double section_distance(const Track& track, int k, int a, int b);
 double v_star(bool straight, double lane_radius, double wear, double a_max, double a_min, double v_max);
 
 enum class TimeCase : uint8_t {
-  Cruise = 1,          // v* >= v0: accelerate to v*, cruise, brake to v1
-  BrakeCruise = 2,     // v* < v0: brake to v*, cruise, brake to v1
-  Peak = 3,            // v* >= v0, no room to reach v*: accelerate to the peak, brake to v1
-  NoRoom = 4,          // v* < v0 and no room to brake to v* and then to v1: ruled out
-  AboveVStar = 5,      // v1 > v*: ruled out
-  CannotReach = 6,     // v1 not reachable from v0 within d with a (or b): ruled out
+  Cruise = 1,       // v* >= v0: accelerate to v*, cruise, brake to v1
+  BrakeCruise = 2,  // v* < v0: brake to v*, cruise, brake to v1
+  Peak = 3,         // v* >= v0, no room to reach v*: accelerate to the peak, brake to v1
+  NoRoom = 4,       // v* < v0 and no room to brake to v* and then to v1: ruled out
+  AboveVStar = 5,   // v1 > v*: ruled out
+  CannotReach = 6,  // v1 not reachable from v0 within d with a (or b): ruled out
 };
 struct TimeUpdate {
   TimeCase kind = TimeCase::NoRoom;
@@ -101,24 +101,24 @@ double team_score(int i, const double* times, const int* teams, int n, double ze
 // ---- The game. ----
 
 struct PlayerState {
-  int32_t time_cs = 0;       // t_k, centiseconds from the ego's passage of its last checkpoint
-  int16_t step = 0;          // checkpoints passed relative to the ego's last one (0 = ego's)
-  int16_t speed_cms = 0;     // v_k, cm/s (a band's midpoint, or the measured speed below the bands)
-  int16_t wear = 0;          // e_k x 10000
-  int8_t lane = 0;           // a_k
-  int8_t lane_changes = 0;   // l_k
+  int32_t time_cs = 0;      // t_k, centiseconds from the ego's passage of its last checkpoint
+  int16_t step = 0;         // checkpoints passed relative to the ego's last one (0 = ego's)
+  int16_t speed_cms = 0;    // v_k, cm/s (a band's midpoint, or the measured speed below the bands)
+  int16_t wear = 0;         // e_k x 10000
+  int8_t lane = 0;          // a_k
+  int8_t lane_changes = 0;  // l_k
 };
 static_assert(sizeof(PlayerState) == 12);
 
 // One section of the game: from game checkpoint `step` to step + 1.
 struct Section {
-  int checkpoint = 0;        // track index k
-  bool straight = true;      // y(k)
-  bool next_straight = true; // y(k + 1)
-  double radius[kMaxLanes] = {};                 // r_k of each lane (0 on straights)
-  double distance[kMaxLanes][kMaxLanes] = {};    // d from lane a to lane b
-  double wear_per_v2[kMaxLanes][kMaxLanes] = {}; // curve: 2 d L_curve / (r_k + r_{k+1}); straight: 0
-  double wear_fixed[kMaxLanes][kMaxLanes] = {};  // straight: d L_straight; curve: 0
+  int checkpoint = 0;                             // track index k
+  bool straight = true;                           // y(k)
+  bool next_straight = true;                      // y(k + 1)
+  double radius[kMaxLanes] = {};                  // r_k of each lane (0 on straights)
+  double distance[kMaxLanes][kMaxLanes] = {};     // d from lane a to lane b
+  double wear_per_v2[kMaxLanes][kMaxLanes] = {};  // curve: 2 d L_curve / (r_k + r_{k+1}); straight: 0
+  double wear_fixed[kMaxLanes][kMaxLanes] = {};   // straight: d L_straight; curve: 0
 };
 
 struct Model {
@@ -133,11 +133,11 @@ struct Model {
   double accel = 7.0, brake = 16.0, v_max = 15.0, a_max = 19.62, a_min = 4.905;
   int lane_limit = 3;
   int32_t collision_window_cs = 10;
-  int first_step = 0;  // smallest starting step of any player (<= 0)
-  int final_step = 8;  // the final checkpoint, relative to the ego's
+  int first_step = 0;           // smallest starting step of any player (<= 0)
+  int final_step = 8;           // the final checkpoint, relative to the ego's
   Section sections[kMaxSteps];  // indexed by step - first_step
   int team[kMaxPlayers] = {};
-  int kart[kMaxPlayers] = {};   // index into WorldState.karts / config.karts
+  int kart[kMaxPlayers] = {};  // index into WorldState.karts / config.karts
   // Where the game sits in the race (for plans): the ego's lap-aware
   // checkpoint number (lap * tau + checkpoint), its `passed` counter and the
   // race time at which it passed its last checkpoint (game time 0).
@@ -156,9 +156,9 @@ enum class Verdict : uint8_t { Legal, LaneChangeLimit, AboveVStar, CannotReach, 
 struct Outcome {
   Verdict verdict = Verdict::Legal;
   TimeCase time_case = TimeCase::Cruise;
-  double dt = 0.0;            // s
-  double wear_delta = 0.0;    // proportion
-  PlayerState next;           // the player's state after the action (when legal)
+  double dt = 0.0;          // s
+  double wear_delta = 0.0;  // proportion
+  PlayerState next;         // the player's state after the action (when legal)
   bool legal() const { return verdict == Verdict::Legal; }
 };
 

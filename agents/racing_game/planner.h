@@ -34,9 +34,9 @@ struct RacingRollout {
 using RacingSearch = mcts::Search<RacingGame, RacingRollout>;
 
 struct SearchParams {
-  int64_t iterations = 20000;   // 0: wall time only
-  double seconds = 0.0;         // 0: iterations only
-  double exploration = 0.7;     // UCT c (returns are seconds / time_scale_s)
+  int64_t iterations = 20000;  // 0: wall time only
+  double seconds = 0.0;        // 0: iterations only
+  double exploration = 0.7;    // UCT c (returns are seconds / time_scale_s)
   size_t max_nodes = size_t{1} << 20;
   // Principal-variation moves visited fewer times than this are statistical
   // noise: the line switches to the continuation there.
@@ -47,13 +47,13 @@ struct SearchParams {
 struct PlannedMove {
   int player = 0;
   int32_t action = 0;
-  PlayerState after;   // the player's state at the checkpoint it moved to
+  PlayerState after;       // the player's state at the checkpoint it moved to
   bool from_tree = false;  // on the principal variation (else continuation)
 };
 
 struct TacticalPlan {
   mcts::Result search;
-  std::vector<PlannedMove> line;  // play order, to the terminal state
+  std::vector<PlannedMove> line;     // play order, to the terminal state
   std::vector<double> final_scores;  // paper's objective of each player at the end of the line (s)
 };
 

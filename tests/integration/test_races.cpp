@@ -82,7 +82,8 @@ TEST_CASE("bad input is counted as rejected while the race finishes") {
   const auto out = out_dir("bad-input");
   // The injector joins the race's domain and sends NaN, garbage, unknown-kart
   // and out-of-range controls once the race runs.
-  ChildProcess injector({bin_dir() + "/pitwall-inject", "--domain", "105", "--kart", "1", "--rounds", "5"}, out + "/inject.log");
+  ChildProcess injector({bin_dir() + "/pitwall-inject", "--domain", "105", "--kart", "1", "--rounds", "5"},
+                        out + "/inject.log");
   const auto r = race(source("configs/race-2v2-oval.race"), out, 105);
   const auto st = injector.wait();
   INFO(r.error);
@@ -127,7 +128,8 @@ TEST_CASE("the launcher fails when an agent crashes, and when the race never sta
     auto config = load_race_config(source("configs/race-2v2-oval.race"));
     config.mutable_timing()->set_join_timeout_s(2);
     const std::string path = write_config(config, out);
-    ChildProcess server({bin_dir() + "/pitwall-server", "--config", path, "--out", out, "--domain", "108"}, out + "/server.log");
+    ChildProcess server({bin_dir() + "/pitwall-server", "--config", path, "--out", out, "--domain", "108"},
+                        out + "/server.log");
     const auto st = server.wait();
     CHECK(st.code == 3);
     const auto results = load_results_json(out + "/results.json");
@@ -142,7 +144,8 @@ TEST_CASE("pitwall-render draws a replay") {
   config.set_laps(1);
   const auto r = race(write_config(config, out), out, 109);
   REQUIRE(r.ok);
-  ChildProcess render({bin_dir() + "/pitwall-render", "--replay", out + "/race.replay", "--out", out + "/again.svg"}, out + "/render.log");
+  ChildProcess render({bin_dir() + "/pitwall-render", "--replay", out + "/race.replay", "--out", out + "/again.svg"},
+                      out + "/render.log");
   REQUIRE(render.wait().ok());
   const std::string svg = read_file(out + "/again.svg");
   CHECK(svg.rfind("<svg", 0) == 0);
@@ -161,10 +164,12 @@ TEST_CASE("real time: a kart whose agent dies slows to a stop and the race goes 
   config.set_time_limit_s(30);
   const std::string path = write_config(config, out);
   const std::string domain = "110";
-  ChildProcess server({bin_dir() + "/pitwall-server", "--config", path, "--out", out, "--domain", domain}, out + "/server.log");
+  ChildProcess server({bin_dir() + "/pitwall-server", "--config", path, "--out", out, "--domain", domain},
+                      out + "/server.log");
   std::vector<ChildProcess> agents;
   for (int k = 1; k <= 4; ++k)
-    agents.emplace_back(std::vector<std::string>{bin_dir() + "/pitwall-agent", "--config", path, "--kart", std::to_string(k), "--domain", domain},
+    agents.emplace_back(std::vector<std::string>{bin_dir() + "/pitwall-agent", "--config", path, "--kart",
+                                                 std::to_string(k), "--domain", domain},
                         out + "/kart" + std::to_string(k) + ".log");
   std::this_thread::sleep_for(std::chrono::seconds(4));
   REQUIRE_FALSE(agents[3].poll().has_value());
@@ -203,15 +208,17 @@ TEST_CASE("a server killed mid-race leaves a replay that loses at most the last 
   config.set_laps(2);
   const std::string path = write_config(config, out);
   const std::string domain = "111";
-  ChildProcess server({bin_dir() + "/pitwall-server", "--config", path, "--out", out, "--domain", domain}, out + "/server.log");
+  ChildProcess server({bin_dir() + "/pitwall-server", "--config", path, "--out", out, "--domain", domain},
+                      out + "/server.log");
   std::vector<ChildProcess> agents;
   for (int k = 1; k <= 4; ++k)
-    agents.emplace_back(std::vector<std::string>{bin_dir() + "/pitwall-agent", "--config", path, "--kart", std::to_string(k), "--domain",
-                                                 domain, "--server-timeout", "2"},
+    agents.emplace_back(std::vector<std::string>{bin_dir() + "/pitwall-agent", "--config", path, "--kart",
+                                                 std::to_string(k), "--domain", domain, "--server-timeout", "2"},
                         out + "/kart" + std::to_string(k) + ".log");
   // Wait for the start, race for 5 s, then kill the server without warning.
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (read_file(out + "/server.log").find("race starts") == std::string::npos && std::chrono::steady_clock::now() < deadline)
+  while (read_file(out + "/server.log").find("race starts") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   std::this_thread::sleep_for(std::chrono::seconds(5));
   server.signal(SIGKILL);

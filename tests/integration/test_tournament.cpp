@@ -35,10 +35,13 @@ std::string small_spec(const std::string& dir, int races, int workers, const std
 name: "small"
 teams { name: "cautious" controller: "lane-follower" params { key: "max_speed" value: "10" } params { key: "grip_margin" value: "0.7" } }
 teams { name: "aggressive" controller: "lane-follower" params { key: "grip_margin" value: "0.95" } params { key: "follow_gap" value: "3" } }
-tracks { track: ")" + source("tracks/oval.track") + R"(" laps: 1 time_limit_s: 60 }
-races_per_pairing: )" + std::to_string(races) + R"(
+tracks { track: ")" + source("tracks/oval.track") +
+                           R"(" laps: 1 time_limit_s: 60 }
+races_per_pairing: )" + std::to_string(races) +
+                           R"(
 base_seed: 5
-workers: )" + std::to_string(workers) + R"(
+workers: )" + std::to_string(workers) +
+                           R"(
 domain_base: 60
 domain_span: 40
 )" + extra;
@@ -54,7 +57,9 @@ ExitStatus run_tournament(const std::vector<std::string>& args, const std::strin
   return p.wait();
 }
 
-proto::TournamentReport report_of(const std::string& out) { return tournament::parse_report_json(read_file(out + "/report.json")); }
+proto::TournamentReport report_of(const std::string& out) {
+  return tournament::parse_report_json(read_file(out + "/report.json"));
+}
 
 int count_records(const std::string& out) {
   int n = 0;
@@ -112,7 +117,8 @@ TEST_CASE("local and Slurm runs of one tournament give identical tables (lockste
   CHECK(r.overall(0).ties() == r.overall(1).ties());
   // Points: the four positions share 10 + 7.5 + 6 + 4 = 27.5 per race when all finish.
   CHECK(r.overall(0).points_per_race() + r.overall(1).points_per_race() == doctest::Approx(27.5));
-  for (const char* f : {"/report.md", "/report.csv", "/report.json", "/chart-oval.svg", "/schedule.json"}) CHECK(fs::exists(local + f));
+  for (const char* f : {"/report.md", "/report.csv", "/report.json", "/chart-oval.svg", "/schedule.json"})
+    CHECK(fs::exists(local + f));
   CHECK(read_file(local + "/report.md").find("| controller | races | wins |") != std::string::npos);
   // Two workers ran at once on two different DDS domains.
   std::set<uint32_t> domains;
@@ -135,8 +141,9 @@ TEST_CASE("local and Slurm runs of one tournament give identical tables (lockste
   INFO(cluster.error);
   REQUIRE(cluster.up);
   const auto slurm = out_dir("tournament-slurm");
-  const auto ss = run_tournament({"--spec", spec, "--out", slurm, "--backend", "slurm", "--poll", "0.5", "--slurm-timeout", "240"},
-                                 dir + "/slurm.log");
+  const auto ss =
+      run_tournament({"--spec", spec, "--out", slurm, "--backend", "slurm", "--poll", "0.5", "--slurm-timeout", "240"},
+                     dir + "/slurm.log");
   INFO(tail_file(dir + "/slurm.log", 30));
   REQUIRE(ss.ok());
   CHECK(fs::exists(slurm + "/slurm/task.sh"));
@@ -156,7 +163,8 @@ TEST_CASE("a runner killed mid-way (SIGKILL) resumes and every race is recorded 
   {
     ChildProcess runner({bin_dir() + "/pitwall-tournament", "--spec", spec, "--out", out}, dir + "/first.log");
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    while (count_records(out) < 2 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (count_records(out) < 2 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     REQUIRE(count_records(out) >= 2);
     ::kill(runner.pid(), SIGKILL);  // the runner only: its race's server and agents are left behind
     const auto st = runner.wait();
@@ -193,8 +201,10 @@ TEST_CASE("a race that cannot run is retried once, then recorded as failed with 
   std::ofstream(path) << "name: \"broken\"\n"
                          "teams { name: \"ok\" controller: \"lane-follower\" }\n"
                          "teams { name: \"ghost\" controller: \"no-such-controller\" }\n"
-                         "tracks { track: \"" + source("tracks/oval.track") + "\" laps: 1 time_limit_s: 60 }\n"
-                         "races_per_pairing: 1\nworkers: 1\ndomain_base: 60\ndomain_span: 40\n";
+                         "tracks { track: \"" +
+                             source("tracks/oval.track") +
+                             "\" laps: 1 time_limit_s: 60 }\n"
+                             "races_per_pairing: 1\nworkers: 1\ndomain_base: 60\ndomain_span: 40\n";
   const auto out = out_dir("tournament-fail");
   const auto st = run_tournament({"--spec", path, "--out", out}, dir + "/run.log");
   INFO(read_file(dir + "/run.log"));

@@ -52,14 +52,18 @@ TEST_CASE("a broken config file names the problem") {
   CHECK(error_of(kKart).find("missing required field(s): track") != std::string::npos);
   CHECK(error_of(std::string("track: \"t\" laps: 0\n") + kKart).find("laps: must be at least 1") != std::string::npos);
   CHECK(error_of("track: \"t\"\n").find("karts: at least one kart") != std::string::npos);
-  CHECK(error_of(std::string("track: \"t\"\n") + kKart + kKart).find("karts[1].id: 1 is used twice") != std::string::npos);
-  CHECK(error_of(std::string("track: \"t\" timing { physics_hz: 100 state_hz: 30 }\n") + kKart).find("timing.state_hz: must divide physics_hz") !=
+  CHECK(error_of(std::string("track: \"t\"\n") + kKart + kKart).find("karts[1].id: 1 is used twice") !=
         std::string::npos);
-  CHECK(error_of(std::string("track: \"t\" transport { domain: 300 }\n") + kKart).find("transport.domain") != std::string::npos);
-  CHECK(error_of(std::string("track: \"t\" rules { s0: 0.5 s1: 0.1 }\n") + kKart).find("s0 <= s1") != std::string::npos);
-  CHECK(error_of(std::string("track: \"t\"\nkarts { id: 1 team: 1 controller: \"x\" grid_slot: 4 }\n")).find("karts[0].grid_slot") !=
+  CHECK(error_of(std::string("track: \"t\" timing { physics_hz: 100 state_hz: 30 }\n") + kKart)
+            .find("timing.state_hz: must divide physics_hz") != std::string::npos);
+  CHECK(error_of(std::string("track: \"t\" transport { domain: 300 }\n") + kKart).find("transport.domain") !=
         std::string::npos);
-  CHECK(error_of(std::string("track: \"t\" colour: 3\n") + kKart).find("colour") != std::string::npos);  // unknown field
+  CHECK(error_of(std::string("track: \"t\" rules { s0: 0.5 s1: 0.1 }\n") + kKart).find("s0 <= s1") !=
+        std::string::npos);
+  CHECK(error_of(std::string("track: \"t\"\nkarts { id: 1 team: 1 controller: \"x\" grid_slot: 4 }\n"))
+            .find("karts[0].grid_slot") != std::string::npos);
+  CHECK(error_of(std::string("track: \"t\" colour: 3\n") + kKart).find("colour") !=
+        std::string::npos);  // unknown field
 }
 
 TEST_CASE("controller parameters: typed, and a misspelt key is an error") {

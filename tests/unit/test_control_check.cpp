@@ -22,8 +22,8 @@ TEST_CASE("control validation: malformed, unknown kart, non-finite, out of range
   c.set_throttle(0.5);
   c.set_steer(-1.0);  // the limit itself is allowed
   CHECK(sim::check_control(true, c, 3, cfg) == ControlProblem::None);
-  CHECK(sim::check_control(false, c, 3, cfg) == ControlProblem::Malformed);   // did not parse
-  CHECK(sim::check_control(true, c, 5, cfg) == ControlProblem::Malformed);    // key says another kart
+  CHECK(sim::check_control(false, c, 3, cfg) == ControlProblem::Malformed);  // did not parse
+  CHECK(sim::check_control(true, c, 5, cfg) == ControlProblem::Malformed);   // key says another kart
   c.set_kart(4);
   CHECK(sim::check_control(true, c, 4, cfg) == ControlProblem::UnknownKart);
   c.set_kart(3);

@@ -82,8 +82,8 @@ TEST_CASE("lockstep: the plan in force at every tick does not depend on planner 
   CHECK(fast == slow);
   // Ticks 0..8: no plan; 10..18: plan from 0; 20..28: from 10; ...
   CHECK(fast[0] == -1.0);
-  CHECK(fast[4] == -1.0);             // tick 8
-  CHECK(fast[5] == 0.0);              // tick 10: plan from tick 0
+  CHECK(fast[4] == -1.0);                     // tick 8
+  CHECK(fast[5] == 0.0);                      // tick 10: plan from tick 0
   CHECK(fast[10] == doctest::Approx(0.010));  // tick 20: plan from tick 10
   CHECK(fast[30] == doctest::Approx(0.050));  // tick 60: plan from tick 50
 }
@@ -137,13 +137,15 @@ TEST_CASE("registry: controllers by name; unknown names list the known ones; unk
   CHECK(made.tracker != nullptr);
   CHECK(made.planner == nullptr);
   c.mutable_karts(0)->set_controller("no-such");
-  CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("unknown controller 'no-such' (known: "), ConfigError);
+  CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("unknown controller 'no-such' (known: "),
+                       ConfigError);
   try {
     make_controller(track, c, 0);
   } catch (const ConfigError& e) {
     CHECK(std::string(e.what()).find("lane-follower") != std::string::npos);
   }
   c.mutable_karts(0)->set_controller("lane-follower");
-  c.mutable_karts(0)->mutable_params()->insert({std::string("lookahead"), std::string("3")});  // the real key is lookahead_base
+  c.mutable_karts(0)->mutable_params()->insert(
+      {std::string("lookahead"), std::string("3")});  // the real key is lookahead_base
   CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("unknown parameter(s): lookahead"), ConfigError);
 }

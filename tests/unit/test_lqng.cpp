@@ -22,7 +22,8 @@ proto::KartConfig* add_kart(proto::RaceConfig& c, uint32_t id, uint32_t team, co
   k->set_id(id);
   k->set_team(team);
   k->set_controller(controller);
-  if (controller.find("lqng") != std::string::npos) (*k->mutable_params())["raceline"] = source("tracks/complex.raceline");
+  if (controller.find("lqng") != std::string::npos)
+    (*k->mutable_params())["raceline"] = source("tracks/complex.raceline");
   return k;
 }
 
@@ -39,7 +40,8 @@ proto::Results drive(const Track& track, const proto::RaceConfig& config) {
   sim::RaceSim sim(track, config);
   std::vector<std::unique_ptr<ControlLoop>> loops;
   for (int i = 0; i < sim.num_karts(); ++i)
-    loops.push_back(std::make_unique<ControlLoop>(make_controller(track, config, i), config, i, [](const proto::Plan&) {}));
+    loops.push_back(
+        std::make_unique<ControlLoop>(make_controller(track, config, i), config, i, [](const proto::Plan&) {}));
   const int per_state = ticks_per_state(config);
   proto::WorldState state;
   while (!sim.over()) {

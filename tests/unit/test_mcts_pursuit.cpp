@@ -22,7 +22,7 @@ Track load(const char* name) { return Track::load(std::string(PITWALL_SOURCE_DIR
 
 struct RaceOutcome {
   proto::Results results;
-  int plans = 0;                 // made for karts still racing
+  int plans = 0;  // made for karts still racing
   int plans_with_waypoints = 0;
   // The paper's tracking metrics at checkpoint passages of planned karts:
   // max(|offset - planned lane offset| - 1.3, 0) and |v - planned v|.
@@ -115,7 +115,9 @@ proto::RaceConfig two_v_two(const std::string& track, int laps, const std::strin
 //   gets ahead of the opponent. (Checked over seeds 1-5 at 100k iterations
 //   with the library directly, any lane step: the same first move every time
 //   for each zeta; the test runs the controller, max_lane_step 1, one seed.)
-TEST_CASE("team play: with zeta = 0.75 the ego yields its lane to the faster, lane-locked teammate; with zeta = 0 it does not") {
+TEST_CASE(
+    "team play: with zeta = 0.75 the ego yields its lane to the faster, lane-locked teammate; with zeta = 0 it does "
+    "not") {
   const Track track = load("oval");
   const int tau = track.num_checkpoints();
   struct Spec {
@@ -193,17 +195,18 @@ TEST_CASE("headless 2v2 on the oval: 2 mcts-pursuit vs 2 lane-follower, all four
   const auto config = two_v_two(track.name(), 2, "20000");
   const RaceOutcome r = drive(track, config);
   REQUIRE(r.results.karts_size() == 4);
-  std::printf("  %d plans (%d with waypoints); at %d planned checkpoints: lane distance %.3f m, speed difference %.3f m/s\n",
-              r.plans, r.plans_with_waypoints, r.passages, r.lane_distance_sum / std::max(r.passages, 1),
-              r.speed_diff_sum / std::max(r.passages, 1));
+  std::printf(
+      "  %d plans (%d with waypoints); at %d planned checkpoints: lane distance %.3f m, speed difference %.3f m/s\n",
+      r.plans, r.plans_with_waypoints, r.passages, r.lane_distance_sum / std::max(r.passages, 1),
+      r.speed_diff_sum / std::max(r.passages, 1));
   CHECK(r.plans > 50);
   CHECK(r.plans_with_waypoints == r.plans);
   CHECK(r.passages > 50);  // the trackers reach planned checkpoints
   for (const auto& k : r.results.karts()) {
     CAPTURE(k.kart());
-    std::printf("  kart %u: finished %d time %.2f s, collisions at fault %u, illegal lane changes %u, track limits %u\n",
-                k.kart(), k.finished(), k.finish_time(), k.collisions_at_fault(), k.illegal_lane_changes(),
-                k.track_limits());
+    std::printf(
+        "  kart %u: finished %d time %.2f s, collisions at fault %u, illegal lane changes %u, track limits %u\n",
+        k.kart(), k.finished(), k.finish_time(), k.collisions_at_fault(), k.illegal_lane_changes(), k.track_limits());
     CHECK(k.finished());
   }
 }
@@ -223,9 +226,9 @@ TEST_CASE("configs/race-2v2-mcts.race: one lap of the complex track headless, al
               r.passages);
   for (const auto& k : r.results.karts()) {
     CAPTURE(k.kart());
-    std::printf("  kart %u: finished %d time %.2f s, collisions at fault %u, illegal lane changes %u, track limits %u\n",
-                k.kart(), k.finished(), k.finish_time(), k.collisions_at_fault(), k.illegal_lane_changes(),
-                k.track_limits());
+    std::printf(
+        "  kart %u: finished %d time %.2f s, collisions at fault %u, illegal lane changes %u, track limits %u\n",
+        k.kart(), k.finished(), k.finish_time(), k.collisions_at_fault(), k.illegal_lane_changes(), k.track_limits());
     CHECK(k.finished());
   }
 }

@@ -201,8 +201,8 @@ TEST_CASE("steering: curvature steer/2 m at low speed, reversed when reversing")
   PhysicsWorld w(defaults(), {rect(-300, -300, 300, 300)});
   w.add_kart({0, 0}, 0.0, 0.25);
   w.add_kart({50, 0}, 0.0, 0.25);
-  w.set_command(0, {0.3, 1.0});    // forward, full left
-  w.set_command(1, {-0.3, 0.5});   // reverse, half left
+  w.set_command(0, {0.3, 1.0});   // forward, full left
+  w.set_command(1, {-0.3, 0.5});  // reverse, half left
   for (int k = 0; k < 200; ++k) {
     w.step(kDt);
     const auto a = w.state(0);
@@ -465,10 +465,10 @@ TEST_CASE("two karts driven into each other touch, and gaps between boxes") {
   {
     PhysicsWorld w(defaults(), {rect(-50, -50, 50, 50)});
     w.add_kart({0, 0}, 0.0, 0.25);
-    w.add_kart({10, 0}, kPi, 0.25);    // nose to nose: 10 - 1 - 1 = 8
-    w.add_kart({0, 3}, 0.0, 0.25);     // side by side: 3 - 0.45 - 0.45 = 2.1
-    w.add_kart({5, 0}, kPi / 2, 0.25); // across: 5 - 0.45 - 1 = 3.55
-    w.add_kart({10, 5}, 0.0, 0.25);    // corner to corner with kart 0: hypot(8, 4.1) = 8.989
+    w.add_kart({10, 0}, kPi, 0.25);     // nose to nose: 10 - 1 - 1 = 8
+    w.add_kart({0, 3}, 0.0, 0.25);      // side by side: 3 - 0.45 - 0.45 = 2.1
+    w.add_kart({5, 0}, kPi / 2, 0.25);  // across: 5 - 0.45 - 1 = 3.55
+    w.add_kart({10, 5}, 0.0, 0.25);     // corner to corner with kart 0: hypot(8, 4.1) = 8.989
     CHECK(w.gap(0, 1) == doctest::Approx(8.0).epsilon(1e-5));
     CHECK(w.gap(1, 0) == doctest::Approx(8.0).epsilon(1e-5));
     CHECK(w.gap(0, 2) == doctest::Approx(2.1).epsilon(1e-5));

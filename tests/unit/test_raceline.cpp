@@ -14,7 +14,9 @@ using namespace pitwall;
 
 namespace {
 
-std::string track_file(const std::string& name) { return std::string(PITWALL_SOURCE_DIR) + "/tracks/" + name + ".track"; }
+std::string track_file(const std::string& name) {
+  return std::string(PITWALL_SOURCE_DIR) + "/tracks/" + name + ".track";
+}
 
 // Pure pursuit along a path given as an offset function of the centre-line
 // arc length, with a speed profile from that path's own curvature (the same
@@ -39,8 +41,9 @@ class PathFollower {
     // Curvature over the kart's length counts (corner entry): max over +-1 station.
     std::vector<double> km(k.size());
     for (int i = 0; i < n; ++i)
-      km[static_cast<size_t>(i)] = std::max({std::abs(k[static_cast<size_t>((i + n - 1) % n)]), std::abs(k[static_cast<size_t>(i)]),
-                                            std::abs(k[static_cast<size_t>((i + 1) % n)])});
+      km[static_cast<size_t>(i)] =
+          std::max({std::abs(k[static_cast<size_t>((i + n - 1) % n)]), std::abs(k[static_cast<size_t>(i)]),
+                    std::abs(k[static_cast<size_t>((i + 1) % n)])});
     v_ = speed_profile(km, d, 0.85 * lateral_limit_at(ph, wear), ph.max_accel(), 0.6 * ph.max_brake(), ph.top_speed());
   }
 
@@ -159,7 +162,8 @@ TEST_CASE("save and load round trip; the optimiser reproduces the committed file
   CHECK(back.lap_time() == doctest::Approx(fresh.lap_time()));
   const RacingLine committed = load_racing_line(racing_line_path(track_file("oval")));
   REQUIRE(committed.size() == fresh.size());
-  for (int i = 0; i < fresh.size(); ++i) CHECK(committed.station(i).offset == doctest::Approx(fresh.station(i).offset).epsilon(1e-9));
+  for (int i = 0; i < fresh.size(); ++i)
+    CHECK(committed.station(i).offset == doctest::Approx(fresh.station(i).offset).epsilon(1e-9));
   std::remove(path.c_str());
 }
 
@@ -168,8 +172,10 @@ TEST_CASE("a kart on the racing line laps faster than on the centre line (oval a
     CAPTURE(name);
     const Track track = Track::load(track_file(name));
     const RacingLine line = load_racing_line(racing_line_path(track_file(name)));
-    const auto centre = drive(track, [](double) { return 0.0; }, 2);
-    const auto racing = drive(track, [&](double s) { return line.offset_at(s); }, 2);
+    const auto centre = drive(
+        track, [](double) { return 0.0; }, 2);
+    const auto racing = drive(
+        track, [&](double s) { return line.offset_at(s); }, 2);
     std::printf("  %-8s 2 laps: racing line %.2f s, centre line %.2f s (%.1f%% faster)\n", name, racing.finish_time(),
                 centre.finish_time(), 100.0 * (1.0 - racing.finish_time() / centre.finish_time()));
     CHECK(centre.finished());

@@ -24,7 +24,7 @@ using Kind = proto::Event::Kind;
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kLen = 120.0 + 40.0 * kPi;        // 245.66 m
+constexpr double kLen = 120.0 + 40.0 * kPi;  // 245.66 m
 constexpr double kLane[4] = {-3.5, -1.25, 1.25, 3.5};
 
 proto::Track stadium_spec() {
@@ -275,8 +275,8 @@ TEST_CASE("scenario 2: rear-end collision, follower at fault, cooldown") {
     h.at(2.5, pos, {{0, 1, 0.1}});  // 1.5 s after: charged again
     CHECK(h.ref.kart(0).collisions_at_fault == 2);
     CHECK(h.ref.kart(1).collisions_at_fault == 0);  // the leader is never charged
-    h.at(5.0, pos, {{0, 1, 0.4}});  // 0.4 >= s1: legal
-    h.at(7.0, pos, {{0, 1, 0.25}}); // 0.25 < s1 (though > s0): a follower is charged
+    h.at(5.0, pos, {{0, 1, 0.4}});                  // 0.4 >= s1: legal
+    h.at(7.0, pos, {{0, 1, 0.25}});                 // 0.25 < s1 (though > s0): a follower is charged
     CHECK(h.ref.kart(0).collisions_at_fault == 3);
     CHECK(h.count(proto::Event::COLLISION) == 3);
     CHECK(h.ref.results().karts(0).collisions_at_fault() + h.ref.results().karts(1).collisions_at_fault() == 3);
@@ -370,7 +370,7 @@ TEST_CASE("scenario 4: lane changes on straights and curves") {
   SUBCASE("track limit L = 3") {
     Harness h(make_config(1, 3), {{0.0, kLane[0]}});
     const double cp = stadium().checkpoint(6).s;  // 60
-    drive_lanes(h, 0.0, 55.0);  // past cp 5
+    drive_lanes(h, 0.0, 55.0);                    // past cp 5
     CHECK(h.ref.kart(0).checkpoint == 5);
     CHECK(h.ref.kart(0).lane == 0);
     CHECK(h.ref.kart(0).lane_changes == 4);

@@ -61,7 +61,9 @@ std::string write_policy(const std::string& name, const std::string& targets, in
 // state message to edit; at(t) asks the controller at race time t.
 struct StandingKart {
   explicit StandingKart(const std::string& name, const std::map<std::string, std::string>& params = {})
-      : track(Track::load(source("tracks/complex.track"))), path(write_policy(name, "TARGETS_CENTRES", 624)), config(race("e2e", path)) {
+      : track(Track::load(source("tracks/complex.track"))),
+        path(write_policy(name, "TARGETS_CENTRES", 624)),
+        config(race("e2e", path)) {
     for (const auto& [k, v] : params) (*config.mutable_karts(0)->mutable_params())[k] = v;
     ctl = make_controller(track, config, 0);  // keeps references to track and config
     sim::RaceSim sim(track, config);
@@ -111,7 +113,7 @@ TEST_CASE("the command is decided every decision_ticks ticks and held in between
   proto::WorldState s;
   sim.fill_state(s);
   const Command first = ctl.tracker->control(s, nullptr);
-  CHECK(first.throttle == 1.0);  // the throttle logit wins
+  CHECK(first.throttle == 1.0);                // the throttle logit wins
   CHECK(first.steer == doctest::Approx(0.0));  // standing still: steer = speed / v_max = 0
   sim.set_control(0, {1.0, 0.0});
   for (int t = 0; t < 2; ++t) sim.step();
@@ -133,7 +135,7 @@ TEST_CASE("a kart stuck for stuck_s backs out for recover_s, rejoins for rejoin_
   k->set_offset(4.0);
   CHECK(at(0.0).throttle == 1.0);
   CHECK(at(0.98).throttle == 1.0);  // slow for less than 1 s: still the policy
-  const Command back = at(1.02);   // slow for 1 s: reverse
+  const Command back = at(1.02);    // slow for 1 s: reverse
   CHECK(back.throttle == -1.0);
   CHECK(std::abs(back.steer) == 1.0);
   CHECK(at(1.9).throttle == -1.0);  // for recover_s = 1 s
@@ -142,7 +144,7 @@ TEST_CASE("a kart stuck for stuck_s backs out for recover_s, rejoins for rejoin_
   const Command rejoin = at(2.1);
   CHECK(rejoin.throttle == 1.0);
   CHECK(rejoin.steer < -0.3);
-  CHECK(at(3.9).steer < -0.3);  // for rejoin_s = 2 s
+  CHECK(at(3.9).steer < -0.3);     // for rejoin_s = 2 s
   const Command policy = at(4.1);  // then the policy again, with a fresh stuck timer
   CHECK(policy.throttle == 1.0);
   CHECK(policy.steer == doctest::Approx(0.0));
@@ -168,7 +170,7 @@ TEST_CASE("a stuck kart facing backwards skips backing out and rejoins at once")
   CHECK(at(2.0).steer == 1.0);              // turns left, through south
   k->set_heading(0.5);                      // round: the lane follower drives on
   CHECK(at(2.9).throttle == 1.0);
-  CHECK(at(2.9).steer < 0.0);               // back right, towards its lane
+  CHECK(at(2.9).steer < 0.0);                    // back right, towards its lane
   CHECK(at(3.1).steer == doctest::Approx(0.0));  // the policy after rejoin_s = 2 s
 }
 
@@ -201,7 +203,8 @@ TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corn
     for (int i = 0; i < 624; ++i) l->add_weights(o == 0 && i == 60 ? 1.0f : 0.0f);
   for (float b : {0.0f, 0.0f, 0.0f, 1.0f}) l->add_bias(b);
   p.mutable_provenance()->set_config_text("targets: TARGETS_RACING_LINE\nframes: 8\ndecision_ticks: 4\n");
-  const auto path = (std::filesystem::temp_directory_path() / ("lateral-" + std::to_string(::getpid()) + ".policy")).string();
+  const auto path =
+      (std::filesystem::temp_directory_path() / ("lateral-" + std::to_string(::getpid()) + ".policy")).string();
   std::ofstream(path, std::ios::binary) << p.SerializeAsString();
   auto steer_with = [&](const char* radius) {
     auto c = race("fixed-rl", path);

@@ -65,7 +65,7 @@ TEST_CASE("lane_changes_legal: limit L on straights, curves free") {
   CHECK_FALSE(lane_changes_legal(4, true, 3));  // L + 1 is not
   CHECK(lane_changes_legal(4, false, 3));       // on a curve anything goes
   CHECK(lane_changes_legal(100, false, 3));
-  CHECK(lane_changes_legal(4, true, 4));        // complex track, L = 4
+  CHECK(lane_changes_legal(4, true, 4));  // complex track, L = 4
   CHECK_FALSE(lane_changes_legal(5, true, 4));
 }
 

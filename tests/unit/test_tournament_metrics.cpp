@@ -18,7 +18,8 @@ namespace {
 
 // Karts 1, 2 of team 1 and 3, 4 of team 2, in finishing order `order` with
 // points 10, 7.5, 6, 4 (0 when DNF).
-proto::Results results(std::vector<uint32_t> order, std::vector<bool> finished, std::map<uint32_t, std::pair<uint32_t, uint32_t>> faults) {
+proto::Results results(std::vector<uint32_t> order, std::vector<bool> finished,
+                       std::map<uint32_t, std::pair<uint32_t, uint32_t>> faults) {
   const double points[] = {10, 7.5, 6, 4};
   proto::Results r;
   r.set_completed(true);
@@ -45,7 +46,8 @@ proto::Results results(std::vector<uint32_t> order, std::vector<bool> finished, 
 
 const std::map<uint32_t, TeamInfo> kTeams{{1, {"mcts", "mcts-lqng"}}, {2, {"follower", "lane-follower"}}};
 
-proto::RaceRecord record(const proto::Results& r, const std::map<uint32_t, PlanTracking>& tracking, const std::string& track = "oval") {
+proto::RaceRecord record(const proto::Results& r, const std::map<uint32_t, PlanTracking>& tracking,
+                         const std::string& track = "oval") {
   proto::RaceRecord rec;
   rec.set_status("finished");
   rec.mutable_race()->set_track(track);
@@ -54,7 +56,8 @@ proto::RaceRecord record(const proto::Results& r, const std::map<uint32_t, PlanT
   return rec;
 }
 
-proto::ReplayRecord plan(uint32_t kart, uint64_t effective, std::vector<std::tuple<uint32_t, uint32_t, double, double, double>> wps) {
+proto::ReplayRecord plan(uint32_t kart, uint64_t effective,
+                         std::vector<std::tuple<uint32_t, uint32_t, double, double, double>> wps) {
   proto::ReplayRecord rec;
   auto* p = rec.mutable_plan();
   p->set_kart(kart);
@@ -161,7 +164,8 @@ TEST_CASE("plan tracking: the plan in force, the 1.3 m dead zone, |v - planned v
   std::vector<proto::ReplayRecord> recs;
   // Kart 1: plan A in force from tick 100, plan B from tick 200 (recorded out of order on purpose).
   recs.push_back(plan(1, 200, {{5, 5, 50.0, 0.0, 12.0}}));
-  recs.push_back(plan(1, 100, {{3, 3, 10.0, 0.0, 8.0}, {4, 4, 12.0, 1.0, 8.0}, {5, 5, 30.0, 0.0, 9.0}, {3, 27, 99.0, 99.0, 1.0}}));
+  recs.push_back(
+      plan(1, 100, {{3, 3, 10.0, 0.0, 8.0}, {4, 4, 12.0, 1.0, 8.0}, {5, 5, 30.0, 0.0, 9.0}, {3, 27, 99.0, 99.0, 1.0}}));
   // Tick 50: no plan in force yet -> unmatched.
   recs.push_back(passage(50, 1, 2, 2, 0.0, 0.0, 5.0));
   // Tick 150, checkpoint 3 (passed 3) at (10, 2): d = 2.0 -> max(2.0 - 1.3, 0) = 0.7; |7 - 8| = 1.
@@ -169,7 +173,8 @@ TEST_CASE("plan tracking: the plan in force, the 1.3 m dead zone, |v - planned v
   recs.push_back(passage(150, 1, 3, 3, 10.0, 2.0, 7.0));
   // Tick 180, checkpoint 4 at (12, 0): d = 1.0 inside the dead zone -> 0; |9 - 8| = 1.
   recs.push_back(passage(180, 1, 4, 4, 12.0, 0.0, 9.0));
-  // Tick 200, checkpoint 5: plan B is in force from 200: waypoint (50, 0), speed 12; kart at (47, 4): d = 5 -> 3.7; |10 - 12| = 2.
+  // Tick 200, checkpoint 5: plan B is in force from 200: waypoint (50, 0), speed 12; kart at (47, 4): d = 5 -> 3.7; |10
+  // - 12| = 2.
   recs.push_back(passage(200, 1, 5, 5, 47.0, 4.0, 10.0));
   // Tick 260: checkpoint 6 is in no waypoint of plan B -> unmatched.
   recs.push_back(passage(260, 1, 6, 6, 0.0, 0.0, 10.0));
@@ -229,7 +234,8 @@ TEST_CASE("report: markdown table, CSV, JSON round trip, SVG chart - non-planned
   schedule.mutable_spec()->add_tracks()->set_name("complex");
   std::vector<proto::RaceRecord> records;
   for (int i = 0; i < 3; ++i) {
-    auto rec = record(results({1, 3, 2, 4}, {true, true, true, true}, {{3, {1, 0}}}), tracking, i < 2 ? "oval" : "complex");
+    auto rec =
+        record(results({1, 3, 2, 4}, {true, true, true, true}, {{3, {1, 0}}}), tracking, i < 2 ? "oval" : "complex");
     rec.mutable_race()->set_id("r" + std::to_string(i));
     *schedule.add_races() = rec.race();
     records.push_back(rec);
@@ -254,11 +260,14 @@ TEST_CASE("report: markdown table, CSV, JSON round trip, SVG chart - non-planned
   CHECK(report.overall(0).wins() == 3);
 
   const std::string md = markdown_table(report.overall());
-  CHECK(md.find("| controller | races | wins | ties | 1st places | points/race | collisions | lane changes | safety | lane dist (m) | vel diff (m/s) |") == 0);
+  CHECK(md.find("| controller | races | wins | ties | 1st places | points/race | collisions | lane changes | safety | "
+                "lane dist (m) | vel diff (m/s) |") == 0);
   // mcts: 16 points per race, no faults, lane dist 0.7, vel diff 1.
-  CHECK(md.find("| mcts (mcts-lqng) | 3 | 3 | 0 | 3 | 16.00 | 0.000 | 0.000 | 0.000 | 0.700 | 1.000 |") != std::string::npos);
+  CHECK(md.find("| mcts (mcts-lqng) | 3 | 3 | 0 | 3 | 16.00 | 0.000 | 0.000 | 0.000 | 0.700 | 1.000 |") !=
+        std::string::npos);
   // follower: 11.5 per race, 1 collision per race over 2 karts = 0.5 per kart per race; plan columns empty.
-  CHECK(md.find("| follower (lane-follower) | 3 | 0 | 0 | 0 | 11.50 | 0.500 | 0.000 | 0.500 |  |  |") != std::string::npos);
+  CHECK(md.find("| follower (lane-follower) | 3 | 0 | 0 | 0 | 11.50 | 0.500 | 0.000 | 0.500 |  |  |") !=
+        std::string::npos);
   const std::string full = report_markdown(report);
   CHECK(full.find("5 scheduled, 3 finished, 1 failed, 1 missing.") != std::string::npos);
   CHECK(full.find("r-failed") != std::string::npos);

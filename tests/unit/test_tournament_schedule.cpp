@@ -51,13 +51,20 @@ TEST_CASE("defaults: 48 races per pairing, oval 4 laps / 120 s, complex 3 laps /
 }
 
 TEST_CASE("bad specs are refused") {
-  CHECK_THROWS_AS(spec_of(R"(teams { name: "a" controller: "x" } tracks { track: "oval.track" })"), ConfigError);  // one team
-  CHECK_THROWS_AS(spec_of(R"(teams { name: "a" controller: "x" } teams { name: "A" controller: "y" } tracks { track: "oval.track" })"),
-                  ConfigError);  // names equal as slugs
-  CHECK_THROWS_AS(spec_of(R"(teams { name: "a" controller: "x" } teams { name: "b" controller: "y" } tracks { track: "nope.track" })"),
-                  ConfigError);
-  CHECK_THROWS_AS(spec_of(R"(teams { name: "a" controller: "x" } teams { name: "b" controller: "y" karts: 3 } tracks { track: "oval.track" })"),
-                  ConfigError);
+  CHECK_THROWS_AS(spec_of(R"(teams { name: "a" controller: "x" } tracks { track: "oval.track" })"),
+                  ConfigError);  // one team
+  CHECK_THROWS_AS(
+      spec_of(
+          R"(teams { name: "a" controller: "x" } teams { name: "A" controller: "y" } tracks { track: "oval.track" })"),
+      ConfigError);  // names equal as slugs
+  CHECK_THROWS_AS(
+      spec_of(
+          R"(teams { name: "a" controller: "x" } teams { name: "b" controller: "y" } tracks { track: "nope.track" })"),
+      ConfigError);
+  CHECK_THROWS_AS(
+      spec_of(
+          R"(teams { name: "a" controller: "x" } teams { name: "b" controller: "y" karts: 3 } tracks { track: "oval.track" })"),
+      ConfigError);
 }
 
 TEST_CASE("grid assignments: all 24 for 2v2, each of the 6 team placements in every block of 6") {
@@ -85,7 +92,8 @@ TEST_CASE("grid assignments: all 24 for 2v2, each of the 6 team placements in ev
   CHECK(grid_assignments(6, 3).size() == 720);
 }
 
-TEST_CASE("schedule: every pairing x track x 48, each assignment once per repetition, seeds distinct and deterministic") {
+TEST_CASE(
+    "schedule: every pairing x track x 48, each assignment once per repetition, seeds distinct and deterministic") {
   const auto spec = spec_of(kThreeTeams);
   const auto s = make_schedule(spec);
   // 3 teams -> 3 pairings; 2 tracks; 48 races each: 288.
@@ -105,7 +113,9 @@ TEST_CASE("schedule: every pairing x track x 48, each assignment once per repeti
     CHECK(r.repetition() < 2);
     per_pairing[{r.track(), r.team_a(), r.team_b()}]++;
     std::vector<uint32_t> grid(r.grid_slots().begin(), r.grid_slots().end());
-    CHECK(per_rep[{r.track(), r.team_a(), r.team_b(), r.repetition()}].insert(grid).second);  // never twice in one repetition
+    CHECK(per_rep[{r.track(), r.team_a(), r.team_b(), r.repetition()}]
+              .insert(grid)
+              .second);  // never twice in one repetition
   }
   CHECK(seeds.size() == 288);
   CHECK(ids.size() == 288);
@@ -139,7 +149,7 @@ TEST_CASE("the race config of a scheduled race: teams, grid slots, seed, laps, d
   CHECK(c.karts(1).team() == 1);
   CHECK(c.karts(2).team() == 2);
   CHECK(c.karts(0).controller() == "lane-follower");
-  CHECK(c.karts(0).params().at("max_speed") == "11");   // cautious = team_a of pairing 0
+  CHECK(c.karts(0).params().at("max_speed") == "11");  // cautious = team_a of pairing 0
   CHECK(c.karts(2).params().at("grip_margin") == "0.95");
   for (int k = 0; k < 4; ++k) CHECK(c.karts(k).grid_slot() == r.grid_slots(k));
   CHECK_NOTHROW(validate(c));

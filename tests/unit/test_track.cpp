@@ -61,8 +61,8 @@ bool contains(const std::string& s, const std::string& part) { return s.find(par
 
 // A small CCW oval written inline: straights 60/20, left corners of centre radius 20.
 std::string oval_text(double first_straight = 60.0, const std::string& extra = "") {
-  return "name: \"t\"\n" + extra +
-         "segments { straight { length: " + std::to_string(first_straight) + " } }\n"
+  return "name: \"t\"\n" + extra + "segments { straight { length: " + std::to_string(first_straight) +
+         " } }\n"
          "segments { arc { radius: 20 angle_deg: 90 } }\n"
          "segments { straight { length: 20 } }\n"
          "segments { arc { radius: 20 angle_deg: 90 } }\n"
@@ -225,8 +225,8 @@ TEST_CASE("oval-cw: right corners, lane radius R + offset") {
 TEST_CASE("project: round trip point -> project on straights and arcs") {
   const Track t = load("oval");
   const double L = t.length();
-  for (double s : {0.0, 5.0, 30.0, 59.9, 60.0, 61.0, 70.0, 75.7, 91.0, 100.0, 130.0, 170.0, 220.0, 250.0,
-                   270.0, L - 0.01}) {
+  for (double s :
+       {0.0, 5.0, 30.0, 59.9, 60.0, 61.0, 70.0, 75.7, 91.0, 100.0, 130.0, 170.0, 220.0, 250.0, 270.0, L - 0.01}) {
     for (double o : {-4.9, -3.5, -1.25, 0.0, 1.25, 3.5, 4.9}) {
       CAPTURE(s);
       CAPTURE(o);
@@ -290,9 +290,9 @@ TEST_CASE("p: checkpoint_at at and between checkpoints") {
   CHECK(t.checkpoint_at(9.99) == 0);
   CHECK(t.checkpoint_at(10.0) == 1);
   CHECK(t.checkpoint_at(55.0) == 5);
-  CHECK(t.checkpoint_at(60.0) == 6);                 // corner entry
+  CHECK(t.checkpoint_at(60.0) == 6);  // corner entry
   CHECK(t.checkpoint_at(60.0 + 5 * kPi - 0.01) == 6);
-  CHECK(t.checkpoint_at(t.checkpoint(7).s) == 7);    // exactly at a checkpoint
+  CHECK(t.checkpoint_at(t.checkpoint(7).s) == 7);  // exactly at a checkpoint
   CHECK(t.checkpoint_at(60.0 + 5 * kPi + 0.01) == 7);
   CHECK(t.checkpoint_at(60.0 + 10 * kPi + 0.01) == 8);
   for (int k = 0; k < t.num_checkpoints(); ++k) {
@@ -301,8 +301,8 @@ TEST_CASE("p: checkpoint_at at and between checkpoints") {
     CHECK(t.checkpoint_at(t.checkpoint(k).s + 0.5 * t.checkpoint(k).length) == k);
   }
   CHECK(t.checkpoint_at(L - 0.01) == 23);
-  CHECK(t.checkpoint_at(L) == 0);        // wraps
-  CHECK(t.checkpoint_at(-1.0) == 23);    // 1 m before the line
+  CHECK(t.checkpoint_at(L) == 0);      // wraps
+  CHECK(t.checkpoint_at(-1.0) == 23);  // 1 m before the line
   CHECK(t.checkpoint_at(L + 15.0) == 1);
 }
 
@@ -334,8 +334,8 @@ TEST_CASE("y: is_straight per checkpoint") {
   CHECK(t.is_straight(12));
   CHECK(t.is_straight(17));
   CHECK_FALSE(t.is_straight(23));
-  CHECK(t.is_straight(24));       // = checkpoint 0
-  CHECK_FALSE(t.is_straight(-1)); // = checkpoint 23
+  CHECK(t.is_straight(24));        // = checkpoint 0
+  CHECK_FALSE(t.is_straight(-1));  // = checkpoint 23
 }
 
 TEST_CASE("wrap, forward_distance and signed_gap across the start line") {
@@ -349,8 +349,8 @@ TEST_CASE("wrap, forward_distance and signed_gap across the start line") {
   // From s = 280 to s = 5 across the line: 5 + (L - 280) = 10.664.
   CHECK(t.forward_distance(280, 5) == doctest::Approx(L - 275.0));
   CHECK(t.forward_distance(5, 280) == doctest::Approx(275.0));
-  CHECK(t.signed_gap(280, 5) == doctest::Approx(L - 275.0));    // b is ahead of a
-  CHECK(t.signed_gap(5, 280) == doctest::Approx(-(L - 275.0))); // b is behind
+  CHECK(t.signed_gap(280, 5) == doctest::Approx(L - 275.0));     // b is ahead of a
+  CHECK(t.signed_gap(5, 280) == doctest::Approx(-(L - 275.0)));  // b is behind
   CHECK(t.signed_gap(10, 30) == doctest::Approx(20.0));
   CHECK(t.signed_gap(30, 10) == doctest::Approx(-20.0));
   // Half a lap: the range is [-L/2, L/2).
@@ -371,7 +371,8 @@ TEST_CASE("polyline: walls at +-width/2") {
 
 // An oval of four 90-degree corners: its length, checkpoints (all, on
 // straights) and the first corner's start and centre-line radius.
-static void check_oval(const Track& t, double length, int checkpoints, int straights, int first_corner, double corner_s, double radius) {
+static void check_oval(const Track& t, double length, int checkpoints, int straights, int first_corner, double corner_s,
+                       double radius) {
   CHECK(t.length() == doctest::Approx(length));
   REQUIRE(t.num_checkpoints() == checkpoints);
   int straight = 0;
@@ -434,9 +435,9 @@ TEST_CASE("complex: the paper's checkpoint counts and a closed clockwise loop") 
     }
     ++curve;
     const double deg = std::abs(cp.angle) * 180.0 / kPi;
-    if (cp.radius == 20.0) large += deg == doctest::Approx(45.0);    // inside radius 15
-    if (cp.radius == 10.0) medium += deg == doctest::Approx(45.0);   // inside radius 5
-    if (cp.radius == 6.0) tight += deg == doctest::Approx(90.0);     // inside radius 1
+    if (cp.radius == 20.0) large += deg == doctest::Approx(45.0);   // inside radius 15
+    if (cp.radius == 10.0) medium += deg == doctest::Approx(45.0);  // inside radius 5
+    if (cp.radius == 6.0) tight += deg == doctest::Approx(90.0);    // inside radius 1
     if (cp.radius == 12.0) sbend += deg == doctest::Approx(70.0) || deg == doctest::Approx(80.0);
   }
   CHECK(straight == 16);
@@ -444,7 +445,7 @@ TEST_CASE("complex: the paper's checkpoint counts and a closed clockwise loop") 
   CHECK(large == 8);   // 4 corners x 2
   CHECK(medium == 6);  // 3 corners x 2
   CHECK(tight == 3);
-  CHECK(sbend == 8);   // 4 S-bends x (left + right)
+  CHECK(sbend == 8);  // 4 S-bends x (left + right)
   CHECK(sixteen == 2);
   CHECK(straight_len == doctest::Approx(172.0));  // 14 * 10 + 2 * 16
   CHECK(ang == doctest::Approx(-2.0 * kPi));      // clockwise

@@ -10,10 +10,10 @@
 namespace pitwall::bench {
 
 struct Args {
-  bool quick = false;         // fewer repetitions (CI smoke run)
-  std::string bin_dir;        // folder of the pitwall programs
-  std::string source_dir;     // repository root (tracks, configs)
-  std::string work_dir;       // scratch folder for outputs
+  bool quick = false;      // fewer repetitions (CI smoke run)
+  std::string bin_dir;     // folder of the pitwall programs
+  std::string source_dir;  // repository root (tracks, configs)
+  std::string work_dir;    // scratch folder for outputs
 };
 
 using Fn = std::function<int(const Args&)>;
@@ -26,7 +26,9 @@ struct Entry {
 std::map<std::string, Entry>& registry();
 
 struct Register {
-  Register(const std::string& name, const std::string& description, Fn fn) { registry()[name] = Entry{description, std::move(fn)}; }
+  Register(const std::string& name, const std::string& description, Fn fn) {
+    registry()[name] = Entry{description, std::move(fn)};
+  }
 };
 
 }  // namespace pitwall::bench

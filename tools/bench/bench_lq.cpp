@@ -103,7 +103,8 @@ int bench_lq(const Args& a) {
         t[mode] = time_it([&] { sink += solver.solve(g).regularised + solver.alpha(0)(0); }, 40, per_batch);
       }
       std::printf("  %-8d %-8d %-8d %-8d %11.2f %11.2f %11.2f %14.2f %11.2f %11.2f\n", players, horizon, 4 * players,
-                  2 * players, t[0].min_us, t[0].median_us, t[0].wall_median_us, t[1].min_us, t[1].median_us, t[1].wall_median_us);
+                  2 * players, t[0].min_us, t[0].median_us, t[0].wall_median_us, t[1].min_us, t[1].median_us,
+                  t[1].wall_median_us);
     }
 
   std::printf("  low-level racing game (lq_game: references, matrices and solve), default horizon 3 x 0.02 s\n");

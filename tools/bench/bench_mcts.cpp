@@ -69,11 +69,13 @@ struct Scenario {
 std::vector<Scenario> scenarios() {
   return {
       // The pack on the straight before the first corner, two teams interleaved.
-      {"straight pack", {{2, 1, 12.2, 40.00, 1}, {2, 2, 12.6, 40.12, 2}, {2, 0, 13.1, 40.31, 1}, {3, 3, 11.0, 39.60, 2}}},
+      {"straight pack",
+       {{2, 1, 12.2, 40.00, 1}, {2, 2, 12.6, 40.12, 2}, {2, 0, 13.1, 40.31, 1}, {3, 3, 11.0, 39.60, 2}}},
       // Into the S-bends (curves of radius 8.5-15.5 m, 80 degrees).
       {"S-bend", {{3, 2, 11.4, 30.00, 1}, {3, 1, 12.8, 30.15, 2}, {4, 3, 10.8, 29.35, 2}, {3, 0, 13.6, 30.40, 1}}},
       // Before the tight 90-degree corner (lane radii 2.5-9.5 m).
-      {"tight corner", {{8, 3, 13.2, 70.00, 1}, {8, 2, 13.9, 70.08, 2}, {9, 0, 12.0, 69.10, 1}, {8, 1, 12.4, 70.35, 2}}},
+      {"tight corner",
+       {{8, 3, 13.2, 70.00, 1}, {8, 2, 13.9, 70.08, 2}, {9, 0, 12.0, 69.10, 1}, {8, 1, 12.4, 70.35, 2}}},
   };
 }
 
@@ -104,7 +106,8 @@ int run(const Args& args) {
   config.set_laps(3);
   const auto cases = scenarios();
   std::printf("mcts: %u hardware threads; one search thread; complex track, 4 players, horizon 8, %d actions\n",
-              std::thread::hardware_concurrency(), make_game(world(track, cases[0].karts), track, config, 0).model().actions);
+              std::thread::hardware_concurrency(),
+              make_game(world(track, cases[0].karts), track, config, 0).model().actions);
 
   // 1. Throughput and latency.
   const int64_t sim_iters = args.quick ? 40000 : 400000;
@@ -184,7 +187,8 @@ int run(const Args& args) {
         const Line l = ego_line(p);
         first += (!l.ego.empty() && !ref_line.ego.empty() && l.ego[0] == ref_line.ego[0]) ? 1 : 0;
         int agree = 0;
-        for (size_t k = 0; k < 3 && k < l.ego.size() && k < ref_line.ego.size(); ++k) agree += l.ego[k] == ref_line.ego[k];
+        for (size_t k = 0; k < 3 && k < l.ego.size() && k < ref_line.ego.size(); ++k)
+          agree += l.ego[k] == ref_line.ego[k];
         three += agree / 3.0;
         score += ref_score(l.first_action) * to_seconds;
       }

@@ -46,7 +46,8 @@ Timing time_calls(int n, F&& call) {
   for (int i = 0; i < n; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
     r.sink += call(i);
-    t[static_cast<size_t>(i)] = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    t[static_cast<size_t>(i)] =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   }
   for (double v : t) r.mean += v / n;
   std::nth_element(t.begin(), t.begin() + n / 2, t.end());
@@ -70,7 +71,8 @@ int bench_policy(const Args& a) {
   // forward pass, in a 2v2 race on the complex track.
   const std::string dir = std::string(PITWALL_SOURCE_DIR) + "/policies";
   const Track track = Track::load(std::string(PITWALL_SOURCE_DIR) + "/tracks/complex.track");
-  std::printf("  %-22s %10s %10s   (a tracker decision: observation + forward pass)\n", "trained policy", "p50 us", "mean us");
+  std::printf("  %-22s %10s %10s   (a tracker decision: observation + forward pass)\n", "trained policy", "p50 us",
+              "mean us");
   for (const std::string name : {"mcts-rl", "fixed-rl", "e2e"}) {
     const std::string path = dir + "/" + name + ".policy";
     if (!std::filesystem::exists(path)) continue;

@@ -66,8 +66,7 @@ int bench_sim(const Args& a) {
       stepping += std::chrono::duration<double>(clock::now() - t0).count();
     }
     const double rate = ticks / stepping;
-    std::printf("  %-6d %12.0f %14.0f %12.2f\n", karts, rate, rate / config.timing().physics_hz(),
-                1e6 / rate);
+    std::printf("  %-6d %12.0f %14.0f %12.2f\n", karts, rate, rate / config.timing().physics_hz(), 1e6 / rate);
   }
   std::printf("  (only RaceSim::step is timed: Box2D step + tyres + referee; the lane followers drive at 50 Hz)\n");
   return 0;
@@ -83,9 +82,11 @@ Percentiles ddsperf_round_trip(const Args& a, int seconds) {
   const std::string cfg = dds::loopback_config();
   setenv("CYCLONEDDS_URI", cfg.c_str(), 1);
   const std::string dir = a.work_dir;
-  ChildProcess pong({"/usr/bin/ddsperf", "-i", "150", "-D", std::to_string(seconds + 3), "pong"}, dir + "/ddsperf-pong.log");
+  ChildProcess pong({"/usr/bin/ddsperf", "-i", "150", "-D", std::to_string(seconds + 3), "pong"},
+                    dir + "/ddsperf-pong.log");
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  ChildProcess ping({"/usr/bin/ddsperf", "-i", "150", "-D", std::to_string(seconds), "ping", "size", "500"}, dir + "/ddsperf-ping.log");
+  ChildProcess ping({"/usr/bin/ddsperf", "-i", "150", "-D", std::to_string(seconds), "ping", "size", "500"},
+                    dir + "/ddsperf-ping.log");
   ping.wait();
   pong.terminate();
   unsetenv("CYCLONEDDS_URI");
@@ -123,8 +124,9 @@ int bench_latency(const Args& a) {
   }
   const auto& l = r.results.control_latency();
   std::printf("  ddsperf round trip (500 B, loopback):      p50 %8.1f us   p99 %8.1f us\n", rt.p50, rt.p99);
-  std::printf("  state -> control, 4 agent processes:       p50 %8.1f us   p99 %8.1f us   max %8.1f us   (%lu samples)\n", l.p50_us(),
-              l.p99_us(), l.max_us(), static_cast<unsigned long>(l.samples()));
+  std::printf(
+      "  state -> control, 4 agent processes:       p50 %8.1f us   p99 %8.1f us   max %8.1f us   (%lu samples)\n",
+      l.p50_us(), l.p99_us(), l.max_us(), static_cast<unsigned long>(l.samples()));
   if (rt.p50 > 0) std::printf("  ratio p50 control loop / ddsperf: %.2f\n", l.p50_us() / rt.p50);
   return 0;
 }
@@ -145,8 +147,10 @@ int bench_lockstep_race(const Args& a) {
       spdlog::error("race failed: {}", r.error);
       return 1;
     }
-    std::printf("  run %d: %.1f s of racing (3 laps, 4 agents, lockstep) in %.2f s server wall time, %.2f s with process start-up (%.0fx real time)\n",
-                i + 1, r.results.race_time(), r.results.wall_time(), total, r.results.race_time() / r.results.wall_time());
+    std::printf(
+        "  run %d: %.1f s of racing (3 laps, 4 agents, lockstep) in %.2f s server wall time, %.2f s with process "
+        "start-up (%.0fx real time)\n",
+        i + 1, r.results.race_time(), r.results.wall_time(), total, r.results.race_time() / r.results.wall_time());
     const auto& l = r.results.control_latency();
     std::printf("         lockstep state -> control: p50 %.1f us, p99 %.1f us (%lu samples)\n", l.p50_us(), l.p99_us(),
                 static_cast<unsigned long>(l.samples()));
@@ -155,7 +159,8 @@ int bench_lockstep_race(const Args& a) {
 }
 
 const Register sim_reg("sim", "physics + referee steps per second, headless, 4/8/16 karts", bench_sim);
-const Register lat_reg("latency", "state -> control latency with 4 agents over DDS vs ddsperf round trip", bench_latency);
+const Register lat_reg("latency", "state -> control latency with 4 agents over DDS vs ddsperf round trip",
+                       bench_latency);
 const Register race_reg("race", "wall time of a 3-lap lockstep 2v2 race on the complex track", bench_lockstep_race);
 
 }  // namespace

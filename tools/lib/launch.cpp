@@ -27,16 +27,18 @@ proto::Results load_results_json(const std::string& path) {
 std::string format_results(const proto::Results& r) {
   std::ostringstream out;
   char line[256];
-  out << "Race " << (r.race().empty() ? r.track() : r.race()) << ": " << r.laps() << " laps of " << r.track() << ", seed "
-      << r.seed() << (r.completed() ? "" : "  [NOT COMPLETED: " + r.error() + "]") << "\n";
-  std::snprintf(line, sizeof line, "  %-4s %-10s %-5s %-14s %9s %6s %10s %8s %8s\n", "pos", "kart", "team", "controller", "time", "points",
-                "collisions", "lanes", "walls");
+  out << "Race " << (r.race().empty() ? r.track() : r.race()) << ": " << r.laps() << " laps of " << r.track()
+      << ", seed " << r.seed() << (r.completed() ? "" : "  [NOT COMPLETED: " + r.error() + "]") << "\n";
+  std::snprintf(line, sizeof line, "  %-4s %-10s %-5s %-14s %9s %6s %10s %8s %8s\n", "pos", "kart", "team",
+                "controller", "time", "points", "collisions", "lanes", "walls");
   out << line;
   for (const auto& k : r.karts()) {
     const std::string pos = k.finished() ? std::to_string(k.position()) : "DNF";
-    const std::string time = k.finished() ? std::to_string(k.finish_time()).substr(0, 7) + "s" : std::to_string(k.checkpoints()) + " cp";
-    std::snprintf(line, sizeof line, "  %-4s %-10s %-5u %-14s %9s %6.1f %10u %8u %8u\n", pos.c_str(), k.name().c_str(), k.team(),
-                  k.controller().c_str(), time.c_str(), k.points(), k.collisions_at_fault(), k.illegal_lane_changes(), k.track_limits());
+    const std::string time =
+        k.finished() ? std::to_string(k.finish_time()).substr(0, 7) + "s" : std::to_string(k.checkpoints()) + " cp";
+    std::snprintf(line, sizeof line, "  %-4s %-10s %-5u %-14s %9s %6.1f %10u %8u %8u\n", pos.c_str(), k.name().c_str(),
+                  k.team(), k.controller().c_str(), time.c_str(), k.points(), k.collisions_at_fault(),
+                  k.illegal_lane_changes(), k.track_limits());
     out << line;
   }
   out << "  team points:";
@@ -47,8 +49,8 @@ std::string format_results(const proto::Results& r) {
   out << "\n";
   const auto& rej = r.rejected();
   const uint64_t bad = rej.malformed() + rej.non_finite() + rej.out_of_range() + rej.unknown_kart();
-  std::snprintf(line, sizeof line, "  %.1f s race time in %.2f s wall time; rejected messages: %lu", r.race_time(), r.wall_time(),
-                static_cast<unsigned long>(bad));
+  std::snprintf(line, sizeof line, "  %.1f s race time in %.2f s wall time; rejected messages: %lu", r.race_time(),
+                r.wall_time(), static_cast<unsigned long>(bad));
   out << line;
   if (bad) {
     std::snprintf(line, sizeof line, " (malformed %lu, non-finite %lu, out of range %lu, unknown kart %lu)",
@@ -68,36 +70,42 @@ LaunchResult launch_race(const LaunchOptions& opt) {
   const std::string logs = opt.out_dir + "/logs";
   std::filesystem::create_directories(logs);
   std::filesystem::remove(opt.out_dir + "/results.json");
-  const std::string domain = std::to_string(opt.domain >= 0 ? opt.domain : static_cast<int>(config.transport().domain()));
+  const std::string domain =
+      std::to_string(opt.domain >= 0 ? opt.domain : static_cast<int>(config.transport().domain()));
 
   std::vector<ChildProcess> agents;
   std::vector<std::string> names;
-  ChildProcess server({bin + "/pitwall-server", "--config", opt.config_path, "--out", opt.out_dir, "--domain", domain, "--log-level",
-                       opt.log_level},
+  ChildProcess server({bin + "/pitwall-server", "--config", opt.config_path, "--out", opt.out_dir, "--domain", domain,
+                       "--log-level", opt.log_level},
                       logs + "/server.log");
   for (const auto& k : config.karts()) {
-    agents.emplace_back(std::vector<std::string>{bin + "/pitwall-agent", "--config", opt.config_path, "--kart", std::to_string(k.id()),
-                                                 "--domain", domain, "--log-level", opt.log_level},
-                        logs + "/kart" + std::to_string(k.id()) + ".log");
+    agents.emplace_back(
+        std::vector<std::string>{bin + "/pitwall-agent", "--config", opt.config_path, "--kart", std::to_string(k.id()),
+                                 "--domain", domain, "--log-level", opt.log_level},
+        logs + "/kart" + std::to_string(k.id()) + ".log");
     names.push_back("agent of kart " + std::to_string(k.id()));
   }
-  spdlog::info("started server (pid {}) and {} agents on DDS domain {}; logs in {}", server.pid(), agents.size(), domain, logs);
+  spdlog::info("started server (pid {}) and {} agents on DDS domain {}; logs in {}", server.pid(), agents.size(),
+               domain, logs);
 
-  const double guard = opt.timeout_s > 0 ? opt.timeout_s
-                                         : config.timing().join_timeout_s() + 60.0 +
-                                               config.time_limit_s() * (config.mode() == proto::MODE_LOCKSTEP ? 5.0 : 1.5);
+  const double guard = opt.timeout_s > 0
+                           ? opt.timeout_s
+                           : config.timing().join_timeout_s() + 60.0 +
+                                 config.time_limit_s() * (config.mode() == proto::MODE_LOCKSTEP ? 5.0 : 1.5);
   const auto deadline = clock::now() + std::chrono::duration<double>(guard);
   std::optional<ExitStatus> server_status;
   while (!server_status) {
     server_status = server.poll();
     for (size_t i = 0; i < agents.size() && !server_status; ++i) {
       if (auto st = agents[i].poll(); st && !st->ok()) {
-        result.error = names[i] + " failed (" + st->describe() + "); its log ends:\n" + tail_file(agents[i].log_path(), 15);
+        result.error =
+            names[i] + " failed (" + st->describe() + "); its log ends:\n" + tail_file(agents[i].log_path(), 15);
         return result;  // destructors stop the rest
       }
     }
     if (clock::now() > deadline) {
-      result.error = "race did not end within " + std::to_string(static_cast<int>(guard)) + " s; server log ends:\n" + tail_file(server.log_path(), 15);
+      result.error = "race did not end within " + std::to_string(static_cast<int>(guard)) + " s; server log ends:\n" +
+                     tail_file(server.log_path(), 15);
       return result;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -105,13 +113,15 @@ LaunchResult launch_race(const LaunchOptions& opt) {
   // Agents leave when they see the end; give them a moment.
   const auto agent_deadline = clock::now() + std::chrono::seconds(10);
   for (size_t i = 0; i < agents.size(); ++i) {
-    while (!agents[i].poll() && clock::now() < agent_deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    while (!agents[i].poll() && clock::now() < agent_deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     auto st = agents[i].poll();
     if (!st) {
       agents[i].terminate();
       if (result.error.empty()) result.error = names[i] + " did not exit after the race";
     } else if (!st->ok() && result.error.empty()) {
-      result.error = names[i] + " failed (" + st->describe() + "); its log ends:\n" + tail_file(agents[i].log_path(), 15);
+      result.error =
+          names[i] + " failed (" + st->describe() + "); its log ends:\n" + tail_file(agents[i].log_path(), 15);
     }
   }
   const std::string results_path = opt.out_dir + "/results.json";
@@ -122,7 +132,8 @@ LaunchResult launch_race(const LaunchOptions& opt) {
                    tail_file(server.log_path(), 15);
     return result;
   }
-  if (!result.results.completed() && result.error.empty()) result.error = "race not completed: " + result.results.error();
+  if (!result.results.completed() && result.error.empty())
+    result.error = "race not completed: " + result.results.error();
   if (opt.render && std::filesystem::exists(opt.out_dir + "/race.replay")) {
     std::ofstream svg(opt.out_dir + "/race.svg");
     svg << render_replay_svg(opt.out_dir + "/race.replay", RenderOptions{});

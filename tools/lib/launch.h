@@ -11,16 +11,16 @@ namespace pitwall {
 struct LaunchOptions {
   std::string config_path;
   std::string out_dir = "out/race";
-  int domain = -1;               // -1: the config's
-  std::string bin_dir;           // where pitwall-server / pitwall-agent live; empty: beside this executable
+  int domain = -1;      // -1: the config's
+  std::string bin_dir;  // where pitwall-server / pitwall-agent live; empty: beside this executable
   std::string log_level = "info";
-  double timeout_s = 0;          // wall-clock guard for the whole race; 0: derived from the config
-  bool render = true;            // write race.svg
+  double timeout_s = 0;  // wall-clock guard for the whole race; 0: derived from the config
+  bool render = true;    // write race.svg
 };
 
 struct LaunchResult {
-  bool ok = false;               // the race ran to its end and no process failed
-  std::string error;             // what went wrong otherwise
+  bool ok = false;    // the race ran to its end and no process failed
+  std::string error;  // what went wrong otherwise
   proto::Results results;
 };
 

@@ -43,7 +43,8 @@ ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::stri
   if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + strerror(rc));
 }
 
-ChildProcess::ChildProcess(ChildProcess&& o) noexcept : pid_(o.pid_), status_(o.status_), log_path_(std::move(o.log_path_)) {
+ChildProcess::ChildProcess(ChildProcess&& o) noexcept
+    : pid_(o.pid_), status_(o.status_), log_path_(std::move(o.log_path_)) {
   o.pid_ = -1;
 }
 
@@ -53,8 +54,10 @@ ChildProcess::~ChildProcess() {
 
 static ExitStatus decode(int st) {
   ExitStatus s;
-  if (WIFEXITED(st)) s.code = WEXITSTATUS(st);
-  else if (WIFSIGNALED(st)) s.signal = WTERMSIG(st);
+  if (WIFEXITED(st))
+    s.code = WEXITSTATUS(st);
+  else if (WIFSIGNALED(st))
+    s.signal = WTERMSIG(st);
   return s;
 }
 
@@ -79,7 +82,8 @@ void ChildProcess::terminate() {
   if (pid_ <= 0 || poll()) return;
   kill(-pid_, SIGTERM);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-  while (!poll() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  while (!poll() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (!poll()) {
     kill(-pid_, SIGKILL);
     wait();
@@ -90,9 +94,7 @@ void ChildProcess::signal(int sig) {
   if (pid_ > 0 && !poll()) kill(-pid_, sig);
 }
 
-std::string executable_dir() {
-  return std::filesystem::canonical("/proc/self/exe").parent_path().string();
-}
+std::string executable_dir() { return std::filesystem::canonical("/proc/self/exe").parent_path().string(); }
 
 std::string tail_file(const std::string& path, int lines) {
   std::ifstream in(path);

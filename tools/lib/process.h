@@ -11,8 +11,8 @@
 namespace pitwall {
 
 struct ExitStatus {
-  int code = -1;     // exit code, or -1 when killed by a signal
-  int signal = 0;    // the signal, when killed
+  int code = -1;   // exit code, or -1 when killed by a signal
+  int signal = 0;  // the signal, when killed
   bool ok() const { return code == 0; }
   std::string describe() const;
 };
@@ -25,10 +25,10 @@ class ChildProcess {
   ChildProcess& operator=(ChildProcess&&) = delete;
   ChildProcess(const ChildProcess&) = delete;
 
-  std::optional<ExitStatus> poll();      // non-blocking
+  std::optional<ExitStatus> poll();  // non-blocking
   ExitStatus wait();
-  void terminate();                      // SIGTERM, then SIGKILL after a grace period
-  void signal(int sig);                  // to the child's process group
+  void terminate();      // SIGTERM, then SIGKILL after a grace period
+  void signal(int sig);  // to the child's process group
   pid_t pid() const { return pid_; }
   const std::string& log_path() const { return log_path_; }
 

@@ -42,7 +42,8 @@ std::string path_of(const std::vector<Eigen::Vector2d>& pts, const Frame& f, boo
 std::string render_replay_svg(const std::string& replay_path, const RenderOptions& opt) {
   ReplayReader reader(replay_path);
   proto::ReplayRecord rec;
-  if (!reader.next(rec) || !rec.has_header()) throw std::runtime_error(replay_path + ": not a pitwall replay (no header)");
+  if (!reader.next(rec) || !rec.has_header())
+    throw std::runtime_error(replay_path + ": not a pitwall replay (no header)");
   proto::RaceConfig config;
   proto::Track track_spec;
   parse_text(rec.header().config_text(), replay_path + " (config)", config);
@@ -58,7 +59,8 @@ std::string render_replay_svg(const std::string& replay_path, const RenderOption
     if (rec.has_state()) {
       const auto& st = rec.state();
       for (const auto& e : st.events())
-        if (e.kind() == proto::Event::COLLISION || e.kind() == proto::Event::ILLEGAL_LANE_CHANGE || e.kind() == proto::Event::TRACK_LIMIT)
+        if (e.kind() == proto::Event::COLLISION || e.kind() == proto::Event::ILLEGAL_LANE_CHANGE ||
+            e.kind() == proto::Event::TRACK_LIMIT)
           events.push_back(e);
       if (st.tick() % static_cast<uint64_t>(std::max(1, opt.trajectory_every)) != 0) continue;
       for (const auto& k : st.karts())
@@ -111,54 +113,58 @@ std::string render_replay_svg(const std::string& replay_path, const RenderOption
   for (const auto& c : track.checkpoints()) {
     const Eigen::Vector2d a = track.point(c.s, half), b = track.point(c.s, -half);
     const bool start = c.index == 0;
-    svg << "<line x1=\"" << fmt(f.X(a.x())) << "\" y1=\"" << fmt(f.Y(a.y())) << "\" x2=\"" << fmt(f.X(b.x())) << "\" y2=\""
-        << fmt(f.Y(b.y())) << "\" stroke=\"" << (start ? "#111" : (c.type == SectionType::Straight ? "#7f8c8d" : "#e67e22"))
-        << "\" stroke-width=\"" << (start ? 3 : 1) << "\"/>\n";
+    svg << "<line x1=\"" << fmt(f.X(a.x())) << "\" y1=\"" << fmt(f.Y(a.y())) << "\" x2=\"" << fmt(f.X(b.x()))
+        << "\" y2=\"" << fmt(f.Y(b.y())) << "\" stroke=\""
+        << (start ? "#111" : (c.type == SectionType::Straight ? "#7f8c8d" : "#e67e22")) << "\" stroke-width=\""
+        << (start ? 3 : 1) << "\"/>\n";
     const Eigen::Vector2d label = track.point(c.s, half + 2.0);
-    svg << "<text x=\"" << fmt(f.X(label.x())) << "\" y=\"" << fmt(f.Y(label.y())) << "\" font-size=\"9\" fill=\"#555\" text-anchor=\"middle\">"
-        << c.index << "</text>\n";
+    svg << "<text x=\"" << fmt(f.X(label.x())) << "\" y=\"" << fmt(f.Y(label.y()))
+        << "\" font-size=\"9\" fill=\"#555\" text-anchor=\"middle\">" << c.index << "</text>\n";
   }
   // Direction of travel: an arrow on the centre line just after the start.
   {
     const Eigen::Vector2d a = track.point(track.wrap(-4.0), 0.0), b = track.point(4.0, 0.0);
     const Eigen::Vector2d d = (b - a).normalized(), n(-d.y(), d.x());
     const Eigen::Vector2d l = b - 2.5 * d + 1.5 * n, r = b - 2.5 * d - 1.5 * n;
-    svg << "<path d=\"M" << fmt(f.X(a.x())) << "," << fmt(f.Y(a.y())) << " L" << fmt(f.X(b.x())) << "," << fmt(f.Y(b.y())) << " M"
-        << fmt(f.X(l.x())) << "," << fmt(f.Y(l.y())) << " L" << fmt(f.X(b.x())) << "," << fmt(f.Y(b.y())) << " L" << fmt(f.X(r.x())) << ","
-        << fmt(f.Y(r.y())) << "\" fill=\"none\" stroke=\"#111\" stroke-width=\"2\"/>\n";
+    svg << "<path d=\"M" << fmt(f.X(a.x())) << "," << fmt(f.Y(a.y())) << " L" << fmt(f.X(b.x())) << ","
+        << fmt(f.Y(b.y())) << " M" << fmt(f.X(l.x())) << "," << fmt(f.Y(l.y())) << " L" << fmt(f.X(b.x())) << ","
+        << fmt(f.Y(b.y())) << " L" << fmt(f.X(r.x())) << "," << fmt(f.Y(r.y()))
+        << "\" fill=\"none\" stroke=\"#111\" stroke-width=\"2\"/>\n";
   }
   for (const auto& [kart, pts] : trails) {
     svg << "<path d=\"" << path_of(pts, f, false) << "\" fill=\"none\" stroke=\"" << colour[kart]
         << "\" stroke-width=\"1.6\" stroke-opacity=\"0.85\"/>\n";
     if (!pts.empty())  // grid position
-      svg << "<circle cx=\"" << fmt(f.X(pts.front().x())) << "\" cy=\"" << fmt(f.Y(pts.front().y())) << "\" r=\"4\" fill=\"" << colour[kart]
-          << "\" stroke=\"#111\"/>\n";
+      svg << "<circle cx=\"" << fmt(f.X(pts.front().x())) << "\" cy=\"" << fmt(f.Y(pts.front().y()))
+          << "\" r=\"4\" fill=\"" << colour[kart] << "\" stroke=\"#111\"/>\n";
   }
   for (const auto& [kart, wps] : planned)
     for (const auto& w : wps)
-      svg << "<circle cx=\"" << fmt(f.X(w.x())) << "\" cy=\"" << fmt(f.Y(w.y())) << "\" r=\"1.8\" fill=\"" << colour[kart]
-          << "\" fill-opacity=\"0.35\"/>\n";
+      svg << "<circle cx=\"" << fmt(f.X(w.x())) << "\" cy=\"" << fmt(f.Y(w.y())) << "\" r=\"1.8\" fill=\""
+          << colour[kart] << "\" fill-opacity=\"0.35\"/>\n";
   for (const auto& e : events) {
     const double x = f.X(e.x()), y = f.Y(e.y());
     if (e.kind() == proto::Event::COLLISION)
-      svg << "<g stroke=\"#c0392b\" stroke-width=\"2\"><line x1=\"" << fmt(x - 5) << "\" y1=\"" << fmt(y - 5) << "\" x2=\"" << fmt(x + 5)
-          << "\" y2=\"" << fmt(y + 5) << "\"/><line x1=\"" << fmt(x - 5) << "\" y1=\"" << fmt(y + 5) << "\" x2=\"" << fmt(x + 5) << "\" y2=\""
-          << fmt(y - 5) << "\"/></g>\n";
+      svg << "<g stroke=\"#c0392b\" stroke-width=\"2\"><line x1=\"" << fmt(x - 5) << "\" y1=\"" << fmt(y - 5)
+          << "\" x2=\"" << fmt(x + 5) << "\" y2=\"" << fmt(y + 5) << "\"/><line x1=\"" << fmt(x - 5) << "\" y1=\""
+          << fmt(y + 5) << "\" x2=\"" << fmt(x + 5) << "\" y2=\"" << fmt(y - 5) << "\"/></g>\n";
     else if (e.kind() == proto::Event::ILLEGAL_LANE_CHANGE)
-      svg << "<polygon points=\"" << fmt(x) << "," << fmt(y - 6) << " " << fmt(x - 5) << "," << fmt(y + 4) << " " << fmt(x + 5) << ","
-          << fmt(y + 4) << "\" fill=\"#f39c12\" stroke=\"#7e5109\"/>\n";
+      svg << "<polygon points=\"" << fmt(x) << "," << fmt(y - 6) << " " << fmt(x - 5) << "," << fmt(y + 4) << " "
+          << fmt(x + 5) << "," << fmt(y + 4) << "\" fill=\"#f39c12\" stroke=\"#7e5109\"/>\n";
     else
-      svg << "<rect x=\"" << fmt(x - 4) << "\" y=\"" << fmt(y - 4) << "\" width=\"8\" height=\"8\" fill=\"#8e44ad\"/>\n";
+      svg << "<rect x=\"" << fmt(x - 4) << "\" y=\"" << fmt(y - 4)
+          << "\" width=\"8\" height=\"8\" fill=\"#8e44ad\"/>\n";
   }
 
   // Legend.
   const double lx = opt.width_px - legend_w + 10;
   double ly = 30;
   const std::string title = config.has_name() ? config.name() : track.name();
-  svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"16\" font-weight=\"bold\">" << escape(title) << "</text>\n";
+  svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"16\" font-weight=\"bold\">" << escape(title)
+      << "</text>\n";
   ly += 18;
-  svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"11\" fill=\"#555\">" << escape(track.name()) << ", "
-      << config.laps() << " laps, seed " << config.seed() << "</text>\n";
+  svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"11\" fill=\"#555\">" << escape(track.name())
+      << ", " << config.laps() << " laps, seed " << config.seed() << "</text>\n";
   ly += 22;
   std::vector<proto::KartResult> order(results.karts().begin(), results.karts().end());
   if (!have_results)
@@ -171,38 +177,44 @@ std::string render_replay_svg(const std::string& replay_path, const RenderOption
       order.push_back(kr);
     }
   for (const auto& k : order) {
-    svg << "<rect x=\"" << fmt(lx) << "\" y=\"" << fmt(ly - 9) << "\" width=\"14\" height=\"10\" fill=\"" << colour[k.kart()] << "\"/>\n";
-    std::string line = (k.finished() ? "P" + std::to_string(k.position()) : std::string("DNF")) + "  " + k.name() + " (" +
-                       k.controller() + ", team " + std::to_string(k.team()) + ")";
-    svg << "<text x=\"" << fmt(lx + 20) << "\" y=\"" << fmt(ly) << "\" font-size=\"12\">" << escape(line) << "</text>\n";
+    svg << "<rect x=\"" << fmt(lx) << "\" y=\"" << fmt(ly - 9) << "\" width=\"14\" height=\"10\" fill=\""
+        << colour[k.kart()] << "\"/>\n";
+    std::string line = (k.finished() ? "P" + std::to_string(k.position()) : std::string("DNF")) + "  " + k.name() +
+                       " (" + k.controller() + ", team " + std::to_string(k.team()) + ")";
+    svg << "<text x=\"" << fmt(lx + 20) << "\" y=\"" << fmt(ly) << "\" font-size=\"12\">" << escape(line)
+        << "</text>\n";
     ly += 14;
     char detail[160];
     std::snprintf(detail, sizeof detail, "%s  %.1f pts  collisions %u  lanes %u  walls %u",
                   k.finished() ? (fmt(k.finish_time()) + " s").c_str() : "-", k.points(), k.collisions_at_fault(),
                   k.illegal_lane_changes(), k.track_limits());
-    svg << "<text x=\"" << fmt(lx + 20) << "\" y=\"" << fmt(ly) << "\" font-size=\"10\" fill=\"#555\">" << detail << "</text>\n";
+    svg << "<text x=\"" << fmt(lx + 20) << "\" y=\"" << fmt(ly) << "\" font-size=\"10\" fill=\"#555\">" << detail
+        << "</text>\n";
     ly += 18;
   }
   if (have_results) {
     for (const auto& t : results.teams()) {
-      svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"12\" font-weight=\"bold\">team " << t.team() << ": "
-          << fmt(t.points()) << " points</text>\n";
+      svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"12\" font-weight=\"bold\">team "
+          << t.team() << ": " << fmt(t.points()) << " points</text>\n";
       ly += 16;
     }
   }
   ly += 8;
-  svg << "<g font-size=\"10\"><line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly - 4) << "\" x2=\"" << fmt(lx + 10) << "\" y2=\"" << fmt(ly + 4)
-      << "\" stroke=\"#c0392b\" stroke-width=\"2\"/><text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(ly + 3)
-      << "\">collision (at the kart at fault)</text>\n";
+  svg << "<g font-size=\"10\"><line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly - 4) << "\" x2=\"" << fmt(lx + 10)
+      << "\" y2=\"" << fmt(ly + 4) << "\" stroke=\"#c0392b\" stroke-width=\"2\"/><text x=\"" << fmt(lx + 16)
+      << "\" y=\"" << fmt(ly + 3) << "\">collision (at the kart at fault)</text>\n";
   ly += 16;
-  svg << "<polygon points=\"" << fmt(lx + 5) << "," << fmt(ly - 5) << " " << fmt(lx) << "," << fmt(ly + 4) << " " << fmt(lx + 10) << ","
-      << fmt(ly + 4) << "\" fill=\"#f39c12\"/><text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(ly + 3) << "\">illegal lane change</text>\n";
+  svg << "<polygon points=\"" << fmt(lx + 5) << "," << fmt(ly - 5) << " " << fmt(lx) << "," << fmt(ly + 4) << " "
+      << fmt(lx + 10) << "," << fmt(ly + 4) << "\" fill=\"#f39c12\"/><text x=\"" << fmt(lx + 16) << "\" y=\""
+      << fmt(ly + 3) << "\">illegal lane change</text>\n";
   ly += 16;
-  svg << "<rect x=\"" << fmt(lx + 1) << "\" y=\"" << fmt(ly - 4) << "\" width=\"8\" height=\"8\" fill=\"#8e44ad\"/><text x=\"" << fmt(lx + 16)
-      << "\" y=\"" << fmt(ly + 3) << "\">wall contact (track limit)</text>\n";
+  svg << "<rect x=\"" << fmt(lx + 1) << "\" y=\"" << fmt(ly - 4)
+      << "\" width=\"8\" height=\"8\" fill=\"#8e44ad\"/><text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(ly + 3)
+      << "\">wall contact (track limit)</text>\n";
   ly += 16;
   svg << "<line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly) << "\" x2=\"" << fmt(lx + 10) << "\" y2=\"" << fmt(ly)
-      << "\" stroke=\"#e67e22\"/><text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(ly + 3) << "\">curve checkpoint (grey: straight)</text></g>\n";
+      << "\" stroke=\"#e67e22\"/><text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(ly + 3)
+      << "\">curve checkpoint (grey: straight)</text></g>\n";
   svg << "</svg>\n";
   return svg.str();
 }

@@ -7,9 +7,9 @@
 namespace pitwall {
 
 struct RenderOptions {
-  double width_px = 1200;   // drawing width; height follows the track
-  int trajectory_every = 5; // ticks between trajectory points
-  bool plans = true;        // draw the planned waypoints
+  double width_px = 1200;    // drawing width; height follows the track
+  int trajectory_every = 5;  // ticks between trajectory points
+  bool plans = true;         // draw the planned waypoints
 };
 
 // Throws std::runtime_error on an unreadable replay.

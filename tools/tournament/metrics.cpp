@@ -29,7 +29,8 @@ const proto::Waypoint* waypoint_for(const proto::Plan& plan, const Passage& p) {
 
 }  // namespace
 
-std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRecord>& records, double dead_zone, bool lockstep) {
+std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRecord>& records, double dead_zone,
+                                               bool lockstep) {
   std::map<uint32_t, std::vector<const proto::Plan*>> plans;
   std::vector<Passage> passages;
   for (const auto& rec : records) {
@@ -55,7 +56,9 @@ std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRe
   }
   std::map<uint32_t, PlanTracking> out;
   for (auto& [kart, list] : plans) {
-    std::stable_sort(list.begin(), list.end(), [](const proto::Plan* a, const proto::Plan* b) { return a->effective_tick() < b->effective_tick(); });
+    std::stable_sort(list.begin(), list.end(), [](const proto::Plan* a, const proto::Plan* b) {
+      return a->effective_tick() < b->effective_tick();
+    });
     out[kart].planned = true;
   }
   for (const auto& p : passages) {
@@ -64,13 +67,15 @@ std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRe
     auto& t = out[p.kart];
     const auto& list = it->second;
     // Latest plan with effective_tick <= tick (the last of equal ones: the most recent).
-    auto after = std::upper_bound(list.begin(), list.end(), p.tick, [](uint64_t tick, const proto::Plan* q) { return tick < q->effective_tick(); });
+    auto after = std::upper_bound(list.begin(), list.end(), p.tick,
+                                  [](uint64_t tick, const proto::Plan* q) { return tick < q->effective_tick(); });
     if (after == list.begin()) {
       ++t.unmatched;
       continue;
     }
     const proto::Plan& in_force = **(after - 1);
-    const uint64_t period = in_force.effective_tick() > in_force.tick() ? in_force.effective_tick() - in_force.tick() : 0;
+    const uint64_t period =
+        in_force.effective_tick() > in_force.tick() ? in_force.effective_tick() - in_force.tick() : 0;
     if (lockstep && period > 0 && p.tick >= in_force.effective_tick() + period) {
       ++t.unmatched;  // its successor was in force here but is not in the replay
       continue;
@@ -113,7 +118,8 @@ std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_pa
   return plan_tracking(records, dead_zone, lockstep);
 }
 
-std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results, const std::map<uint32_t, TeamInfo>& teams,
+std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
+                                                 const std::map<uint32_t, TeamInfo>& teams,
                                                  const std::map<uint32_t, PlanTracking>& tracking) {
   std::map<uint32_t, proto::TeamRaceMetrics> by_team;
   for (const auto& [id, info] : teams) {
@@ -171,7 +177,8 @@ std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results, 
 std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>& records) {
   struct Acc {
     std::string controller;
-    uint32_t races = 0, wins = 0, ties = 0, firsts = 0, kart_races = 0, collisions = 0, lanes = 0, samples = 0, unmatched = 0;
+    uint32_t races = 0, wins = 0, ties = 0, firsts = 0, kart_races = 0, collisions = 0, lanes = 0, samples = 0,
+             unmatched = 0;
     double points = 0, lane_sum = 0, vel_sum = 0;
     bool planned = false;
   };
@@ -238,7 +245,8 @@ proto::TournamentReport build_report(const proto::Schedule& schedule, const std:
   uint32_t finished = 0, failed = 0;
   for (const auto& r : records) {
     if (!seen.insert(r.race().id()).second) continue;
-    if (r.status() == "finished") ++finished;
+    if (r.status() == "finished")
+      ++finished;
     else {
       ++failed;
       report.add_failed_races(r.race().id());

@@ -16,10 +16,10 @@ inline constexpr double kLaneDeadZone = 1.3;
 
 // How closely one kart followed its own plans at its checkpoint passages.
 struct PlanTracking {
-  bool planned = false;          // the kart published at least one plan
-  uint32_t samples = 0;          // passages matched to a waypoint of the plan in force
-  uint32_t unmatched = 0;        // passages with no plan in force, or no waypoint for them
-  double lane_distance_sum = 0;  // sum of max(d - dead_zone, 0)
+  bool planned = false;                // the kart published at least one plan
+  uint32_t samples = 0;                // passages matched to a waypoint of the plan in force
+  uint32_t unmatched = 0;              // passages with no plan in force, or no waypoint for them
+  double lane_distance_sum = 0;        // sum of max(d - dead_zone, 0)
   double velocity_difference_sum = 0;  // sum of |v - planned v|
 };
 
@@ -32,8 +32,8 @@ struct PlanTracking {
 // the plan in force at t is the one with effective_tick in (t - P, t]; when
 // the latest recorded plan is older, the plan in force was not recorded and
 // the passage counts as unmatched instead of being held against a stale plan.
-std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRecord>& records, double dead_zone = kLaneDeadZone,
-                                               bool lockstep = false);
+std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRecord>& records,
+                                               double dead_zone = kLaneDeadZone, bool lockstep = false);
 // From a replay file; lockstep when its header's config says so.
 std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, double dead_zone = kLaneDeadZone);
 
@@ -44,7 +44,8 @@ struct TeamInfo {
 
 // Per-team numbers of one race: `teams` maps team id -> name/controller.
 // win: strictly more team points than every other team; tie: shares the top.
-std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results, const std::map<uint32_t, TeamInfo>& teams,
+std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
+                                                 const std::map<uint32_t, TeamInfo>& teams,
                                                  const std::map<uint32_t, PlanTracking>& tracking);
 
 // One row per team over the finished records (failed ones are skipped);

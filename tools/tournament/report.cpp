@@ -35,13 +35,14 @@ bool has_plan_metrics(const proto::ControllerRow& r) { return r.planned() && r.p
 
 std::string markdown_table(const google::protobuf::RepeatedPtrField<proto::ControllerRow>& rows) {
   std::ostringstream o;
-  o << "| controller | races | wins | ties | 1st places | points/race | collisions | lane changes | safety | lane dist (m) | vel diff (m/s) |\n";
+  o << "| controller | races | wins | ties | 1st places | points/race | collisions | lane changes | safety | lane dist "
+       "(m) | vel diff (m/s) |\n";
   o << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& r : rows) {
     const std::string label = r.team() == r.controller() ? r.team() : r.team() + " (" + r.controller() + ")";
-    o << "| " << label << " | " << r.races() << " | " << r.wins() << " | " << r.ties() << " | " << r.first_places() << " | "
-      << num(r.points_per_race(), 2) << " | " << num(r.collisions(), 3) << " | " << num(r.lane_changes(), 3) << " | "
-      << num(r.safety(), 3) << " | " << (has_plan_metrics(r) ? num(r.lane_distance(), 3) : "") << " | "
+    o << "| " << label << " | " << r.races() << " | " << r.wins() << " | " << r.ties() << " | " << r.first_places()
+      << " | " << num(r.points_per_race(), 2) << " | " << num(r.collisions(), 3) << " | " << num(r.lane_changes(), 3)
+      << " | " << num(r.safety(), 3) << " | " << (has_plan_metrics(r) ? num(r.lane_distance(), 3) : "") << " | "
       << (has_plan_metrics(r) ? num(r.velocity_difference(), 3) : "") << " |\n";
   }
   return o.str();
@@ -50,10 +51,12 @@ std::string markdown_table(const google::protobuf::RepeatedPtrField<proto::Contr
 std::string report_markdown(const proto::TournamentReport& report) {
   std::ostringstream o;
   o << "# " << report.name() << "\n\n";
-  o << report.scheduled() << " scheduled, " << report.finished() << " finished, " << report.failed() << " failed, " << report.missing()
-    << " missing.\n\n";
-  o << "Collisions (at fault), lane changes (illegal) and safety (their sum) are per kart per race; wins count races whose team "
-       "had more team points than the other team (ties counted apart); 1st places count races won by one of the team's karts; "
+  o << report.scheduled() << " scheduled, " << report.finished() << " finished, " << report.failed() << " failed, "
+    << report.missing() << " missing.\n\n";
+  o << "Collisions (at fault), lane changes (illegal) and safety (their sum) are per kart per race; wins count races "
+       "whose team "
+       "had more team points than the other team (ties counted apart); 1st places count races won by one of the team's "
+       "karts; "
        "lane dist and vel diff only for teams whose agents publish plans.\n\n";
   o << "## All tracks\n\n" << markdown_table(report.overall()) << "\n";
   for (const auto& t : report.tracks()) {
@@ -70,14 +73,16 @@ std::string report_markdown(const proto::TournamentReport& report) {
 
 std::string report_csv(const proto::TournamentReport& report) {
   std::ostringstream o;
-  o << "track,team,controller,races,wins,ties,losses,first_places,points_per_race,collisions,lane_changes,safety,lane_distance,"
+  o << "track,team,controller,races,wins,ties,losses,first_places,points_per_race,collisions,lane_changes,safety,lane_"
+       "distance,"
        "velocity_difference,plan_samples\n";
   auto rows = [&](const std::string& track, const google::protobuf::RepeatedPtrField<proto::ControllerRow>& rs) {
     for (const auto& r : rs)
-      o << csv_field(track) << "," << csv_field(r.team()) << "," << csv_field(r.controller()) << "," << r.races() << "," << r.wins() << ","
-        << r.ties() << "," << r.losses() << "," << r.first_places() << "," << num(r.points_per_race(), 4) << "," << num(r.collisions(), 4)
-        << "," << num(r.lane_changes(), 4) << "," << num(r.safety(), 4) << "," << (has_plan_metrics(r) ? num(r.lane_distance(), 4) : "")
-        << "," << (has_plan_metrics(r) ? num(r.velocity_difference(), 4) : "") << "," << r.plan_samples() << "\n";
+      o << csv_field(track) << "," << csv_field(r.team()) << "," << csv_field(r.controller()) << "," << r.races() << ","
+        << r.wins() << "," << r.ties() << "," << r.losses() << "," << r.first_places() << ","
+        << num(r.points_per_race(), 4) << "," << num(r.collisions(), 4) << "," << num(r.lane_changes(), 4) << ","
+        << num(r.safety(), 4) << "," << (has_plan_metrics(r) ? num(r.lane_distance(), 4) : "") << ","
+        << (has_plan_metrics(r) ? num(r.velocity_difference(), 4) : "") << "," << r.plan_samples() << "\n";
   };
   rows("all", report.overall());
   for (const auto& t : report.tracks()) rows(t.track(), t.rows());
@@ -107,7 +112,8 @@ std::string track_chart_svg(const proto::TrackReport& track) {
   const int n = std::max(1, rows.size());
   const double bar = 34, gap = 14, panel_w = n * (bar + gap) + gap + 50, top = 60, plot_h = 220, label_h = 110;
   const double width = 3 * panel_w + 40, height = top + plot_h + label_h;
-  static const char* colours[] = {"#1f5fbf", "#c0392b", "#1e8449", "#b9770e", "#6c3483", "#117a8b", "#7f8c8d", "#d35400"};
+  static const char* colours[] = {"#1f5fbf", "#c0392b", "#1e8449", "#b9770e",
+                                  "#6c3483", "#117a8b", "#7f8c8d", "#d35400"};
   struct Panel {
     const char* title;
     std::function<double(const proto::ControllerRow&)> value;
@@ -121,11 +127,11 @@ std::string track_chart_svg(const proto::TrackReport& track) {
       {"safety per kart per race", [](const proto::ControllerRow& r) { return r.safety(); }, nullptr, 3},
   };
   std::ostringstream s;
-  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(width, 0) << "\" height=\"" << num(height, 0) << "\" viewBox=\"0 0 "
-    << num(width, 0) << " " << num(height, 0) << "\" font-family=\"sans-serif\">\n";
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(width, 0) << "\" height=\"" << num(height, 0)
+    << "\" viewBox=\"0 0 " << num(width, 0) << " " << num(height, 0) << "\" font-family=\"sans-serif\">\n";
   s << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
-  s << "<text x=\"20\" y=\"24\" font-size=\"16\" font-weight=\"bold\">" << escape(track.track()) << ": " << track.races()
-    << " races</text>\n";
+  s << "<text x=\"20\" y=\"24\" font-size=\"16\" font-weight=\"bold\">" << escape(track.track()) << ": "
+    << track.races() << " races</text>\n";
   for (int p = 0; p < 3; ++p) {
     const Panel& panel = panels[p];
     const double x0 = 20 + p * panel_w + 40, y0 = top + plot_h;
@@ -134,33 +140,36 @@ std::string track_chart_svg(const proto::TrackReport& track) {
     if (vmax <= 0) vmax = 1;
     // Headroom for the value labels; whole-number ticks for counts.
     vmax = panel.decimals == 0 ? std::ceil(vmax * 1.05 / 4.0) * 4.0 : vmax * 1.12;
-    s << "<text x=\"" << num(x0, 1) << "\" y=\"" << num(top - 14, 1) << "\" font-size=\"13\">" << panel.title << "</text>\n";
-    s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(top, 1) << "\" x2=\"" << num(x0, 1) << "\" y2=\"" << num(y0, 1)
-      << "\" stroke=\"#333\"/>\n";
-    s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(y0, 1) << "\" x2=\"" << num(x0 + panel_w - 50, 1) << "\" y2=\"" << num(y0, 1)
-      << "\" stroke=\"#333\"/>\n";
+    s << "<text x=\"" << num(x0, 1) << "\" y=\"" << num(top - 14, 1) << "\" font-size=\"13\">" << panel.title
+      << "</text>\n";
+    s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(top, 1) << "\" x2=\"" << num(x0, 1) << "\" y2=\""
+      << num(y0, 1) << "\" stroke=\"#333\"/>\n";
+    s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(y0, 1) << "\" x2=\"" << num(x0 + panel_w - 50, 1)
+      << "\" y2=\"" << num(y0, 1) << "\" stroke=\"#333\"/>\n";
     for (int t = 0; t <= 4; ++t) {
       const double v = vmax * t / 4, y = y0 - plot_h * t / 4;
       s << "<text x=\"" << num(x0 - 4, 1) << "\" y=\"" << num(y + 4, 1) << "\" font-size=\"10\" text-anchor=\"end\">"
         << num(v, panel.decimals == 0 ? 0 : (vmax < 4 ? 2 : 1)) << "</text>\n";
-      if (t) s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(y, 1) << "\" x2=\"" << num(x0 + panel_w - 50, 1) << "\" y2=\"" << num(y, 1)
-               << "\" stroke=\"#ddd\"/>\n";
+      if (t)
+        s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(y, 1) << "\" x2=\"" << num(x0 + panel_w - 50, 1)
+          << "\" y2=\"" << num(y, 1) << "\" stroke=\"#ddd\"/>\n";
     }
     for (int i = 0; i < rows.size(); ++i) {
       const auto& r = rows[i];
       const double x = x0 + gap + i * (bar + gap), v = panel.value(r), h = plot_h * v / vmax;
       const char* c = colours[i % 8];
-      s << "<rect x=\"" << num(x, 1) << "\" y=\"" << num(y0 - h, 1) << "\" width=\"" << num(bar, 1) << "\" height=\"" << num(h, 1)
-        << "\" fill=\"" << c << "\"><title>" << escape(r.team()) << ": " << num(v, panel.decimals) << "</title></rect>\n";
+      s << "<rect x=\"" << num(x, 1) << "\" y=\"" << num(y0 - h, 1) << "\" width=\"" << num(bar, 1) << "\" height=\""
+        << num(h, 1) << "\" fill=\"" << c << "\"><title>" << escape(r.team()) << ": " << num(v, panel.decimals)
+        << "</title></rect>\n";
       double top_y = y0 - h;
       if (panel.extra && panel.extra(r) > 0) {
         const double e = plot_h * panel.extra(r) / vmax;
-        s << "<rect x=\"" << num(x, 1) << "\" y=\"" << num(top_y - e, 1) << "\" width=\"" << num(bar, 1) << "\" height=\"" << num(e, 1)
-          << "\" fill=\"" << c << "\" fill-opacity=\"0.35\"/>\n";
+        s << "<rect x=\"" << num(x, 1) << "\" y=\"" << num(top_y - e, 1) << "\" width=\"" << num(bar, 1)
+          << "\" height=\"" << num(e, 1) << "\" fill=\"" << c << "\" fill-opacity=\"0.35\"/>\n";
         top_y -= e;
       }
-      s << "<text x=\"" << num(x + bar / 2, 1) << "\" y=\"" << num(top_y - 4, 1) << "\" font-size=\"10\" text-anchor=\"middle\">"
-        << num(v, panel.decimals) << "</text>\n";
+      s << "<text x=\"" << num(x + bar / 2, 1) << "\" y=\"" << num(top_y - 4, 1)
+        << "\" font-size=\"10\" text-anchor=\"middle\">" << num(v, panel.decimals) << "</text>\n";
       s << "<text transform=\"translate(" << num(x + bar / 2, 1) << "," << num(y0 + 10, 1)
         << ") rotate(45)\" font-size=\"11\">" << escape(r.team()) << "</text>\n";
     }
@@ -190,7 +199,8 @@ void write_report(const proto::TournamentReport& report, const std::string& dir)
   write_atomically(dir + "/report.md", report_markdown(report));
   write_atomically(dir + "/report.csv", report_csv(report));
   write_atomically(dir + "/report.json", report_json(report));
-  for (const auto& t : report.tracks()) write_atomically(dir + "/chart-" + slug(t.track()) + ".svg", track_chart_svg(t));
+  for (const auto& t : report.tracks())
+    write_atomically(dir + "/chart-" + slug(t.track()) + ".svg", track_chart_svg(t));
 }
 
 }  // namespace pitwall::tournament

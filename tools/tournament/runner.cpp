@@ -154,7 +154,8 @@ class SignalWatch {
       unsigned char c = 0;
       while (::read(g_signal_pipe[0], &c, 1) == 1) {
         if (c == 0) return;
-        tlog().warn("signal {}: stopping; unfinished races are abandoned and will run again on the next run", static_cast<int>(c));
+        tlog().warn("signal {}: stopping; unfinished races are abandoned and will run again on the next run",
+                    static_cast<int>(c));
         stop_ = true;
         for (int i = 0; i < 3; ++i) {
           end_children();
@@ -180,12 +181,14 @@ class SignalWatch {
  private:
   std::atomic<bool>& stop_;
   std::thread thread_;
-  struct sigaction old_int_ {}, old_term_ {};
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 std::map<uint32_t, TeamInfo> team_info(const proto::RaceConfig& config, const proto::ScheduledRace& race) {
   std::map<uint32_t, TeamInfo> out;
-  for (const auto& k : config.karts()) out[k.team()] = TeamInfo{k.team() == 1 ? race.team_a() : race.team_b(), k.controller()};
+  for (const auto& k : config.karts())
+    out[k.team()] = TeamInfo{k.team() == 1 ? race.team_a() : race.team_b(), k.controller()};
   return out;
 }
 
@@ -202,8 +205,9 @@ struct Progress {
     const uint32_t done = finished + failed;
     const double per_race = elapsed / std::max(1u, ran);
     const double eta = per_race * (total - done);
-    tlog().info("[{}/{}] {} finished, {} failed, {} running, {:.0f} races/h, ETA {} | {} {} ({:.1f} s)", done, total, finished, failed,
-                 running, ran / std::max(1e-9, elapsed) * 3600.0, hms(eta), r.race().id(), r.status(), r.wall_time_s());
+    tlog().info("[{}/{}] {} finished, {} failed, {} running, {:.0f} races/h, ETA {} | {} {} ({:.1f} s)", done, total,
+                finished, failed, running, ran / std::max(1e-9, elapsed) * 3600.0, hms(eta), r.race().id(), r.status(),
+                r.wall_time_s());
   }
 };
 
@@ -226,14 +230,18 @@ class FolderLock {
   int fd_ = -1;
 };
 
-RunSummary finish_summary(const proto::Schedule& schedule, const std::string& out_dir, RunSummary s, Clock::time_point start) {
+RunSummary finish_summary(const proto::Schedule& schedule, const std::string& out_dir, RunSummary s,
+                          Clock::time_point start) {
   s.scheduled = static_cast<uint32_t>(schedule.races_size());
   s.finished = s.failed = s.missing = 0;
   for (const auto& race : schedule.races()) {
     const auto rec = load_record(out_dir, race);
-    if (!rec) ++s.missing;
-    else if (rec->status() == "finished") ++s.finished;
-    else ++s.failed;
+    if (!rec)
+      ++s.missing;
+    else if (rec->status() == "finished")
+      ++s.finished;
+    else
+      ++s.failed;
   }
   s.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
   return s;
@@ -243,8 +251,11 @@ RunSummary finish_summary(const proto::Schedule& schedule, const std::string& ou
 
 std::string RunSummary::line() const {
   char b[512];
-  std::snprintf(b, sizeof b, "%u scheduled, %u finished, %u failed, %u missing; this run: %u raced (%u retried), %u skipped as done, %s%s",
-                scheduled, finished, failed, missing, ran, retried, skipped, hms(wall_s).c_str(), interrupted ? " (interrupted)" : "");
+  std::snprintf(
+      b, sizeof b,
+      "%u scheduled, %u finished, %u failed, %u missing; this run: %u raced (%u retried), %u skipped as done, %s%s",
+      scheduled, finished, failed, missing, ran, retried, skipped, hms(wall_s).c_str(),
+      interrupted ? " (interrupted)" : "");
   std::string out = b;
   if (ran > 0 && wall_s > 0) {
     std::snprintf(b, sizeof b, ", %.0f races/h", ran / wall_s * 3600.0);
@@ -270,7 +281,9 @@ proto::Schedule load_schedule(const std::string& out_dir) {
   return s;
 }
 
-std::string race_dir(const std::string& out_dir, const proto::ScheduledRace& race) { return out_dir + "/races/" + race.id(); }
+std::string race_dir(const std::string& out_dir, const proto::ScheduledRace& race) {
+  return out_dir + "/races/" + race.id();
+}
 
 std::optional<proto::RaceRecord> load_record(const std::string& out_dir, const proto::ScheduledRace& race) {
   const std::string path = race_dir(out_dir, race) + "/result.json";
@@ -302,8 +315,8 @@ std::vector<proto::RaceRecord> load_records(const proto::Schedule& schedule, con
   return out;
 }
 
-proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::ScheduledRace& race, uint32_t domain, const RunOptions& opt,
-                           const std::atomic<bool>& stop) {
+proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::ScheduledRace& race, uint32_t domain,
+                           const RunOptions& opt, const std::atomic<bool>& stop) {
   const auto& spec = schedule.spec();
   const std::string dir = fs::absolute(race_dir(opt.out_dir, race)).lexically_normal().string();
   end_leftovers(dir);
@@ -373,13 +386,16 @@ RunSummary run_local(const proto::Schedule& schedule, const RunOptions& opt) {
   RunSummary summary;
   std::vector<const proto::ScheduledRace*> pending;
   for (const auto& race : schedule.races()) {
-    if (is_done(schedule, opt.out_dir, race)) ++summary.skipped;
-    else pending.push_back(&race);
+    if (is_done(schedule, opt.out_dir, race))
+      ++summary.skipped;
+    else
+      pending.push_back(&race);
   }
   const auto& spec = schedule.spec();
-  const int workers = std::max(1, std::min<int>(opt.workers > 0 ? opt.workers : static_cast<int>(spec.workers()), static_cast<int>(pending.size())));
-  tlog().info("tournament {}: {} races scheduled, {} already done, {} to run with {} worker(s)", spec.name(), schedule.races_size(),
-               summary.skipped, pending.size(), workers);
+  const int workers = std::max(1, std::min<int>(opt.workers > 0 ? opt.workers : static_cast<int>(spec.workers()),
+                                                static_cast<int>(pending.size())));
+  tlog().info("tournament {}: {} races scheduled, {} already done, {} to run with {} worker(s)", spec.name(),
+              schedule.races_size(), summary.skipped, pending.size(), workers);
   Progress progress;
   progress.total = static_cast<uint32_t>(schedule.races_size());
   progress.finished = summary.skipped;
@@ -393,7 +409,8 @@ RunSummary run_local(const proto::Schedule& schedule, const RunOptions& opt) {
     threads.emplace_back([&, w] {
       try {
         // Worker slot w prefers domain_base + w; the lock keeps it unique on this host.
-        DomainLease lease(spec.domain_base(), spec.domain_span(), spec.domain_base() + static_cast<uint32_t>(w), opt.lock_dir);
+        DomainLease lease(spec.domain_base(), spec.domain_span(), spec.domain_base() + static_cast<uint32_t>(w),
+                          opt.lock_dir);
         while (!stop) {
           const size_t i = next++;
           if (i >= pending.size()) break;
@@ -426,9 +443,12 @@ RunSummary run_task(const proto::Schedule& schedule, uint32_t task, const RunOpt
   SignalWatch signals(stop);
   const auto& spec = schedule.spec();
   const auto [begin, end] = task_range(task, spec.batch(), static_cast<uint32_t>(schedule.races_size()));
-  if (begin >= end) throw std::runtime_error("task " + std::to_string(task) + " has no races (the schedule has " + std::to_string(schedule.tasks()) + " tasks)");
+  if (begin >= end)
+    throw std::runtime_error("task " + std::to_string(task) + " has no races (the schedule has " +
+                             std::to_string(schedule.tasks()) + " tasks)");
   RunSummary summary;
-  DomainLease lease(spec.domain_base(), spec.domain_span(), spec.domain_base() + task % spec.domain_span(), opt.lock_dir);
+  DomainLease lease(spec.domain_base(), spec.domain_span(), spec.domain_base() + task % spec.domain_span(),
+                    opt.lock_dir);
   tlog().info("task {}: races {}..{} on DDS domain {}", task, begin, end - 1, lease.domain());
   for (uint32_t i = begin; i < end && !stop; ++i) {
     const auto& race = schedule.races(static_cast<int>(i));

@@ -15,23 +15,23 @@ namespace pitwall::tournament {
 
 struct RunOptions {
   std::string out_dir;
-  std::string bin_dir;          // pitwall-server / pitwall-agent; empty: beside this executable
-  int workers = 0;              // 0: the spec's
+  std::string bin_dir;            // pitwall-server / pitwall-agent; empty: beside this executable
+  int workers = 0;                // 0: the spec's
   std::string lock_dir = "/tmp";  // DDS domain locks
 };
 
 // Numbers of one run (this process), for the summary line.
 struct RunSummary {
-  uint32_t scheduled = 0;       // races of the whole tournament
-  uint32_t finished = 0;        // with a finished record now (this run or before)
-  uint32_t failed = 0;          // recorded as failed now
-  uint32_t missing = 0;         // no record
-  uint32_t skipped = 0;         // already finished before this run
-  uint32_t ran = 0;             // raced by this run
-  uint32_t retried = 0;         // needed a second attempt
+  uint32_t scheduled = 0;  // races of the whole tournament
+  uint32_t finished = 0;   // with a finished record now (this run or before)
+  uint32_t failed = 0;     // recorded as failed now
+  uint32_t missing = 0;    // no record
+  uint32_t skipped = 0;    // already finished before this run
+  uint32_t ran = 0;        // raced by this run
+  uint32_t retried = 0;    // needed a second attempt
   double wall_s = 0;
   bool interrupted = false;
-  std::string line() const;     // "N scheduled, N finished, N failed, ..."
+  std::string line() const;  // "N scheduled, N finished, N failed, ..."
 };
 
 // OUT/schedule.json (written when missing or different) and the schedule.
@@ -47,8 +47,8 @@ bool is_done(const proto::Schedule& schedule, const std::string& out_dir, const 
 std::vector<proto::RaceRecord> load_records(const proto::Schedule& schedule, const std::string& out_dir);
 
 // Runs one race (two attempts at most) on `domain` and writes its record.
-proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::ScheduledRace& race, uint32_t domain, const RunOptions& opt,
-                           const std::atomic<bool>& stop);
+proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::ScheduledRace& race, uint32_t domain,
+                           const RunOptions& opt, const std::atomic<bool>& stop);
 
 // The local backend: the races not done yet, `workers` at a time; then the
 // report. SIGINT / SIGTERM stop it cleanly (running races are abandoned, their
@@ -59,6 +59,7 @@ RunSummary run_task(const proto::Schedule& schedule, uint32_t task, const RunOpt
 // The report from the records under OUT (report.md/.csv/.json, charts).
 // `recompute`: first recompute every finished record's team metrics from its
 // race.race and race.replay (after a change of the metric) and rewrite it.
-proto::TournamentReport aggregate_dir(const proto::Schedule& schedule, const std::string& out_dir, bool recompute = false);
+proto::TournamentReport aggregate_dir(const proto::Schedule& schedule, const std::string& out_dir,
+                                      bool recompute = false);
 
 }  // namespace pitwall::tournament

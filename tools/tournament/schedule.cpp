@@ -30,9 +30,12 @@ uint64_t factorial(int n) {
 std::string slug(const std::string& name) {
   std::string s;
   for (char c : name) {
-    if (c >= 'A' && c <= 'Z') s += static_cast<char>(c - 'A' + 'a');
-    else if ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9')) s += c;
-    else if (!s.empty() && s.back() != '-') s += '-';
+    if (c >= 'A' && c <= 'Z')
+      s += static_cast<char>(c - 'A' + 'a');
+    else if ((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9'))
+      s += c;
+    else if (!s.empty() && s.back() != '-')
+      s += '-';
   }
   while (!s.empty() && s.back() == '-') s.pop_back();
   return s.empty() ? "x" : s;
@@ -61,17 +64,21 @@ proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::stri
     if (!fs::exists(p)) fail("tracks[" + std::to_string(i) + "].track: " + p.string() + " does not exist");
     t->set_track(fs::absolute(p).string());
     if (!t->has_name()) t->set_name(p.stem().string());
-    if (!track_names.insert(slug(t->name())).second) fail("tracks[" + std::to_string(i) + "].name: \"" + t->name() + "\" is used twice");
+    if (!track_names.insert(slug(t->name())).second)
+      fail("tracks[" + std::to_string(i) + "].name: \"" + t->name() + "\" is used twice");
     const bool oval = slug(t->name()).rfind("oval", 0) == 0;
     if (!t->has_laps()) t->set_laps(oval ? 4 : 3);
     if (!t->has_time_limit_s()) t->set_time_limit_s(oval ? 120.0 : 150.0);
-    if (t->laps() < 1 || !(t->time_limit_s() > 0)) fail("tracks[" + std::to_string(i) + "]: laps and time_limit_s must be positive");
+    if (t->laps() < 1 || !(t->time_limit_s() > 0))
+      fail("tracks[" + std::to_string(i) + "]: laps and time_limit_s must be positive");
   }
-  if (!spec.has_races_per_pairing()) spec.set_races_per_pairing(static_cast<uint32_t>(2 * factorial(static_cast<int>(2 * per_team))));
+  if (!spec.has_races_per_pairing())
+    spec.set_races_per_pairing(static_cast<uint32_t>(2 * factorial(static_cast<int>(2 * per_team))));
   if (spec.races_per_pairing() < 1) fail("races_per_pairing: must be at least 1");
   if (spec.workers() < 1) fail("workers: must be at least 1");
   if (spec.batch() < 1) fail("batch: must be at least 1");
-  if (spec.domain_span() < 1 || spec.domain_base() + spec.domain_span() > 233) fail("domain_base + domain_span must stay within DDS domains 0..232");
+  if (spec.domain_span() < 1 || spec.domain_base() + spec.domain_span() > 233)
+    fail("domain_base + domain_span must stay within DDS domains 0..232");
   if (!spec.has_name()) spec.set_name("tournament");
   return spec;
 }
@@ -133,8 +140,9 @@ proto::Schedule make_schedule(const proto::TournamentSpec& spec) {
           race->set_seed(race_seed(spec.base_seed(), index));
           char id[64];
           std::snprintf(id, sizeof id, "%05u-", index);
-          race->set_id(id + slug(track.name()) + "-" + slug(spec.teams(a).name()) + "-vs-" + slug(spec.teams(b).name()) + "-g" +
-                       std::to_string(perm) + "-r" + std::to_string(race->repetition()));
+          race->set_id(id + slug(track.name()) + "-" + slug(spec.teams(a).name()) + "-vs-" +
+                       slug(spec.teams(b).name()) + "-g" + std::to_string(perm) + "-r" +
+                       std::to_string(race->repetition()));
         }
   }
   schedule.set_tasks((index + spec.batch() - 1) / spec.batch());
@@ -171,7 +179,8 @@ proto::RaceConfig race_config(const proto::TournamentSpec& spec, const proto::Sc
       k->set_controller(teams[t]->controller());
       *k->mutable_params() = teams[t]->params();
       k->set_name(slug(teams[t]->name()) + "-" + std::to_string(j + 1));
-      if (static_cast<int>(id - 1) >= race.grid_slots_size()) throw ConfigError("race " + race.id() + ": grid_slots do not cover every kart");
+      if (static_cast<int>(id - 1) >= race.grid_slots_size())
+        throw ConfigError("race " + race.id() + ": grid_slots do not cover every kart");
       k->set_grid_slot(race.grid_slots(static_cast<int>(id - 1)));
     }
   validate(c);
@@ -208,8 +217,8 @@ DomainLease::DomainLease(uint32_t base, uint32_t span, uint32_t preferred, const
     }
     ::close(fd);
   }
-  throw std::runtime_error("no free DDS domain in " + std::to_string(base) + ".." + std::to_string(base + span - 1) + " (locks in " +
-                           lock_dir + ")");
+  throw std::runtime_error("no free DDS domain in " + std::to_string(base) + ".." + std::to_string(base + span - 1) +
+                           " (locks in " + lock_dir + ")");
 }
 
 DomainLease::~DomainLease() {

@@ -43,7 +43,8 @@ std::pair<uint32_t, uint32_t> task_range(uint32_t task, uint32_t batch, uint32_t
 // Tries `preferred` first, then the rest of [base, base + span).
 class DomainLease {
  public:
-  DomainLease(uint32_t base, uint32_t span, uint32_t preferred, const std::string& lock_dir = "/tmp");  // throws when all are taken
+  DomainLease(uint32_t base, uint32_t span, uint32_t preferred,
+              const std::string& lock_dir = "/tmp");  // throws when all are taken
   ~DomainLease();
   DomainLease(DomainLease&& other) noexcept;
   DomainLease& operator=(DomainLease&&) = delete;

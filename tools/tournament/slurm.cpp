@@ -69,21 +69,26 @@ std::string submit_array(const proto::Schedule& schedule, const std::vector<uint
   const std::string dir = out + "/slurm";
   fs::create_directories(dir);
   const std::string script = dir + "/task.sh";
-  write_atomically(script, "#!/bin/sh\n# One array task of tournament " + schedule.spec().name() + " (written by pitwall-tournament).\nexec " +
-                               shell_quote(opt.self) + " --out " + shell_quote(out) + " --run-task \"$SLURM_ARRAY_TASK_ID\"\n");
+  write_atomically(script, "#!/bin/sh\n# One array task of tournament " + schedule.spec().name() +
+                               " (written by pitwall-tournament).\nexec " + shell_quote(opt.self) + " --out " +
+                               shell_quote(out) + " --run-task \"$SLURM_ARRAY_TASK_ID\"\n");
   ::chmod(script.c_str(), 0755);
-  std::string cmd = "sbatch --parsable --job-name=" + shell_quote("pitwall-" + slug(schedule.spec().name())) + " --array=" +
-                    array_ranges(tasks) + " --cpus-per-task=" + std::to_string(schedule.spec().slurm_cpus_per_task()) + " --output=" +
-                    shell_quote(dir + "/task-%A_%a.log") + " --chdir=" + shell_quote(out);
+  std::string cmd = "sbatch --parsable --job-name=" + shell_quote("pitwall-" + slug(schedule.spec().name())) +
+                    " --array=" + array_ranges(tasks) +
+                    " --cpus-per-task=" + std::to_string(schedule.spec().slurm_cpus_per_task()) +
+                    " --output=" + shell_quote(dir + "/task-%A_%a.log") + " --chdir=" + shell_quote(out);
   for (const auto& a : schedule.spec().sbatch_args()) cmd += " " + shell_quote(a);
   cmd += " " + shell_quote(script);
   std::string output;
   const int rc = run_command(cmd, output);
-  if (rc != 0) throw std::runtime_error("sbatch failed (exit " + std::to_string(rc) + "): " + output + "\n  command: " + cmd);
+  if (rc != 0)
+    throw std::runtime_error("sbatch failed (exit " + std::to_string(rc) + "): " + output + "\n  command: " + cmd);
   // --parsable prints "jobid" or "jobid;cluster".
   std::string id = output.substr(0, output.find_first_of(";\n"));
-  if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos) throw std::runtime_error("sbatch: unexpected output: " + output);
-  tlog().info("submitted Slurm array job {} ({} tasks: {}), logs in {}/task-{}_*.log", id, tasks.size(), array_ranges(tasks), dir, id);
+  if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
+    throw std::runtime_error("sbatch: unexpected output: " + output);
+  tlog().info("submitted Slurm array job {} ({} tasks: {}), logs in {}/task-{}_*.log", id, tasks.size(),
+              array_ranges(tasks), dir, id);
   return id;
 }
 
@@ -107,8 +112,8 @@ bool wait_for_job(const std::string& job_id, const proto::Schedule& schedule, co
       for (size_t p = 0; (p = output.find("RUNNING", p)) != std::string::npos; p += 7) ++running;
       for (size_t p = 0; (p = output.find("PENDING", p)) != std::string::npos; p += 7) ++queued;
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-      tlog().info("job {}: {} running, {} pending task lines; records: {} finished, {} failed of {} ({:.0f} s)", job_id, running, queued,
-                   done, failed, schedule.races_size(), elapsed);
+      tlog().info("job {}: {} running, {} pending task lines; records: {} finished, {} failed of {} ({:.0f} s)", job_id,
+                  running, queued, done, failed, schedule.races_size(), elapsed);
       last_log = Clock::now();
     }
     if (opt.timeout_s > 0 && std::chrono::duration<double>(Clock::now() - start).count() > opt.timeout_s) return false;

@@ -16,10 +16,10 @@ std::vector<uint32_t> pending_tasks(const proto::Schedule& schedule, const std::
 std::string array_ranges(const std::vector<uint32_t>& tasks);
 
 struct SlurmOptions {
-  std::string out_dir;            // shared by every node
-  std::string self;               // this executable (absolute; must exist on the nodes)
+  std::string out_dir;  // shared by every node
+  std::string self;     // this executable (absolute; must exist on the nodes)
   double poll_s = 2.0;
-  double timeout_s = 0;           // 0: wait as long as it takes
+  double timeout_s = 0;  // 0: wait as long as it takes
 };
 
 // Writes OUT/slurm/task.sh, submits the array and returns the job id. Throws

@@ -37,7 +37,8 @@ std::string curves_svg(const std::vector<Run>& runs) {
       {"checkpoints per episode", [](const proto::TrainRecord& r) { return r.checkpoints(); }},
       {"collisions at fault per episode", [](const proto::TrainRecord& r) { return r.collisions(); }},
       {"wall contacts per episode", [](const proto::TrainRecord& r) { return r.track_limits(); }}};
-  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"};
+  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
+                                  "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"};
   constexpr size_t kColours = sizeof colours / sizeof colours[0];
   constexpr int kLegendPerRow = 5;
   const int W = 460, H = 260, cols = 2, rows = static_cast<int>(panels.size() + cols - 1) / cols;
@@ -60,32 +61,36 @@ std::string curves_svg(const std::vector<Run>& runs) {
       }
     if (lo > hi) lo = 0, hi = 1;
     if (hi - lo < 1e-9) hi = lo + 1;
-    o << "<text x=\"" << x0 << "\" y=\"" << y0 - 8 << "\" font-weight=\"bold\">" << svg::escape(panels[p].first) << "</text>\n";
-    o << "<rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << w << "\" height=\"" << h << "\" fill=\"none\" stroke=\"#999\"/>\n";
+    o << "<text x=\"" << x0 << "\" y=\"" << y0 - 8 << "\" font-weight=\"bold\">" << svg::escape(panels[p].first)
+      << "</text>\n";
+    o << "<rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << w << "\" height=\"" << h
+      << "\" fill=\"none\" stroke=\"#999\"/>\n";
     for (int k = 0; k <= 4; ++k) {
       const double v = lo + (hi - lo) * k / 4.0;
       const double y = y0 + h - h * k / 4.0;
-      o << "<text x=\"" << x0 - 4 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">" << svg::num(v, std::abs(hi - lo) < 10 ? 2 : 0)
-        << "</text>\n";
+      o << "<text x=\"" << x0 - 4 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">"
+        << svg::num(v, std::abs(hi - lo) < 10 ? 2 : 0) << "</text>\n";
       const double s = max_steps * k / 4.0;
-      o << "<text x=\"" << x0 + w * k / 4.0 << "\" y=\"" << y0 + h + 16 << "\" text-anchor=\"middle\">" << svg::num(s / 1e6, 2)
-        << "M</text>\n";
+      o << "<text x=\"" << x0 + w * k / 4.0 << "\" y=\"" << y0 + h + 16 << "\" text-anchor=\"middle\">"
+        << svg::num(s / 1e6, 2) << "M</text>\n";
     }
     for (size_t r = 0; r < runs.size(); ++r) {
       o << "<polyline fill=\"none\" stroke=\"" << colours[r % kColours] << "\" stroke-width=\"1.5\" points=\"";
       for (const auto& rec : runs[r].records) {
         const double v = panels[p].second(rec);
         if (!std::isfinite(v)) continue;
-        o << svg::num(x0 + w * static_cast<double>(rec.steps()) / max_steps) << ',' << svg::num(y0 + h - h * (v - lo) / (hi - lo)) << ' ';
+        o << svg::num(x0 + w * static_cast<double>(rec.steps()) / max_steps) << ','
+          << svg::num(y0 + h - h * (v - lo) / (hi - lo)) << ' ';
       }
       o << "\"/>\n";
     }
   }
   for (size_t r = 0; r < runs.size(); ++r)
-    o << "<text x=\"" << 60 + 170 * static_cast<int>(r % kLegendPerRow) << "\" y=\"" << legend_y + 18 * static_cast<int>(r / kLegendPerRow)
-      << "\" fill=\"" << colours[r % kColours] << "\">"
+    o << "<text x=\"" << 60 + 170 * static_cast<int>(r % kLegendPerRow) << "\" y=\""
+      << legend_y + 18 * static_cast<int>(r / kLegendPerRow) << "\" fill=\"" << colours[r % kColours] << "\">"
       << svg::escape(runs[r].name) << "</text>\n";
-  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << footer << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
+  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << footer
+    << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
   o << "</svg>\n";
   return o.str();
 }

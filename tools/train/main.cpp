@@ -69,17 +69,19 @@ int describe(const std::vector<std::string>& files) {
     proto::Policy p;
     if (!p.ParseFromString(pitwall::read_file(f))) throw std::runtime_error(f + ": not a policy file");
     std::string layers;
-    for (const auto& l : p.layers()) layers += (layers.empty() ? std::to_string(l.inputs()) : std::string()) + " -> " + std::to_string(l.outputs());
+    for (const auto& l : p.layers())
+      layers += (layers.empty() ? std::to_string(l.inputs()) : std::string()) + " -> " + std::to_string(l.outputs());
     const auto& v = p.provenance();
     // Steps of this run, then of each run it was initialised from.
     std::string steps = std::to_string(v.steps()), revisions = v.git_revision();
-    for (const proto::PolicyProvenance* from = v.has_initialised_from() ? &v.initialised_from() : nullptr; from != nullptr;
-         from = from->has_initialised_from() ? &from->initialised_from() : nullptr) {
+    for (const proto::PolicyProvenance* from = v.has_initialised_from() ? &v.initialised_from() : nullptr;
+         from != nullptr; from = from->has_initialised_from() ? &from->initialised_from() : nullptr) {
       steps += " + " + std::to_string(from->steps());
       revisions += " (from " + from->git_revision() + ")";
     }
-    std::printf("| %s (`%s`) | %s | %s | %llu | %s | %s |\n", p.name().c_str(), fs::path(f).filename().c_str(), layers.c_str(),
-                steps.c_str(), static_cast<unsigned long long>(v.seed()), revisions.c_str(), v.trainer().c_str());
+    std::printf("| %s (`%s`) | %s | %s | %llu | %s | %s |\n", p.name().c_str(), fs::path(f).filename().c_str(),
+                layers.c_str(), steps.c_str(), static_cast<unsigned long long>(v.seed()), revisions.c_str(),
+                v.trainer().c_str());
   }
   return 0;
 }
@@ -89,9 +91,12 @@ proto::PolicyProvenance policy_provenance_in(const std::string& run_dir) {
   std::vector<fs::path> found;
   for (const auto& entry : fs::directory_iterator(run_dir))
     if (entry.path().extension() == ".policy") found.push_back(entry.path());
-  if (found.size() != 1) throw ConfigError("--init-from: " + run_dir + " must hold exactly one .policy file, it has " + std::to_string(found.size()));
+  if (found.size() != 1)
+    throw ConfigError("--init-from: " + run_dir + " must hold exactly one .policy file, it has " +
+                      std::to_string(found.size()));
   proto::Policy p;
-  if (!p.ParseFromString(pitwall::read_file(found[0].string()))) throw ConfigError(found[0].string() + ": not a policy file");
+  if (!p.ParseFromString(pitwall::read_file(found[0].string())))
+    throw ConfigError(found[0].string() + ": not a policy file");
   return p.provenance();
 }
 
@@ -124,15 +129,18 @@ int bench_update(int count, int torch_threads) {
     const auto t0 = std::chrono::steady_clock::now();
     auto out = actor->forward(obs.view({B * G, D}));
     auto co = obs.slice(-1, 0, C);
-    auto loss = out.pow(2).mean() + critic->value(co, mask).pow(2).mean() + critic->baseline(co, acts, mask).pow(2).mean();
+    auto loss =
+        out.pow(2).mean() + critic->value(co, mask).pow(2).mean() + critic->baseline(co, acts, mask).pow(2).mean();
     opt.zero_grad();
     loss.backward();
     opt.step();
     if (i >= 5) ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   std::sort(ms.begin(), ms.end());
-  std::printf("update (actor 3x256 on %d inputs + attention critic, %d samples): p50 %.2f ms, p90 %.2f ms over %d, torch and BLAS threads %d\n", D,
-              B * G, ms[ms.size() / 2], ms[ms.size() * 9 / 10], count, torch_threads);
+  std::printf(
+      "update (actor 3x256 on %d inputs + attention critic, %d samples): p50 %.2f ms, p90 %.2f ms over %d, torch and "
+      "BLAS threads %d\n",
+      D, B * G, ms[ms.size() / 2], ms[ms.size() * 9 / 10], count, torch_threads);
   return 0;
 }
 
@@ -146,13 +154,16 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "training config (text proto::TrainConfig)");
   app.add_option("--out", out_dir, "output folder: checkpoint, log, policy, curves");
   app.add_flag("--resume", resume, "continue from OUT/checkpoint.pt");
-  app.add_option("--init-from", init_from,
-                 "start a new run from this earlier run's networks (RUN/checkpoint.pt; its policy file's provenance is kept)");
-  app.add_option("--iterations", iterations, "stop after this many iterations of this invocation (default: until max_steps)");
+  app.add_option(
+      "--init-from", init_from,
+      "start a new run from this earlier run's networks (RUN/checkpoint.pt; its policy file's provenance is kept)");
+  app.add_option("--iterations", iterations,
+                 "stop after this many iterations of this invocation (default: until max_steps)");
   app.add_option("--plot", plot_logs, "only plot these log.jsonl files")->expected(1, -1);
   app.add_option("--svg", svg_path, "with --plot: the SVG to write");
   std::vector<std::string> describe_files;
-  app.add_option("--describe", describe_files, "only print the provenance of these policy files (markdown)")->expected(1, -1);
+  app.add_option("--describe", describe_files, "only print the provenance of these policy files (markdown)")
+      ->expected(1, -1);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
   int bench = 0, bench_threads = 1;
   bool stock_malloc = false;
@@ -218,7 +229,8 @@ int main(int argc, char** argv) {
       if (!fs::exists(from_ckpt)) throw ConfigError("--init-from: " + from_ckpt + " does not exist");
       trainer.load_weights(from_ckpt);
       initialised_from = policy_provenance_in(init_from);
-      spdlog::info("initialised from {} ({} steps, git {})", from_ckpt, initialised_from->steps(), initialised_from->git_revision());
+      spdlog::info("initialised from {} ({} steps, git {})", from_ckpt, initialised_from->steps(),
+                   initialised_from->git_revision());
     } else if (resume && trainer.iteration() > 0 && fs::exists(policy_path)) {
       proto::Policy mine;
       if (mine.ParseFromString(pitwall::read_file(policy_path)) && mine.provenance().has_initialised_from())
@@ -226,8 +238,8 @@ int main(int argc, char** argv) {
     }
     // The code that trains is the code this process started with.
     const std::string revision = git_revision();
-    spdlog::info("training {}: {} envs, {} inputs, up to {} steps, git {}", config.name(), env.envs(), env.obs_size(), config.max_steps(),
-                 revision);
+    spdlog::info("training {}: {} envs, {} inputs, up to {} steps, git {}", config.name(), env.envs(), env.obs_size(),
+                 config.max_steps(), revision);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
 
@@ -254,15 +266,19 @@ int main(int argc, char** argv) {
       (void)google::protobuf::util::MessageToJsonString(rec, &line);
       std::ofstream(log_path, std::ios::app) << line << "\n";
       const double rate = rec.steps_per_s();
-      const double eta = rate > 0 ? static_cast<double>(config.max_steps() - std::min(config.max_steps(), rec.steps())) / rate : 0;
-      spdlog::info("it {} | steps {}/{} | return {:.1f} | length {:.0f} | finish {:.0f}% | cps {:.1f} | vloss {:.3f} | ent {:.2f} | {:.0f} steps/s (rollout {:.1f} s, update {:.1f} s) | ETA {:.0f} min",
-                   rec.iteration(), rec.steps(), config.max_steps(), rec.mean_return(), rec.mean_length(), 100 * rec.finish_rate(),
-                   rec.checkpoints(), rec.value_loss(), rec.entropy(), rate, rec.rollout_s(), rec.update_s(), eta / 60);
+      const double eta =
+          rate > 0 ? static_cast<double>(config.max_steps() - std::min(config.max_steps(), rec.steps())) / rate : 0;
+      spdlog::info(
+          "it {} | steps {}/{} | return {:.1f} | length {:.0f} | finish {:.0f}% | cps {:.1f} | vloss {:.3f} | ent "
+          "{:.2f} | {:.0f} steps/s (rollout {:.1f} s, update {:.1f} s) | ETA {:.0f} min",
+          rec.iteration(), rec.steps(), config.max_steps(), rec.mean_return(), rec.mean_length(),
+          100 * rec.finish_rate(), rec.checkpoints(), rec.value_loss(), rec.entropy(), rate, rec.rollout_s(),
+          rec.update_s(), eta / 60);
       if (rec.iteration() % std::max(1u, config.checkpoint_every()) == 0) checkpoint();
     }
     checkpoint();
-    spdlog::info("{} at iteration {}, {} steps, {:.0f} s of training: {}", trainer.finished() ? "finished" : "stopped", trainer.iteration(),
-                 trainer.steps(), trainer.wall_seconds(), policy_path);
+    spdlog::info("{} at iteration {}, {} steps, {:.0f} s of training: {}", trainer.finished() ? "finished" : "stopped",
+                 trainer.iteration(), trainer.steps(), trainer.wall_seconds(), policy_path);
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -53,18 +53,18 @@ struct RacingEnv::Race {
   proto::WorldState state;
   std::vector<policy::Observer> observers;
   std::vector<std::vector<Target>> plan;  // per kart, by lap-aware checkpoint counter
-  std::vector<int> arrivals;                      // karts that reached each counter value so far
+  std::vector<int> arrivals;              // karts that reached each counter value so far
   struct Kart {
-    bool done = false;       // finished, retired or the race ended
+    bool done = false;  // finished, retired or the race ended
     double last_progress = 0.0;
-    int section = 0;         // checkpoint section the kart is in (for reversing)
+    int section = 0;  // checkpoint section the kart is in (for reversing)
     double ret = 0.0;
     int length = 0;
     int checkpoints = 0;
     bool finished = false;
     bool counted = false;
-    int collisions = 0;      // charged to this kart
-    int track_limits = 0;    // wall contacts charged to this kart
+    int collisions = 0;    // charged to this kart
+    int track_limits = 0;  // wall contacts charged to this kart
   };
   std::vector<Kart> karts;
   // Scripted traffic (config.traffic): the opposing team's lane followers, else empty.
@@ -76,7 +76,8 @@ RacingEnv::RacingEnv(const proto::TrainConfig& config, const std::vector<Trainin
     : config_(config), tracks_(tracks), spec_(driver_spec(config)) {
   if (tracks_.empty()) throw ConfigError("tracks: at least one training track is required");
   if (config_.envs() == 0) throw ConfigError("envs: must be at least 1");
-  if (config_.decision_ticks() == 0 || config_.frames() == 0) throw ConfigError("frames and decision_ticks: must be at least 1");
+  if (config_.decision_ticks() == 0 || config_.frames() == 0)
+    throw ConfigError("frames and decision_ticks: must be at least 1");
   for (size_t j = 0; j < ray_edge_.size(); ++j) {
     const double angle = spec_.observation.ray_angles_deg[j];
     ray_forward_[j] = std::abs(angle) <= 30.0;
@@ -131,7 +132,8 @@ void RacingEnv::reset(uint64_t seed) {
         k->set_controller("lane-follower");
         const int lane = std::uniform_int_distribution<int>(0, r.track->track.num_lanes() - 1)(r.rng);
         (*k->mutable_params())["lane"] = std::to_string(lane);
-        (*k->mutable_params())["max_speed"] = std::to_string(std::uniform_real_distribution<double>(tr.min_speed(), tr.max_speed())(r.rng));
+        (*k->mutable_params())["max_speed"] =
+            std::to_string(std::uniform_real_distribution<double>(tr.min_speed(), tr.max_speed())(r.rng));
       }
     }
     r.sim = std::make_unique<sim::RaceSim>(r.track->track, r.config, wear);
@@ -189,7 +191,8 @@ void RacingEnv::observe_one(int e) {
       case proto::TrainConfig::TARGETS_PLAN: {
         const auto& plan = r.plan[static_cast<size_t>(i)];
         for (int k = 0; k < spec_.observation.targets; ++k)
-          targets.push_back(plan[std::min(plan.size() - 1, static_cast<size_t>(ks.passed() + 1 + static_cast<uint32_t>(k)))]);
+          targets.push_back(
+              plan[std::min(plan.size() - 1, static_cast<size_t>(ks.passed() + 1 + static_cast<uint32_t>(k)))]);
         break;
       }
       case proto::TrainConfig::TARGETS_RACING_LINE:
@@ -201,13 +204,16 @@ void RacingEnv::observe_one(int e) {
     }
     const Eigen::VectorXf& x = r.observers[static_cast<size_t>(i)].push(track, r.config, r.state, i, targets);
     const bool acting = !r.karts[static_cast<size_t>(i)].done && !over[static_cast<size_t>(e)];
-    float* dst = i < 2 ? &obs[static_cast<size_t>((e * 2 + i) * D)] : &opponent_obs[static_cast<size_t>((e * 2 + i - 2) * D)];
+    float* dst =
+        i < 2 ? &obs[static_cast<size_t>((e * 2 + i) * D)] : &opponent_obs[static_cast<size_t>((e * 2 + i - 2) * D)];
     std::copy(x.data(), x.data() + D, dst);
-    (i < 2 ? active[static_cast<size_t>(e * 2 + i)] : opponent_active[static_cast<size_t>(e * 2 + i - 2)]) = acting ? 1 : 0;
+    (i < 2 ? active[static_cast<size_t>(e * 2 + i)] : opponent_active[static_cast<size_t>(e * 2 + i - 2)]) =
+        acting ? 1 : 0;
   }
 }
 
-void RacingEnv::step(const std::vector<AgentAction>& learner_actions, const std::vector<AgentAction>& opponent_actions) {
+void RacingEnv::step(const std::vector<AgentAction>& learner_actions,
+                     const std::vector<AgentAction>& opponent_actions) {
   const int threads = std::max(1, std::min(static_cast<int>(config_.threads()), envs()));
   std::fill(reward.begin(), reward.end(), 0.0f);
   if (threads == 1) {
@@ -223,7 +229,8 @@ void RacingEnv::step(const std::vector<AgentAction>& learner_actions, const std:
     });
 }
 
-void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions, const std::vector<AgentAction>& opponent_actions) {
+void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
+                         const std::vector<AgentAction>& opponent_actions) {
   if (over[static_cast<size_t>(e)]) return;
   Race& r = *races_[static_cast<size_t>(e)];
   const Track& track = r.track->track;
@@ -237,8 +244,10 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
         cmd = sim::KartCommand{c.throttle, c.steer};
       }
     } else if (!r.karts[static_cast<size_t>(i)].done) {
-      const AgentAction& a = i < 2 ? learner_actions[static_cast<size_t>(e * 2 + i)] : opponent_actions[static_cast<size_t>(e * 2 + i - 2)];
-      policy::to_controls(policy::Action{a.steer, static_cast<policy::Pedal>(std::clamp(a.pedal, 0, 2))}, cmd.throttle, cmd.steer);
+      const AgentAction& a = i < 2 ? learner_actions[static_cast<size_t>(e * 2 + i)]
+                                   : opponent_actions[static_cast<size_t>(e * 2 + i - 2)];
+      policy::to_controls(policy::Action{a.steer, static_cast<policy::Pedal>(std::clamp(a.pedal, 0, 2))}, cmd.throttle,
+                          cmd.steer);
     }
     r.sim->set_control(i, cmd);
   }
@@ -298,7 +307,8 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
   observe_one(e);
   const int D = obs_size();
   const int frame = frame_size(spec_.observation, kKarts);
-  const int L = r.config.rules().has_lane_change_limit() ? static_cast<int>(r.config.rules().lane_change_limit()) : track.lane_change_limit();
+  const int L = r.config.rules().has_lane_change_limit() ? static_cast<int>(r.config.rules().lane_change_limit())
+                                                         : track.lane_change_limit();
   for (int i = 0; i < 2; ++i) {
     auto& k = r.karts[static_cast<size_t>(i)];
     if (k.done) continue;
@@ -334,14 +344,16 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
   for (int i = 2; i < kKarts; ++i) {
     auto& k = r.karts[static_cast<size_t>(i)];
     const auto& ks = r.state.karts(i);
-    if (!k.done && (ks.finished() || ks.dnf() || r.sim->time() - k.last_progress > config_.stuck_after_s())) k.done = true;
+    if (!k.done && (ks.finished() || ks.dnf() || r.sim->time() - k.last_progress > config_.stuck_after_s()))
+      k.done = true;
   }
   const bool learners_done = r.karts[0].done && r.karts[1].done;
   if (race_over || learners_done) over[static_cast<size_t>(e)] = 1;
   // Next step's acting flags.
   for (int i = 0; i < kKarts; ++i) {
     const bool acting = !r.karts[static_cast<size_t>(i)].done && !over[static_cast<size_t>(e)];
-    (i < 2 ? active[static_cast<size_t>(e * 2 + i)] : opponent_active[static_cast<size_t>(e * 2 + i - 2)]) = acting ? 1 : 0;
+    (i < 2 ? active[static_cast<size_t>(e * 2 + i)] : opponent_active[static_cast<size_t>(e * 2 + i - 2)]) =
+        acting ? 1 : 0;
   }
 }
 

@@ -65,7 +65,8 @@ class RacingEnv final : public VecEnv {
 
  private:
   struct Race;
-  void step_one(int e, const std::vector<AgentAction>& learner_actions, const std::vector<AgentAction>& opponent_actions);
+  void step_one(int e, const std::vector<AgentAction>& learner_actions,
+                const std::vector<AgentAction>& opponent_actions);
   void observe_one(int e);
 
   proto::TrainConfig config_;

@@ -26,10 +26,10 @@ struct EpisodeStats {
   double return_sum = 0.0;  // summed over learners' episodes
   double length_sum = 0.0;  // decisions
   double checkpoints = 0.0;
-  double collisions = 0.0;  // charged to the learner (at fault)
+  double collisions = 0.0;    // charged to the learner (at fault)
   double track_limits = 0.0;  // wall contacts charged to the learner
-  int finished = 0;         // learners that reached an absorbing state by finishing
-  int episodes = 0;         // learner episodes counted
+  int finished = 0;           // learners that reached an absorbing state by finishing
+  int episodes = 0;           // learner episodes counted
 };
 
 class VecEnv {
@@ -43,7 +43,8 @@ class VecEnv {
   // (the racing env: the newest frame of the stack; the actor sees all of it).
   virtual int critic_obs_size() const { return obs_size(); }
   virtual void reset(uint64_t seed) = 0;
-  virtual void step(const std::vector<AgentAction>& learner_actions, const std::vector<AgentAction>& opponent_actions) = 0;
+  virtual void step(const std::vector<AgentAction>& learner_actions,
+                    const std::vector<AgentAction>& opponent_actions) = 0;
   // Ended episodes' learner statistics since the last reset().
   virtual EpisodeStats stats() const = 0;
 

@@ -164,10 +164,14 @@ TEST_CASE("one player: the solver equals a standalone LQR Riccati recursion") {
   const Lqr lqr = standalone_lqr(A, B, c, Q, l, R, r);
   for (int t = 0; t < d.horizon; ++t) {
     CAPTURE(t);
-    CHECK((solver.P(t) - lqr.K[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() < 1e-9 * (1 + lqr.K[static_cast<size_t>(t)].norm()));
-    CHECK((solver.alpha(t) - lqr.k[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() < 1e-9 * (1 + lqr.k[static_cast<size_t>(t)].norm()));
-    CHECK((solver.Z(0, t) - lqr.V[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() < 1e-9 * (1 + lqr.V[static_cast<size_t>(t)].norm()));
-    CHECK((solver.zeta(0, t) - lqr.v[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() < 1e-9 * (1 + lqr.v[static_cast<size_t>(t)].norm()));
+    CHECK((solver.P(t) - lqr.K[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() <
+          1e-9 * (1 + lqr.K[static_cast<size_t>(t)].norm()));
+    CHECK((solver.alpha(t) - lqr.k[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() <
+          1e-9 * (1 + lqr.k[static_cast<size_t>(t)].norm()));
+    CHECK((solver.Z(0, t) - lqr.V[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() <
+          1e-9 * (1 + lqr.V[static_cast<size_t>(t)].norm()));
+    CHECK((solver.zeta(0, t) - lqr.v[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() <
+          1e-9 * (1 + lqr.v[static_cast<size_t>(t)].norm()));
   }
 
   // The value from x0 equals the cost of rolling the feedback law out.
@@ -231,7 +235,8 @@ TEST_CASE("N players: each player's feedback gains are a best response to the ot
         const VectorXd ai = solver.alpha(t, i);
         CHECK((Pi - br.K[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() < 1e-9);
         CHECK((ai - br.k[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() < 1e-9);
-        CHECK((solver.Z(i, t) - br.V[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() < 1e-9 * (1 + br.V[static_cast<size_t>(t)].norm()));
+        CHECK((solver.Z(i, t) - br.V[static_cast<size_t>(t)]).cwiseAbs().maxCoeff() <
+              1e-9 * (1 + br.V[static_cast<size_t>(t)].norm()));
       }
     }
   }
@@ -352,7 +357,8 @@ TEST_CASE("gains-only mode gives the same gains as the full recursion") {
       CHECK((full.alpha(t) - lean.alpha(t)).cwiseAbs().maxCoeff() < 1e-10 * (1 + full.alpha(t).norm()));
     }
     if (T >= 2)
-      for (int i = 0; i < 4; ++i) CHECK((full.zeta(i, 1) - lean.zeta(i, 1)).norm() < 1e-10 * (1 + full.zeta(i, 1).norm()));
+      for (int i = 0; i < 4; ++i)
+        CHECK((full.zeta(i, 1) - lean.zeta(i, 1)).norm() < 1e-10 * (1 + full.zeta(i, 1).norm()));
   }
 }
 
@@ -368,9 +374,15 @@ TEST_CASE("solve() does not allocate after construction") {
   // Sanity check of the counter itself: an Eigen matrix and a std::vector
   // are both seen.
   const long b2 = g_allocations.load();
-  { const MatrixXd m = MatrixXd::Zero(8, 8); CHECK(m.rows() == 8); }
+  {
+    const MatrixXd m = MatrixXd::Zero(8, 8);
+    CHECK(m.rows() == 8);
+  }
   CHECK(g_allocations.load() - b2 == 1);
-  { std::vector<int> v(10); CHECK(v.size() == 10); }
+  {
+    std::vector<int> v(10);
+    CHECK(v.size() == 10);
+  }
   CHECK(g_allocations.load() - b2 == 2);
   // A concave solve (regularisation path) does not allocate either.
   Game gc = g;

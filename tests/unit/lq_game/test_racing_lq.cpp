@@ -62,7 +62,8 @@ TEST_CASE("one kart below its target speed: the acceleration solves the 3-step l
   G *= 0.02;
   const Eigen::Vector3d e(-1.88, -1.76, -1.64);
   const double rho2 = o.weights.rho2, ra = o.weights.r_accel;
-  const Eigen::Vector3d da = (rho2 * G.transpose() * G + ra * Eigen::Matrix3d::Identity()).ldlt().solve(-rho2 * G.transpose() * e);
+  const Eigen::Vector3d da =
+      (rho2 * G.transpose() * G + ra * Eigen::Matrix3d::Identity()).ldlt().solve(-rho2 * G.transpose() * e);
   // Unclamped value a_ref + da_0 is above the limit 7 with these weights? Compare the clamp of it.
   CHECK(r.accel == doctest::Approx(std::min(6.0 + da(0), 7.0)).epsilon(1e-9));
   CHECK(da(0) > 0.0);  // behind the target speed: push harder than the reference
@@ -104,9 +105,9 @@ TEST_CASE("player order: the ego's answer does not depend on the order of the ka
   Options o;
   RacingGame game(o);
   const Kart a = kart(0, 0, 9, 0.1, 1, 6, 1, 12);
-  const Kart b = kart(2, 1.2, 11, -0.05, 1, 8, 0.5, 13);   // teammate
-  const Kart c = kart(-1.5, -1.5, 10, 0.2, 2, 5, -0.5, 11); // opponent
-  const Kart d = kart(3, -2, 8, 0.0, 2, 9, -2, 10);        // opponent
+  const Kart b = kart(2, 1.2, 11, -0.05, 1, 8, 0.5, 13);     // teammate
+  const Kart c = kart(-1.5, -1.5, 10, 0.2, 2, 5, -0.5, 11);  // opponent
+  const Kart d = kart(3, -2, 8, 0.0, 2, 9, -2, 10);          // opponent
   const Result r1 = game.solve({a, b, c, d}, 0);
   const Result r2 = game.solve({d, c, b, a}, 3);
   const Result r3 = game.solve({c, a, d, b}, 1);

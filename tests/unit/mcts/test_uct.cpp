@@ -55,7 +55,7 @@ struct TreeGame {
 struct Exact {
   std::vector<double> value;
   Action best = -1;
-  double margin = 1.0;  // value gap of the root player's best move over its second best
+  double margin = 1.0;      // value gap of the root player's best move over its second best
   double min_margin = 1.0;  // smallest such gap at any node of the tree
 };
 
@@ -303,7 +303,8 @@ TEST_CASE("tree reuse: advance keeps the played child's subtree and resume conti
   CHECK(more.root_player == 1);
 
   // Advancing along an action that was never expanded restarts the tree.
-  Search<TreeGame> fresh(Config{.seed = 1, .max_iterations = 1, .max_seconds = 0.0, .exploration = 1.0, .max_nodes = 16});
+  Search<TreeGame> fresh(
+      Config{.seed = 1, .max_iterations = 1, .max_seconds = 0.0, .exploration = 1.0, .max_nodes = 16});
   fresh.run(g);  // one iteration expands only the first legal action (0)
   Action acts[4];
   const int n = g.legal_actions(acts);

@@ -84,7 +84,8 @@ TEST_CASE("the critic's sets: V ignores inactive agents; a baseline ignores the 
   CHECK(critic->baseline(obs, own, both)[0][0].item<float>() == b0);
   CHECK(critic->baseline(obs, other, both)[0][0].item<float>() != b0);
   // Once agent 1 has left the group, its action no longer matters to agent 0.
-  CHECK(critic->baseline(obs, other, only0)[0][0].item<float>() == critic->baseline(obs, acts, only0)[0][0].item<float>());
+  CHECK(critic->baseline(obs, other, only0)[0][0].item<float>() ==
+        critic->baseline(obs, acts, only0)[0][0].item<float>());
 }
 
 TEST_CASE("advantages by hand: 2 agents, 3 steps, one finishing early, a critic that always says 2") {
@@ -101,7 +102,8 @@ TEST_CASE("advantages by hand: 2 agents, 3 steps, one finishing early, a critic 
   const std::vector<float> reward{1, 4, 2, 5, 3, 0};
   std::vector<float> mask(active.begin(), active.end());
   auto m = torch::from_blob(mask.data(), {3, 2}).clone();
-  const Estimates est = estimate(*critic, torch::randn({3, 2, 4}), torch::zeros({3, 2, kActionFeatures}), m, active, reward, 3, 1, 0.9, 0.5);
+  const Estimates est = estimate(*critic, torch::randn({3, 2, 4}), torch::zeros({3, 2, kActionFeatures}), m, active,
+                                 reward, 3, 1, 0.9, 0.5);
   for (double v : est.value) CHECK(v == doctest::Approx(2.0));
   // A: G2 = 3; G1 = 2 + 0.9 (0.5 * 2 + 0.5 * 3) = 4.25; G0 = 1 + 0.9 (0.5 * 2 + 0.5 * 4.25) = 3.8125
   // B: G1 = 5 + 0.9 * 2 = 6.8 (bootstrapped from A's group value); G0 = 4 + 0.9 (0.5 * 2 + 0.5 * 6.8) = 7.96
@@ -175,7 +177,8 @@ TEST_CASE("--init-from: a new run takes an earlier run's networks, not its count
   // It trains on from there: where a fresh run starts far below the optimum,
   // this one starts near it.
   const double from_scratch = fresh.iterate().mean_return(), initialised = second.iterate().mean_return();
-  MESSAGE("first iteration's return: fresh ", from_scratch, ", initialised ", initialised, " (optimum ", test::ToyEnv::kOptimum, ")");
+  MESSAGE("first iteration's return: fresh ", from_scratch, ", initialised ", initialised, " (optimum ",
+          test::ToyEnv::kOptimum, ")");
   CHECK(from_scratch < 0.75 * test::ToyEnv::kOptimum);
   CHECK(initialised > 0.85 * test::ToyEnv::kOptimum);
 }

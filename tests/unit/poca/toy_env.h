@@ -39,7 +39,8 @@ class ToyEnv final : public VecEnv {
       reward[static_cast<size_t>(k)] = 0.0f;
       if (!active[static_cast<size_t>(k)]) continue;
       const double steer = std::clamp(static_cast<double>(a[static_cast<size_t>(k)].steer), -1.0, 1.0);
-      const double r = 1.0 - std::abs(steer - x_[static_cast<size_t>(k)]) / 2.0 + (a[static_cast<size_t>(k)].pedal == 2 ? 0.5 : 0.0) + 0.2;
+      const double r = 1.0 - std::abs(steer - x_[static_cast<size_t>(k)]) / 2.0 +
+                       (a[static_cast<size_t>(k)].pedal == 2 ? 0.5 : 0.0) + 0.2;
       reward[static_cast<size_t>(k)] = static_cast<float>(r);
       ret_[static_cast<size_t>(k)] += r;
     }

@@ -9,8 +9,8 @@ using namespace pitwall;
 
 namespace {
 
-proto::DenseLayer* layer(proto::Policy& p, int in, int out, std::initializer_list<float> w, std::initializer_list<float> b,
-                         proto::DenseLayer::Activation act) {
+proto::DenseLayer* layer(proto::Policy& p, int in, int out, std::initializer_list<float> w,
+                         std::initializer_list<float> b, proto::DenseLayer::Activation act) {
   auto* l = p.add_layers();
   l->set_inputs(static_cast<uint32_t>(in));
   l->set_outputs(static_cast<uint32_t>(out));
@@ -61,7 +61,8 @@ TEST_CASE("shapes that do not fit are rejected, naming the layer") {
   p.set_name("bad");
   layer(p, 2, 2, {1, 0, 0, 1}, {0, 0}, proto::DenseLayer::RELU);
   layer(p, 3, 1, {1, 1, 1}, {0}, proto::DenseLayer::IDENTITY);
-  CHECK_THROWS_WITH_AS(Mlp::from_proto(p), doctest::Contains("layers[1]: 3 inputs after a layer of 2"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(Mlp::from_proto(p), doctest::Contains("layers[1]: 3 inputs after a layer of 2"),
+                       std::invalid_argument);
   proto::Policy q;
   layer(q, 2, 2, {1, 0, 0}, {0, 0}, proto::DenseLayer::RELU);
   CHECK_THROWS_AS(Mlp::from_proto(q), std::invalid_argument);

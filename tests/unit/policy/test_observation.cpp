@@ -101,11 +101,11 @@ TEST_CASE("own, other-kart and target values") {
   CHECK(o[6] == 1.0f);
   CHECK(o[7] == doctest::Approx(0.4));
   // The other kart: its own 8, then distance 5 m (3-4-5), x = 4 m ahead, y = -3 m (right).
-  CHECK(o[8] == doctest::Approx(1.0));          // 15 / 15
+  CHECK(o[8] == doctest::Approx(1.0));  // 15 / 15
   CHECK(o[16] == doctest::Approx(5.0 / 20.0));
   CHECK(o[17] == doctest::Approx(4.0 / 20.0));
   CHECK(o[18] == doctest::Approx(-3.0 / 20.0));
-  CHECK(o[19] == doctest::Approx(0.0));         // same heading
+  CHECK(o[19] == doctest::Approx(0.0));  // same heading
   // First target: checkpoint 2 at s = 20, offset 3.5: 10 m ahead, 2.25 m left of the ego.
   CHECK(o[20] == doctest::Approx(10.0 / 20.0));
   CHECK(o[21] == doctest::Approx(2.25 / 20.0));
@@ -118,17 +118,17 @@ TEST_CASE("kart_range: a kart farther away reads as absent, a nearer one as befo
   const Track t = oval();
   proto::WorldState w;
   kart(w, 1, 1, t, 10.0, 0.0);
-  kart(w, 2, 2, t, 14.0, -3.0);   // 5 m away
-  kart(w, 3, 1, t, 35.0, 0.0);    // 25 m ahead: the teammate, first slot
+  kart(w, 2, 2, t, 14.0, -3.0);  // 5 m away
+  kart(w, 3, 1, t, 35.0, 0.0);   // 25 m ahead: the teammate, first slot
   ObservationSpec spec;
   std::vector<float> all(static_cast<size_t>(frame_size(spec, 3))), near(all.size());
   observe(t, config(3), w, 0, {}, spec, all.data());
   spec.kart_range = 20.0;
   observe(t, config(3), w, 0, {}, spec, near.data());
-  CHECK(all[8 + 4] == 1.0f);                         // the teammate is racing...
-  CHECK(all[8 + 8] == doctest::Approx(25.0 / 20.0)); // ...25 m away
+  CHECK(all[8 + 4] == 1.0f);                                                 // the teammate is racing...
+  CHECK(all[8 + 8] == doctest::Approx(25.0 / 20.0));                         // ...25 m away
   for (int v = 8; v < 20; ++v) CHECK(near[static_cast<size_t>(v)] == 0.0f);  // out of range: absent
-  for (size_t v = 20; v < near.size(); ++v) CHECK(near[v] == all[v]);          // the opponent 5 m away, targets, rays
+  for (size_t v = 20; v < near.size(); ++v) CHECK(near[v] == all[v]);        // the opponent 5 m away, targets, rays
   CHECK(near[20 + 8] == doctest::Approx(5.0 / 20.0));
 }
 

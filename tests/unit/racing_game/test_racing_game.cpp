@@ -96,7 +96,8 @@ TEST_CASE("distance: straight sqrt(w^2 + upsilon^2), curve (r_k + r_k+1)/2 theta
 
 TEST_CASE("v* = min(sqrt((a_max - (a_max - a_min) e) r), v_max); v_max on straights") {
   const double amax = 19.62, amin = 4.905;
-  // r = 5: e = 0 -> sqrt(19.62 * 5) = 9.904544; e = 0.5 -> sqrt(12.2625 * 5) = 7.830230; e = 1 -> sqrt(4.905 * 5) = 4.952272.
+  // r = 5: e = 0 -> sqrt(19.62 * 5) = 9.904544; e = 0.5 -> sqrt(12.2625 * 5) = 7.830230; e = 1 -> sqrt(4.905 * 5)
+  // = 4.952272.
   CHECK(v_star(false, 5.0, 0.0, amax, amin, 15.0) == doctest::Approx(9.904544412));
   CHECK(v_star(false, 5.0, 0.5, amax, amin, 15.0) == doctest::Approx(7.830229882));
   CHECK(v_star(false, 5.0, 1.0, amax, amin, 15.0) == doctest::Approx(4.952272206));
@@ -193,7 +194,8 @@ TEST_CASE("the game applies the equations: time in centiseconds, wear x 10000") 
     // = 1.218031 s -> 122 cs. Wear: 2 * 14.922565 * 1e-5 * 11.5^2 / 19 = 2.0774e-3 -> 21.
     const Track complex = load("complex");
     const auto ccfg = config_for(complex);
-    RacingGame g = make_game(world(complex, {{.checkpoint = 10, .lane = 3, .speed = 11.7, .wear = 0.25}}), complex, ccfg, 0);
+    RacingGame g =
+        make_game(world(complex, {{.checkpoint = 10, .lane = 3, .speed = 11.7, .wear = 0.25}}), complex, ccfg, 0);
     CHECK(g.evaluate(0, action(g, 3, 12.5)).verdict == Verdict::AboveVStar);
     const Outcome o = g.evaluate(0, action(g, 3, 11.5));
     REQUIRE(o.legal());
@@ -204,7 +206,8 @@ TEST_CASE("the game applies the equations: time in centiseconds, wear x 10000") 
     CHECK(o.next.wear == 2500 + 21);
     // Wear 0.75: v* = sqrt(8.58375 * 9.5) = 9.030262: 9.5 ruled out, 8.5 legal
     // (v0 = 11.5 brakes: case 2).
-    RacingGame worn = make_game(world(complex, {{.checkpoint = 10, .lane = 3, .speed = 11.7, .wear = 0.75}}), complex, ccfg, 0);
+    RacingGame worn =
+        make_game(world(complex, {{.checkpoint = 10, .lane = 3, .speed = 11.7, .wear = 0.75}}), complex, ccfg, 0);
     CHECK(worn.evaluate(0, action(worn, 3, 9.5)).verdict == Verdict::AboveVStar);
     const Outcome w = worn.evaluate(0, action(worn, 3, 8.5));
     REQUIRE(w.legal());
@@ -247,19 +250,22 @@ TEST_CASE("lane-change rule: the (L+1)-th change on a straight is never legal; c
   const Track oval = load("oval");
   const auto cfg = config_for(oval);
   SUBCASE("with l = L on a straight, changing lane is ruled out at every speed, keeping it is not") {
-    RacingGame g = make_game(world(oval, {{.checkpoint = 1, .lane = 1, .lane_changes = 3, .speed = 10.2}}), oval, cfg, 0);
+    RacingGame g =
+        make_game(world(oval, {{.checkpoint = 1, .lane = 1, .lane_changes = 3, .speed = 10.2}}), oval, cfg, 0);
     for (int b = 0; b < g.model().bands; ++b) {
       for (int lane : {0, 2, 3}) CHECK(g.evaluate(0, lane * g.model().bands + b).verdict == Verdict::LaneChangeLimit);
     }
     CHECK(g.evaluate(0, action(g, 1, 10.5)).legal());
-    RacingGame two = make_game(world(oval, {{.checkpoint = 1, .lane = 1, .lane_changes = 2, .speed = 10.2}}), oval, cfg, 0);
+    RacingGame two =
+        make_game(world(oval, {{.checkpoint = 1, .lane = 1, .lane_changes = 2, .speed = 10.2}}), oval, cfg, 0);
     CHECK(two.evaluate(0, action(two, 2, 10.5)).legal());
     CHECK(two.evaluate(0, action(two, 2, 10.5)).next.lane_changes == 3);
   }
   SUBCASE("a reserve of 1 plans with at most L - 1 changes") {
     GameParams p;
     p.lane_change_reserve = 1;
-    RacingGame g = make_game(world(oval, {{.checkpoint = 1, .lane = 1, .lane_changes = 2, .speed = 10.2}}), oval, cfg, 0, p);
+    RacingGame g =
+        make_game(world(oval, {{.checkpoint = 1, .lane = 1, .lane_changes = 2, .speed = 10.2}}), oval, cfg, 0, p);
     CHECK(g.model().lane_limit == 2);
     CHECK(g.evaluate(0, action(g, 2, 10.5)).verdict == Verdict::LaneChangeLimit);
     CHECK(g.evaluate(0, action(g, 1, 10.5)).legal());
@@ -286,15 +292,18 @@ TEST_CASE("lane-change rule: the (L+1)-th change on a straight is never legal; c
   }
   SUBCASE("entering a curve resets the count, so the change is legal") {
     // Checkpoint 5 -> 6: straight to curve, l = 0 after the passage.
-    RacingGame g = make_game(world(oval, {{.checkpoint = 5, .lane = 1, .lane_changes = 3, .speed = 10.2}}), oval, cfg, 0);
+    RacingGame g =
+        make_game(world(oval, {{.checkpoint = 5, .lane = 1, .lane_changes = 3, .speed = 10.2}}), oval, cfg, 0);
     const Outcome o = g.evaluate(0, action(g, 2, 10.5));
     REQUIRE(o.legal());
     CHECK(o.next.lane_changes == 0);
     // On the curve (6 -> 7) changes count but are free; curve -> straight (7 -> 8) resets again.
-    RacingGame c = make_game(world(oval, {{.checkpoint = 6, .lane = 1, .lane_changes = 3, .speed = 10.2}}), oval, cfg, 0);
+    RacingGame c =
+        make_game(world(oval, {{.checkpoint = 6, .lane = 1, .lane_changes = 3, .speed = 10.2}}), oval, cfg, 0);
     CHECK(c.evaluate(0, action(c, 2, 10.5)).legal());
     CHECK(c.evaluate(0, action(c, 2, 10.5)).next.lane_changes == 4);
-    RacingGame e = make_game(world(oval, {{.checkpoint = 7, .lane = 1, .lane_changes = 4, .speed = 10.2}}), oval, cfg, 0);
+    RacingGame e =
+        make_game(world(oval, {{.checkpoint = 7, .lane = 1, .lane_changes = 4, .speed = 10.2}}), oval, cfg, 0);
     CHECK(e.evaluate(0, action(e, 2, 10.5)).legal());
     CHECK(e.evaluate(0, action(e, 2, 10.5)).next.lane_changes == 0);
   }
@@ -431,10 +440,11 @@ TEST_CASE("turn order: by checkpoint, then earliest time, then higher speed, the
 TEST_CASE("make_game: others within one checkpoint, horizon, finish line, initial states") {
   const Track oval = load("oval");
   const auto cfg = config_for(oval, 1);
-  auto w = world(oval, {{.checkpoint = 3, .lane = 2, .lane_changes = 1, .speed = 12.3, .wear = 0.3, .passage_time = 5.0},
-                        {.checkpoint = 4, .lane = 1, .speed = 4.0, .passage_time = 5.4, .team = 2},
-                        {.checkpoint = 6, .lane = 1, .speed = 12.0, .passage_time = 5.9, .team = 2},
-                        {.checkpoint = 2, .lane = 3, .speed = 13.0, .passage_time = 4.5, .team = 1}});
+  auto w =
+      world(oval, {{.checkpoint = 3, .lane = 2, .lane_changes = 1, .speed = 12.3, .wear = 0.3, .passage_time = 5.0},
+                   {.checkpoint = 4, .lane = 1, .speed = 4.0, .passage_time = 5.4, .team = 2},
+                   {.checkpoint = 6, .lane = 1, .speed = 12.0, .passage_time = 5.9, .team = 2},
+                   {.checkpoint = 2, .lane = 3, .speed = 13.0, .passage_time = 4.5, .team = 1}});
   RacingGame g = make_game(w, oval, cfg, 0);
   REQUIRE(g.num_players() == 3);  // kart 3 is 3 checkpoints ahead: not in the game
   CHECK(g.model().kart[0] == 0);

@@ -34,7 +34,8 @@ std::vector<AgentAction> all(const VecEnv& env, bool learners, AgentAction a) {
 
 // One episode in every env of `c` from seed `seed`, every learner and every
 // opponent acting alike: the summed learner reward; `stats` its statistics.
-double episode_reward(const proto::TrainConfig& c, uint64_t seed, AgentAction learner, AgentAction opponent, EpisodeStats& stats) {
+double episode_reward(const proto::TrainConfig& c, uint64_t seed, AgentAction learner, AgentAction opponent,
+                      EpisodeStats& stats) {
   RacingEnv env(c, tracks());
   env.reset(seed);
   double total = 0.0;

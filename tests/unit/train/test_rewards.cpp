@@ -67,7 +67,7 @@ TEST_CASE("kart proximity measured from the ego's body (kart_gap)") {
   CHECK(step_reward(w, in).kart == 0.0);
   w.set_kart_gap(1.0);
   CHECK(step_reward(w, in).kart == doctest::Approx(-2.0 * (2.0 + 2.0)));
-  in.rays[7] = -1.4f / 20.0f;   // 0.95 m to the side: close, not at fault
+  in.rays[7] = -1.4f / 20.0f;  // 0.95 m to the side: close, not at fault
   CHECK(step_reward(w, in).kart == doctest::Approx(-2.0 * (2.0 + 2.0) - 2.0));
 }
 

@@ -59,7 +59,8 @@ void Normalizer::load(torch::serialize::InputArchive& a, const std::string& key)
   a.read(key + ".mean", mean);
   a.read(key + ".m2", m2);
   a.read(key + ".count", count);
-  if (mean.numel() != static_cast<int64_t>(mean_.size())) throw std::runtime_error("checkpoint: normalizer size does not match");
+  if (mean.numel() != static_cast<int64_t>(mean_.size()))
+    throw std::runtime_error("checkpoint: normalizer size does not match");
   for (size_t j = 0; j < mean_.size(); ++j) {
     mean_[j] = mean[static_cast<int64_t>(j)].item<double>();
     m2_[j] = m2[static_cast<int64_t>(j)].item<double>();
@@ -124,16 +125,19 @@ torch::Tensor action_features(const torch::Tensor& steer, const torch::Tensor& p
 }
 
 CriticImpl::CriticImpl(int inputs, int hidden_size) : hidden(hidden_size) {
-  obs_encoder = register_module("obs_encoder", torch::nn::Sequential(torch::nn::Linear(inputs, hidden), torch::nn::ReLU()));
-  obs_action_encoder = register_module(
-      "obs_action_encoder", torch::nn::Sequential(torch::nn::Linear(inputs + kActionFeatures, hidden), torch::nn::ReLU()));
+  obs_encoder =
+      register_module("obs_encoder", torch::nn::Sequential(torch::nn::Linear(inputs, hidden), torch::nn::ReLU()));
+  obs_action_encoder =
+      register_module("obs_action_encoder",
+                      torch::nn::Sequential(torch::nn::Linear(inputs + kActionFeatures, hidden), torch::nn::ReLU()));
   query = register_module("query", torch::nn::Linear(hidden, hidden));
   key = register_module("key", torch::nn::Linear(hidden, hidden));
   val = register_module("val", torch::nn::Linear(hidden, hidden));
   mix = register_module("mix", torch::nn::Linear(hidden, hidden));
   norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({hidden})));
   head = register_module("head", torch::nn::Sequential(torch::nn::Linear(hidden, hidden), torch::nn::ReLU(),
-                                                       torch::nn::Linear(hidden, hidden), torch::nn::ReLU(), torch::nn::Linear(hidden, 1)));
+                                                       torch::nn::Linear(hidden, hidden), torch::nn::ReLU(),
+                                                       torch::nn::Linear(hidden, 1)));
 }
 
 torch::Tensor CriticImpl::attend(const torch::Tensor& x, const torch::Tensor& mask) {
@@ -147,7 +151,9 @@ torch::Tensor CriticImpl::attend(const torch::Tensor& x, const torch::Tensor& ma
   return head->forward(pooled).squeeze(-1);
 }
 
-torch::Tensor CriticImpl::value(const torch::Tensor& obs, const torch::Tensor& mask) { return attend(obs_encoder->forward(obs), mask); }
+torch::Tensor CriticImpl::value(const torch::Tensor& obs, const torch::Tensor& mask) {
+  return attend(obs_encoder->forward(obs), mask);
+}
 
 torch::Tensor CriticImpl::baseline(const torch::Tensor& obs, const torch::Tensor& actions, const torch::Tensor& mask) {
   const int64_t G = obs.size(1);

@@ -5,9 +5,10 @@
 
 namespace pitwall::train::poca {
 
-std::vector<double> lambda_returns(const std::vector<double>& reward, const std::vector<double>& next_value, double gamma,
-                                   double lambda) {
-  if (reward.size() != next_value.size()) throw std::invalid_argument("lambda_returns: rewards and next values differ in length");
+std::vector<double> lambda_returns(const std::vector<double>& reward, const std::vector<double>& next_value,
+                                   double gamma, double lambda) {
+  if (reward.size() != next_value.size())
+    throw std::invalid_argument("lambda_returns: rewards and next values differ in length");
   std::vector<double> g(reward.size());
   for (size_t k = reward.size(); k-- > 0;) {
     const bool last = k + 1 == reward.size();
@@ -16,10 +17,12 @@ std::vector<double> lambda_returns(const std::vector<double>& reward, const std:
   return g;
 }
 
-std::vector<AgentReturns> group_returns(int steps, int agents, const std::vector<uint8_t>& active, const std::vector<double>& reward,
-                                        const std::vector<double>& group_value, double gamma, double lambda) {
+std::vector<AgentReturns> group_returns(int steps, int agents, const std::vector<uint8_t>& active,
+                                        const std::vector<double>& reward, const std::vector<double>& group_value,
+                                        double gamma, double lambda) {
   const auto at = [agents](int t, int i) { return static_cast<size_t>(t * agents + i); };
-  if (active.size() != at(steps, 0) || reward.size() != at(steps, 0) || group_value.size() != static_cast<size_t>(steps))
+  if (active.size() != at(steps, 0) || reward.size() != at(steps, 0) ||
+      group_value.size() != static_cast<size_t>(steps))
     throw std::invalid_argument("group_returns: sizes do not match steps x agents");
   std::vector<bool> anyone(static_cast<size_t>(steps + 1), false);
   for (int t = 0; t < steps; ++t)

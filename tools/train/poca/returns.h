@@ -24,18 +24,19 @@
 namespace pitwall::train::poca {
 
 // Lambda-returns of one reward sequence; next_value[t] = V(s_{t+1}) (0 if terminal).
-std::vector<double> lambda_returns(const std::vector<double>& reward, const std::vector<double>& next_value, double gamma,
-                                   double lambda);
+std::vector<double> lambda_returns(const std::vector<double>& reward, const std::vector<double>& next_value,
+                                   double gamma, double lambda);
 
 struct AgentReturns {
   int agent = 0;
-  std::vector<int> steps;        // the agent's active steps, in order
-  std::vector<double> returns;   // G_t at those steps
+  std::vector<int> steps;       // the agent's active steps, in order
+  std::vector<double> returns;  // G_t at those steps
 };
 
 // For every agent of a group: active[t * agents + i], reward[t * agents + i]
 // (read at active steps only), group_value[t] (read where someone is active).
-std::vector<AgentReturns> group_returns(int steps, int agents, const std::vector<uint8_t>& active, const std::vector<double>& reward,
-                                        const std::vector<double>& group_value, double gamma, double lambda);
+std::vector<AgentReturns> group_returns(int steps, int agents, const std::vector<uint8_t>& active,
+                                        const std::vector<double>& reward, const std::vector<double>& group_value,
+                                        double gamma, double lambda);
 
 }  // namespace pitwall::train::poca

@@ -18,7 +18,9 @@ namespace {
 
 const double kHalfLog2Pi = 0.5 * std::log(2.0 * std::numbers::pi);
 
-torch::Tensor blob(std::vector<float>& v, at::IntArrayRef shape) { return torch::from_blob(v.data(), shape, torch::kFloat32); }
+torch::Tensor blob(std::vector<float>& v, at::IntArrayRef shape) {
+  return torch::from_blob(v.data(), shape, torch::kFloat32);
+}
 
 std::vector<float> flatten(const std::vector<torch::Tensor>& ts) {
   std::vector<float> out;
@@ -33,11 +35,13 @@ std::vector<float> flatten(const std::vector<torch::Tensor>& ts) {
 
 void set_compute_threads(int threads) {
   torch::set_num_threads(threads);
-  if (auto* set_blas_threads = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set_blas_threads(threads);
+  if (auto* set_blas_threads = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads")))
+    set_blas_threads(threads);
 }
 
-Estimates estimate(CriticImpl& critic, const torch::Tensor& critic_obs, const torch::Tensor& actions, const torch::Tensor& mask,
-                   const std::vector<uint8_t>& active, const std::vector<float>& reward, int T, int E, double gamma, double lambda) {
+Estimates estimate(CriticImpl& critic, const torch::Tensor& critic_obs, const torch::Tensor& actions,
+                   const torch::Tensor& mask, const std::vector<uint8_t>& active, const std::vector<float>& reward,
+                   int T, int E, double gamma, double lambda) {
   const int64_t N = critic_obs.size(0);
   const int G = static_cast<int>(critic_obs.size(1));
   if (N != static_cast<int64_t>(T) * E || active.size() != static_cast<size_t>(N * G) || reward.size() != active.size())
@@ -82,7 +86,8 @@ Estimates estimate(CriticImpl& critic, const torch::Tensor& critic_obs, const to
 
 Trainer::Trainer(VecEnv& env, const TrainerOptions& options)
     : env_(env), options_(options), obs_size_(env.obs_size()), critic_size_(env.critic_obs_size()) {
-  if (critic_size_ < 1 || critic_size_ > obs_size_) throw std::invalid_argument("critic_obs_size must be in [1, obs_size]");
+  if (critic_size_ < 1 || critic_size_ > obs_size_)
+    throw std::invalid_argument("critic_obs_size must be in [1, obs_size]");
   // One thread for libtorch and for the BLAS under it: the update is then
   // the same on every machine (BLAS results depend on its thread count), and
   // on 2 cores two torch threads made it 4x slower (docs/performance.md). Run
@@ -90,7 +95,8 @@ Trainer::Trainer(VecEnv& env, const TrainerOptions& options)
   set_compute_threads(1);
   torch::manual_seed(options_.seed);
   const auto& p = options_.poca;
-  actor_ = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(), p.init_last_logit_bias());
+  actor_ = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(),
+                 p.init_last_logit_bias());
   critic_ = Critic(critic_size_, static_cast<int>(p.critic_hidden()));
   normalizer_ = std::make_unique<Normalizer>(obs_size_, p.normalizer_clip());
   std::vector<torch::Tensor> params = actor_->parameters();
@@ -161,7 +167,8 @@ proto::TrainRecord Trainer::iterate() {
     obs.insert(obs.end(), env_.obs.begin(), env_.obs.end());
     active.insert(active.end(), env_.active.begin(), env_.active.end());
     act(actor_, *normalizer_, env_.obs.data(), E * G, s);
-    for (int k = 0; k < E * G; ++k) la[static_cast<size_t>(k)] = AgentAction{s.steer[static_cast<size_t>(k)], s.pedal[static_cast<size_t>(k)]};
+    for (int k = 0; k < E * G; ++k)
+      la[static_cast<size_t>(k)] = AgentAction{s.steer[static_cast<size_t>(k)], s.pedal[static_cast<size_t>(k)]};
     steer.insert(steer.end(), s.steer.begin(), s.steer.end());
     pedal.insert(pedal.end(), s.pedal.begin(), s.pedal.end());
     logp.insert(logp.end(), s.logp.begin(), s.logp.end());
@@ -173,11 +180,13 @@ proto::TrainRecord Trainer::iterate() {
         if (envs.empty()) continue;
         rows.resize(envs.size() * static_cast<size_t>(O * D));
         for (size_t k = 0; k < envs.size(); ++k)
-          std::copy_n(&env_.opponent_obs[static_cast<size_t>(envs[k] * O * D)], O * D, &rows[k * static_cast<size_t>(O * D)]);
+          std::copy_n(&env_.opponent_obs[static_cast<size_t>(envs[k] * O * D)], O * D,
+                      &rows[k * static_cast<size_t>(O * D)]);
         if (who < 0)
           act(actor_, *normalizer_, rows.data(), static_cast<int>(envs.size()) * O, so);
         else
-          act(pool_[static_cast<size_t>(who)].actor, *pool_[static_cast<size_t>(who)].normalizer, rows.data(), static_cast<int>(envs.size()) * O, so);
+          act(pool_[static_cast<size_t>(who)].actor, *pool_[static_cast<size_t>(who)].normalizer, rows.data(),
+              static_cast<int>(envs.size()) * O, so);
         for (size_t k = 0; k < envs.size(); ++k)
           for (int j = 0; j < O; ++j) {
             const size_t src = k * static_cast<size_t>(O) + static_cast<size_t>(j);
@@ -214,7 +223,8 @@ proto::TrainRecord Trainer::iterate() {
       }
 
   // PPO epochs over the group-steps.
-  const double lr = std::max(1e-10, p.learning_rate() * (1.0 - static_cast<double>(steps_) / static_cast<double>(options_.max_steps)));
+  const double lr = std::max(
+      1e-10, p.learning_rate() * (1.0 - static_cast<double>(steps_) / static_cast<double>(options_.max_steps)));
   for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
   const int64_t mb = std::max<int64_t>(1, static_cast<int64_t>(p.batch_size()) / G);
   double sum_pl = 0, sum_vl = 0, sum_bl = 0, sum_ent = 0;
@@ -223,7 +233,9 @@ proto::TrainRecord Trainer::iterate() {
     std::shuffle(samples.begin(), samples.end(), rng_);
     for (size_t b = 0; b < samples.size(); b += static_cast<size_t>(mb)) {
       const size_t e = std::min(samples.size(), b + static_cast<size_t>(mb));
-      auto idx = torch::tensor(std::vector<int64_t>(samples.begin() + static_cast<long>(b), samples.begin() + static_cast<long>(e)), torch::kInt64);
+      auto idx = torch::tensor(
+          std::vector<int64_t>(samples.begin() + static_cast<long>(b), samples.begin() + static_cast<long>(e)),
+          torch::kInt64);
       const int64_t B = idx.size(0);
       auto o = obs_t.index_select(0, idx);
       auto co = cobs_t.index_select(0, idx);
@@ -235,7 +247,8 @@ proto::TrainRecord Trainer::iterate() {
       auto log_std = actor_->log_std;
       auto z = (steer_t.index_select(0, idx) - mu) * torch::exp(-log_std);
       auto logsm = torch::log_softmax(logits, -1);
-      auto lp = -0.5 * z * z - log_std - kHalfLog2Pi + logsm.gather(-1, pedal_t.index_select(0, idx).unsqueeze(-1)).squeeze(-1);
+      auto lp = -0.5 * z * z - log_std - kHalfLog2Pi +
+                logsm.gather(-1, pedal_t.index_select(0, idx).unsqueeze(-1)).squeeze(-1);
       auto ratio = torch::exp(lp - logp_t.index_select(0, idx));
       auto a = adv_t.index_select(0, idx);
       auto a_mean = (a * m).sum() / msum;
@@ -269,8 +282,9 @@ proto::TrainRecord Trainer::iterate() {
   rows.clear();
   for (int n = 0; n < N; ++n)
     for (int i = 0; i < G; ++i)
-      if (active[static_cast<size_t>(n * G + i)]) rows.insert(rows.end(), obs.begin() + static_cast<long>((n * G + i) * D),
-                                                             obs.begin() + static_cast<long>((n * G + i + 1) * D));
+      if (active[static_cast<size_t>(n * G + i)])
+        rows.insert(rows.end(), obs.begin() + static_cast<long>((n * G + i) * D),
+                    obs.begin() + static_cast<long>((n * G + i + 1) * D));
   normalizer_->update(rows.data(), static_cast<int>(rows.size() / static_cast<size_t>(D)));
 
   steps_ += new_steps;
@@ -303,7 +317,8 @@ proto::TrainRecord Trainer::iterate() {
 void Trainer::snapshot() {
   Snapshot snap;
   const auto& p = options_.poca;
-  snap.actor = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(), p.init_last_logit_bias());
+  snap.actor = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(),
+                     p.init_last_logit_bias());
   {
     torch::NoGradGuard guard;
     auto src = actor_->parameters();
@@ -366,7 +381,8 @@ void Trainer::load(const std::string& path) {
   const auto& p = options_.poca;
   for (int64_t k = 0; k < pool[0].item<int64_t>(); ++k) {
     Snapshot snap;
-    snap.actor = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(), p.init_last_logit_bias());
+    snap.actor = Actor(obs_size_, static_cast<int>(p.hidden()), static_cast<int>(p.layers()), p.init_log_std(),
+                       p.init_last_logit_bias());
     torch::serialize::InputArchive s;
     a.read("pool" + std::to_string(k), s);
     snap.actor->load(s);

@@ -45,13 +45,14 @@ struct TrainerOptions {
 // critic_obs [N, G, C] (normalised), actions [N, G, kActionFeatures], mask
 // [N, G]; active and reward per agent slot.
 struct Estimates {
-  std::vector<double> value;       // V per group-step (over its active agents)
-  std::vector<double> baseline;    // b per agent slot
-  std::vector<float> returns;      // G^lambda per active agent slot (0 elsewhere)
-  std::vector<float> advantages;   // G^lambda - b
+  std::vector<double> value;      // V per group-step (over its active agents)
+  std::vector<double> baseline;   // b per agent slot
+  std::vector<float> returns;     // G^lambda per active agent slot (0 elsewhere)
+  std::vector<float> advantages;  // G^lambda - b
 };
-Estimates estimate(CriticImpl& critic, const torch::Tensor& critic_obs, const torch::Tensor& actions, const torch::Tensor& mask,
-                   const std::vector<uint8_t>& active, const std::vector<float>& reward, int T, int E, double gamma, double lambda);
+Estimates estimate(CriticImpl& critic, const torch::Tensor& critic_obs, const torch::Tensor& actions,
+                   const torch::Tensor& mask, const std::vector<uint8_t>& active, const std::vector<float>& reward,
+                   int T, int E, double gamma, double lambda);
 
 class Trainer {
  public:
