@@ -98,7 +98,7 @@ class Agent {
       running_ = true;
       last_tick_ = static_cast<int64_t>(state_.tick());
       if (state_.karts(index_).finished() || state_.karts(index_).dnf()) return;
-      const Command cmd = loop_.on_state(state_);
+      const Controls cmd = loop_.on_state(state_);
       control_.set_tick(state_.tick());
       control_.set_throttle(cmd.throttle);
       control_.set_steer(cmd.steer);

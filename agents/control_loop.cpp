@@ -66,7 +66,7 @@ void ControlLoop::planner_main() {
   }
 }
 
-Command ControlLoop::on_state(const proto::WorldState& state) {
+Controls ControlLoop::on_state(const proto::WorldState& state) {
   if (controller_.planner) {
     const uint64_t tick = state.tick();
     if (lockstep_) {
@@ -88,10 +88,10 @@ Command ControlLoop::on_state(const proto::WorldState& state) {
       if (auto p = plans_.latest()) in_force_ = std::move(p);
     }
   }
-  Command cmd = controller_.tracker->control(state, in_force_.get());
+  Controls cmd = controller_.tracker->control(state, in_force_.get());
   if (!std::isfinite(cmd.throttle) || !std::isfinite(cmd.steer)) {
     spdlog::error("tracker produced a non-finite command at tick {}; braking", state.tick());
-    cmd = Command{-1.0, 0.0};
+    cmd = Controls{-1.0, 0.0};
   }
   cmd.throttle = std::clamp(cmd.throttle, -1.0, 1.0);
   cmd.steer = std::clamp(cmd.steer, -1.0, 1.0);

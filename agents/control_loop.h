@@ -44,7 +44,7 @@ class ControlLoop {
   ControlLoop& operator=(const ControlLoop&) = delete;
 
   // Called for every state message of the race, in tick order.
-  Command on_state(const proto::WorldState& state);
+  Controls on_state(const proto::WorldState& state);
   bool hierarchical() const { return static_cast<bool>(controller_.planner); }
   uint64_t plans_made() const { return plans_made_.load(); }
   const proto::Plan* plan_in_force() const { return in_force_.get(); }

@@ -11,17 +11,13 @@
 #include <vector>
 
 #include "common/config.h"
+#include "common/controls.h"
 #include "common/track.h"
 #include "proto/config.pb.h"
 #include "proto/plan.pb.h"
 #include "proto/world.pb.h"
 
 namespace pitwall {
-
-struct Command {
-  double throttle = 0.0;  // [-1, 1]
-  double steer = 0.0;     // [-1, 1]
-};
 
 // Everything a controller may know when it is built.
 struct ControllerContext {
@@ -44,7 +40,7 @@ class Tracker {
  public:
   virtual ~Tracker() = default;
   // Called on every state message; `plan` is the plan in force (may be null).
-  virtual Command control(const proto::WorldState& state, const proto::Plan* plan) = 0;
+  virtual Controls control(const proto::WorldState& state, const proto::Plan* plan) = 0;
 };
 
 struct Controller {

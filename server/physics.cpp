@@ -197,7 +197,7 @@ double lateral_limit(const proto::Physics& p, double wear) {
 struct PhysicsWorld::Impl : public b2ContactListener {
   struct Kart {
     b2Body* body = nullptr;
-    KartCommand cmd;
+    Controls cmd;
     double yaw_integral = 0.0;
     double wear = 0.0;
     double lat_limit = 0.0;
@@ -415,7 +415,7 @@ int PhysicsWorld::add_kart(const Eigen::Vector2d& position, double heading, doub
 
 int PhysicsWorld::num_karts() const { return static_cast<int>(impl_->karts.size()); }
 
-void PhysicsWorld::set_command(int kart, const KartCommand& cmd) {
+void PhysicsWorld::set_command(int kart, const Controls& cmd) {
   Impl::Kart& k = impl_->kart(kart);
   k.cmd.throttle = clamp_unit(cmd.throttle);
   k.cmd.steer = clamp_unit(cmd.steer);

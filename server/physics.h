@@ -8,14 +8,11 @@
 #include <utility>
 #include <vector>
 
+#include "common/controls.h"
 #include "proto/config.pb.h"
 
 namespace pitwall::sim {
 
-struct KartCommand {
-  double throttle = 0.0;  // [-1, 1]
-  double steer = 0.0;     // [-1, 1], positive left
-};
 
 // Kinematic state of one kart after a step.
 struct KartDynamics {
@@ -47,7 +44,7 @@ class PhysicsWorld {
   int add_kart(const Eigen::Vector2d& position, double heading, double initial_wear);
   int num_karts() const;
 
-  void set_command(int kart, const KartCommand& cmd);  // held until changed
+  void set_command(int kart, const Controls& cmd);  // held until changed
   // An inactive kart (finished, retired) leaves the world: it neither moves
   // nor collides. Its last state stays readable.
   void set_active(int kart, bool active);

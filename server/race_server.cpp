@@ -272,7 +272,7 @@ class Server {
   }
 
   void apply(size_t k, const proto::Control& c) {
-    sim_.set_control(static_cast<int>(k), sim::KartCommand{c.throttle(), c.steer()});
+    sim_.set_control(static_cast<int>(k), Controls{c.throttle(), c.steer()});
     if (replay_) {
       proto::ReplayRecord rec;
       *rec.mutable_control() = c;

@@ -45,13 +45,13 @@ RaceSim::RaceSim(const Track& track, const proto::RaceConfig& config, const std:
     world_->add_kart(track.point(grid[i].s, grid[i].offset), grid[i].heading,
                      initial_wear.empty() ? config_.physics().initial_wear() : initial_wear[i]);
   referee_ = std::make_unique<Referee>(track_, config_, grid);
-  controls_.assign(static_cast<size_t>(num_karts()), KartCommand{});
+  controls_.assign(static_cast<size_t>(num_karts()), Controls{});
   active_.assign(static_cast<size_t>(num_karts()), true);
   obs_.karts.resize(static_cast<size_t>(num_karts()));
   events_.reserve(64);
 }
 
-void RaceSim::set_control(int i, const KartCommand& cmd) {
+void RaceSim::set_control(int i, const Controls& cmd) {
   controls_.at(static_cast<size_t>(i)) = cmd;
   if (active_[static_cast<size_t>(i)]) world_->set_command(i, cmd);
 }

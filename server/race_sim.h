@@ -32,8 +32,8 @@ class RaceSim {
   const Track& track() const { return track_; }
 
   // Control of kart index i, held until changed; finished karts ignore it.
-  void set_control(int i, const KartCommand& cmd);
-  const KartCommand& control(int i) const { return controls_.at(static_cast<size_t>(i)); }
+  void set_control(int i, const Controls& cmd);
+  const Controls& control(int i) const { return controls_.at(static_cast<size_t>(i)); }
 
   // One physics tick: physics, referee, finished karts leave the track, time
   // limit. Returns the events it raised (valid until the next step).
@@ -59,7 +59,7 @@ class RaceSim {
   double dt_;
   std::unique_ptr<PhysicsWorld> world_;
   std::unique_ptr<Referee> referee_;
-  std::vector<KartCommand> controls_;
+  std::vector<Controls> controls_;
   std::vector<bool> active_;
   StepObservation obs_;
   std::vector<proto::Event> events_;

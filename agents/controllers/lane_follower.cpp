@@ -38,7 +38,7 @@ class LaneFollower : public Tracker {
       throw ConfigError("lane-follower: lane " + std::to_string(lane_) + " does not exist");
   }
 
-  Command control(const proto::WorldState& state, const proto::Plan*) override {
+  Controls control(const proto::WorldState& state, const proto::Plan*) override {
     const auto& me = state.karts(index_);
     if (lane_ < 0) lane_ = track_.lane_at(me.offset());
     const double offset = track_.lane_offset(lane_);
@@ -53,7 +53,7 @@ class LaneFollower : public Tracker {
     const Eigen::Vector2d rel = target - Eigen::Vector2d(me.x(), me.y());
     const double alpha = std::atan2(rel.y(), rel.x()) - me.heading();
     const double curvature = 2.0 * std::sin(alpha) / std::max(rel.norm(), 0.5);
-    Command cmd;
+    Controls cmd;
     cmd.steer = std::clamp(curvature * physics_.min_turn_radius(), -1.0, 1.0);
 
     // Speed: the profile, and not faster than a kart close ahead in our corridor.

@@ -127,7 +127,7 @@ class LqngTracker : public Tracker {
                  mode_ == Mode::Fixed ? "fixed-lqng" : "mcts-lqng", index_, solves_, game_.total_regularisations());
   }
 
-  Command control(const proto::WorldState& state, const proto::Plan* plan) override {
+  Controls control(const proto::WorldState& state, const proto::Plan* plan) override {
     const auto& me = state.karts(index_);
     if (count_++ % solve_every_ != 0) return last_;
     ++solves_;
@@ -162,8 +162,8 @@ class LqngTracker : public Tracker {
     double yaw = r.yaw_rate;
     const double edge = track_.width() / 2.0 - physics_.width() / 2.0 - wall_guard_;
     if ((me.offset() > edge && yaw > r.yaw_ref) || (me.offset() < -edge && yaw < r.yaw_ref)) yaw = r.yaw_ref;
-    const lq_game::Controls c = lq_game::to_command(r.accel, yaw, me.speed(), game_.options());
-    last_ = Command{c.throttle, c.steer};
+    const Controls c = lq_game::to_command(r.accel, yaw, me.speed(), game_.options());
+    last_ = Controls{c.throttle, c.steer};
     return last_;
   }
 
@@ -255,7 +255,7 @@ class LqngTracker : public Tracker {
   int solve_every_ = 1;
   long count_ = 0;
   long solves_ = 0;
-  Command last_;
+  Controls last_;
   std::vector<lq_game::Kart> karts_;
 };
 

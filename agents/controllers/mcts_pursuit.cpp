@@ -70,7 +70,7 @@ class WaypointTracker : public Tracker {
     if (!(blend_ > 0.0 && blend_ <= 1.0)) throw ConfigError("mcts-pursuit: blend_fraction must be in (0, 1]");
   }
 
-  Command control(const proto::WorldState& state, const proto::Plan* plan) override {
+  Controls control(const proto::WorldState& state, const proto::Plan* plan) override {
     const auto& me = state.karts(index_);
     if (hold_lane_ < 0) hold_lane_ = track_.lane_at(me.offset());
     if (plan && plan->waypoints_size() > 0 && (!have_plan_ || plan->tick() != plan_tick_)) {
@@ -82,7 +82,7 @@ class WaypointTracker : public Tracker {
 
     const double v = me.speed();
     const double brake = brake_margin_ * physics_.max_brake();
-    Command cmd;
+    Controls cmd;
     const double lookahead = lookahead_base_ + lookahead_gain_ * std::max(v, 0.0);
     const double aim = pursuit::hold_beside(track_, state, index_, physics_, offset_at(lookahead));
     cmd.steer = pursuit::steer_to(me, track_.point(me.s() + lookahead, aim), physics_.min_turn_radius());

@@ -116,7 +116,7 @@ class RlTracker : public Tracker {
                  policy.provenance().git_revision());
   }
 
-  Command control(const proto::WorldState& state, const proto::Plan* plan) override {
+  Controls control(const proto::WorldState& state, const proto::Plan* plan) override {
     const auto& ego = state.karts(index_);
     if (stuck_s_ > 0.0 && !ego.finished()) {
       // The stuck clock runs only outside a recovery (rejoin_until_ >= recover_until_).
@@ -167,17 +167,17 @@ class RlTracker : public Tracker {
   }
   // Reverse, steering so that the nose turns towards the track's direction
   // (in reverse a left steer turns the nose right).
-  Command recovering(const proto::KartState& ego) const {
-    return Command{ego.speed() > -kMaxReverse ? -1.0 : 0.0, heading_error(ego) > 0.0 ? -1.0 : 1.0};
+  Controls recovering(const proto::KartState& ego) const {
+    return Controls{ego.speed() > -kMaxReverse ? -1.0 : 0.0, heading_error(ego) > 0.0 ? -1.0 : 1.0};
   }
   // Facing more than 90 degrees off the track's direction: turn round at full
   // lock, forward, at a walking pace (pure pursuit steers weakly with the
   // target behind); then the lane follower.
-  Command rejoining(const proto::WorldState& state, const proto::Plan* plan) {
+  Controls rejoining(const proto::WorldState& state, const proto::Plan* plan) {
     const auto& ego = state.karts(index_);
     const double err = heading_error(ego);
     if (std::abs(err) > std::numbers::pi / 2)
-      return Command{std::clamp(0.6 * (kTurnRound - ego.speed()), -1.0, 1.0), err > 0.0 ? 1.0 : -1.0};
+      return Controls{std::clamp(0.6 * (kTurnRound - ego.speed()), -1.0, 1.0), err > 0.0 ? 1.0 : -1.0};
     return rejoin_->control(state, plan);
   }
   // The track's direction minus the kart's heading, in (-pi, pi].
@@ -208,7 +208,7 @@ class RlTracker : public Tracker {
   std::unique_ptr<Tracker> rejoin_;  // the lane follower of step 2, when rejoin_s > 0
   int recoveries_ = 0;
   std::optional<uint64_t> next_decision_;
-  Command held_;
+  Controls held_;
 };
 
 const RegisterController reg_mcts_rl("mcts-rl", "MCTS tactical planner + MARL (MA-POCA) policy tracking its waypoints",

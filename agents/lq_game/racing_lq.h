@@ -54,6 +54,7 @@
 #include <vector>
 
 #include "agents/lq/nash.h"
+#include "common/controls.h"
 
 namespace pitwall::lq_game {
 
@@ -103,9 +104,6 @@ struct Result {
 // Kart controls from (a, w): throttle = a / max_accel (a > 0) or a / max_brake
 // (a < 0), nudged to +-0.01 out of the physics' coasting dead band when a != 0;
 // steer = w * min_turn_radius / max(v, 1), both clamped to [-1, 1].
-struct Controls {
-  double throttle = 0, steer = 0;
-};
 Controls to_command(double accel, double yaw_rate, double speed, const Options& o);
 
 // Pure-pursuit reference inputs of one kart (see above).

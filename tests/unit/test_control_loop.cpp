@@ -30,8 +30,8 @@ class SlowPlanner : public Planner {
 // The tracker reports the source tick of the plan in force as its throttle.
 class EchoTracker : public Tracker {
  public:
-  Command control(const proto::WorldState&, const proto::Plan* plan) override {
-    return Command{plan ? plan->waypoints(0).speed() / 1000.0 : -1.0, 0.0};
+  Controls control(const proto::WorldState&, const proto::Plan* plan) override {
+    return Controls{plan ? plan->waypoints(0).speed() / 1000.0 : -1.0, 0.0};
   }
 };
 

@@ -35,8 +35,8 @@ proto::Results drive(const Track& track, const proto::RaceConfig& config) {
   while (!sim.over()) {
     sim.fill_state(state);
     for (int i = 0; i < sim.num_karts(); ++i) {
-      const Command c = controllers[static_cast<size_t>(i)].tracker->control(state, nullptr);
-      sim.set_control(i, sim::KartCommand{c.throttle, c.steer});
+      const Controls c = controllers[static_cast<size_t>(i)].tracker->control(state, nullptr);
+      sim.set_control(i, Controls{c.throttle, c.steer});
     }
     for (int t = 0; t < per_state && !sim.over(); ++t) sim.step();
   }

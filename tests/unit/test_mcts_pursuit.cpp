@@ -67,8 +67,8 @@ RaceOutcome drive(const Track& track, const proto::RaceConfig& config) {
           }
       }
       passed[i] = me.passed();
-      const Command cmd = c.tracker->control(state, in_force[i] ? &*in_force[i] : nullptr);
-      sim.set_control(static_cast<int>(i), sim::KartCommand{cmd.throttle, cmd.steer});
+      const Controls cmd = c.tracker->control(state, in_force[i] ? &*in_force[i] : nullptr);
+      sim.set_control(static_cast<int>(i), Controls{cmd.throttle, cmd.steer});
     }
     for (int t = 0; t < per_state && !sim.over(); ++t) sim.step();
   }

@@ -15,7 +15,7 @@
 
 #include "server/physics.h"
 
-using pitwall::sim::KartCommand;
+using pitwall::Controls;
 using pitwall::sim::KartDynamics;
 using pitwall::sim::PhysicsWorld;
 using Vec = Eigen::Vector2d;
@@ -573,7 +573,7 @@ TEST_CASE("identical worlds with identical commands are bitwise identical after 
   for (int k = 0; k < 1000; ++k) {
     if (k % 10 == 0) {
       for (int i = 0; i < 4; ++i) {
-        const KartCommand c{0.5 + 0.5 * next(), 0.2 + 0.8 * next()};
+        const Controls c{0.5 + 0.5 * next(), 0.2 + 0.8 * next()};
         a->set_command(i, c);
         b->set_command(i, c);
       }

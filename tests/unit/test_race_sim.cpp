@@ -70,7 +70,7 @@ TEST_CASE("full throttle straight ahead: the kart passes checkpoints and the sta
   const Track track = Track::load(std::string(PITWALL_SOURCE_DIR) + "/tracks/oval.track");
   auto c = four_karts();
   sim::RaceSim sim(track, c);
-  for (int i = 0; i < 4; ++i) sim.set_control(i, sim::KartCommand{1.0, 0.0});
+  for (int i = 0; i < 4; ++i) sim.set_control(i, Controls{1.0, 0.0});
   // 3 s: 15 m/s after 2.14 s, about 29 m covered (0.5 * 7 * 2.14^2 + 15 * 0.86).
   for (int t = 0; t < 300; ++t) sim.step();
   proto::WorldState w;

@@ -47,7 +47,7 @@ class PathFollower {
     v_ = speed_profile(km, d, 0.85 * lateral_limit_at(ph, wear), ph.max_accel(), 0.6 * ph.max_brake(), ph.top_speed());
   }
 
-  sim::KartCommand control(const proto::KartState& me) const {
+  Controls control(const proto::KartState& me) const {
     const double v = me.speed();
     const double look = 2.5 + 0.25 * std::max(v, 0.0);
     const Eigen::Vector2d target = track_.point(me.s() + look, offset_(me.s() + look));

@@ -72,7 +72,7 @@ struct StandingKart {
   StandingKart(const StandingKart&) = delete;
   StandingKart& operator=(const StandingKart&) = delete;
   ~StandingKart() { std::filesystem::remove(path); }
-  Command at(double t) {
+  Controls at(double t) {
     state.set_time(t);
     state.set_tick(static_cast<uint64_t>(t * 100.0));
     return ctl.tracker->control(state, nullptr);
@@ -112,7 +112,7 @@ TEST_CASE("the command is decided every decision_ticks ticks and held in between
   sim::RaceSim sim(track, c);
   proto::WorldState s;
   sim.fill_state(s);
-  const Command first = ctl.tracker->control(s, nullptr);
+  const Controls first = ctl.tracker->control(s, nullptr);
   CHECK(first.throttle == 1.0);                // the throttle logit wins
   CHECK(first.steer == doctest::Approx(0.0));  // standing still: steer = speed / v_max = 0
   sim.set_control(0, {1.0, 0.0});
@@ -135,17 +135,17 @@ TEST_CASE("a kart stuck for stuck_s backs out for recover_s, rejoins for rejoin_
   k->set_offset(4.0);
   CHECK(at(0.0).throttle == 1.0);
   CHECK(at(0.98).throttle == 1.0);  // slow for less than 1 s: still the policy
-  const Command back = at(1.02);    // slow for 1 s: reverse
+  const Controls back = at(1.02);    // slow for 1 s: reverse
   CHECK(back.throttle == -1.0);
   CHECK(std::abs(back.steer) == 1.0);
   CHECK(at(1.9).throttle == -1.0);  // for recover_s = 1 s
   // Rejoin: the lane follower on a middle lane (1.25 m from the centre line)
   // drives off, steering right, away from the wall; the policy would not steer.
-  const Command rejoin = at(2.1);
+  const Controls rejoin = at(2.1);
   CHECK(rejoin.throttle == 1.0);
   CHECK(rejoin.steer < -0.3);
   CHECK(at(3.9).steer < -0.3);     // for rejoin_s = 2 s
-  const Command policy = at(4.1);  // then the policy again, with a fresh stuck timer
+  const Controls policy = at(4.1);  // then the policy again, with a fresh stuck timer
   CHECK(policy.throttle == 1.0);
   CHECK(policy.steer == doctest::Approx(0.0));
   CHECK(at(5.0).steer == doctest::Approx(0.0));
@@ -163,7 +163,7 @@ TEST_CASE("a stuck kart facing backwards skips backing out and rejoins at once")
   auto* k = kart.state.mutable_karts(0);
   k->set_heading(std::numbers::pi - 0.3);  // facing west, nose a little to the north
   CHECK(at(0.0).throttle == 1.0);
-  const Command turn = at(1.02);  // stuck: forward, turning round at full lock (right, through north)
+  const Controls turn = at(1.02);  // stuck: forward, turning round at full lock (right, through north)
   CHECK(turn.throttle > 0.0);
   CHECK(turn.steer == -1.0);
   k->set_heading(-std::numbers::pi + 0.3);  // west, nose a little to the south

@@ -57,8 +57,8 @@ int bench_sim(const Args& a) {
     for (int t = 0; t < ticks; t += 2) {
       sim.fill_state(state);
       for (int i = 0; i < karts; ++i) {
-        const Command c = ctl[static_cast<size_t>(i)].tracker->control(state, nullptr);
-        sim.set_control(i, sim::KartCommand{c.throttle, c.steer});
+        const Controls c = ctl[static_cast<size_t>(i)].tracker->control(state, nullptr);
+        sim.set_control(i, Controls{c.throttle, c.steer});
       }
       const auto t0 = clock::now();
       sim.step();

@@ -237,11 +237,11 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
   const auto& w = config_.rewards();
   const double vmax = r.config.physics().top_speed();
   for (int i = 0; i < kKarts; ++i) {
-    sim::KartCommand cmd{-1.0, 0.0};  // retired karts brake
+    Controls cmd{-1.0, 0.0};  // retired karts brake
     if (!r.traffic.empty() && r.traffic[static_cast<size_t>(i)]) {
       if (!r.karts[static_cast<size_t>(i)].done) {
-        const Command c = r.traffic[static_cast<size_t>(i)]->control(r.state, nullptr);
-        cmd = sim::KartCommand{c.throttle, c.steer};
+        const Controls c = r.traffic[static_cast<size_t>(i)]->control(r.state, nullptr);
+        cmd = Controls{c.throttle, c.steer};
       }
     } else if (!r.karts[static_cast<size_t>(i)].done) {
       const AgentAction& a = i < 2 ? learner_actions[static_cast<size_t>(e * 2 + i)]
