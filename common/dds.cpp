@@ -56,6 +56,10 @@ const char* topic_name(Topic t) {
       return "pitwall_announce";
     case Topic::Results:
       return "pitwall_results";
+    case Topic::Track:
+      return "pitwall_track";
+    case Topic::Events:
+      return "pitwall_events";
   }
   return "pitwall_unknown";
 }
@@ -105,6 +109,10 @@ TopicQos TopicQos::for_topic(Topic t, bool reliable_state) {
       return {true, true, 1};
     case Topic::Results:
       return {true, true, 1};
+    case Topic::Track:
+      return {true, true, 1};
+    case Topic::Events:
+      return {true, true, 4096};  // per kart, and readers keep all: a slow reader loses none
   }
   return {};
 }

@@ -24,7 +24,10 @@ enum class Topic {
   Plan,      // agents -> server/viewers: Plan; reliable, keep-last 8 per kart
   Announce,  // agents -> server: Announce; reliable, transient-local, keep-last 1 per kart
   Results,   // server -> anyone: Results; reliable, transient-local, keep-last 1
+  Track,     // server -> anyone: TrackInfo; reliable, transient-local, keep-last 1
+  Events,    // server -> anyone: Event, one per sample; reliable, transient-local, keep-last 4096 per kart
 };
+constexpr int kNumTopics = 7;
 
 const char* topic_name(Topic t);
 
@@ -48,7 +51,7 @@ class Participant {
   uint32_t domain_id_;
   dds_entity_t domain_ = 0;
   dds_entity_t participant_ = 0;
-  dds_entity_t topics_[5] = {0, 0, 0, 0, 0};
+  dds_entity_t topics_[kNumTopics] = {};
 };
 
 // QoS choices per topic; `reliable_state` selects reliable state (lockstep).
