@@ -16,4 +16,9 @@ int next_lane_changes(int l_prev, bool straight_prev, bool straight_now, int lan
   return l_prev;
 }
 
+int lane_change_limit(const Track& track, const proto::RaceConfig& config) {
+  return config.rules().has_lane_change_limit() ? static_cast<int>(config.rules().lane_change_limit())
+                                                : track.lane_change_limit();
+}
+
 }  // namespace pitwall

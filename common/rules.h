@@ -3,6 +3,7 @@
 #pragma once
 
 #include "common/track.h"
+#include "proto/config.pb.h"
 
 namespace pitwall {
 
@@ -23,6 +24,10 @@ double required_gap(double progress_i, double progress_j, double margin, double 
 // literal "0 otherwise" would also reset on a kept lane; the text and the
 // authors' implementation count changes over the whole contiguous section.)
 int next_lane_changes(int l_prev, bool straight_prev, bool straight_now, int lane_prev, int lane_now);
+
+// L in force for a race: rules.lane_change_limit when the config sets it,
+// else the track's.
+int lane_change_limit(const Track& track, const proto::RaceConfig& config);
 
 // The lane-change limit (eq. gen_lane_lim) holds at a state: curves are free.
 inline bool lane_changes_legal(int l, bool on_straight, int limit) { return !on_straight || l <= limit; }

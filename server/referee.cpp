@@ -120,8 +120,7 @@ Referee::Referee(const Track& track, const proto::RaceConfig& config, const std:
   if (static_cast<int>(start.size()) != n)
     throw std::invalid_argument("Referee: " + std::to_string(start.size()) + " start points for " + std::to_string(n) +
                                 " karts");
-  limit_ = config.rules().has_lane_change_limit() ? static_cast<int>(config.rules().lane_change_limit())
-                                                  : track.lane_change_limit();
+  limit_ = pitwall::lane_change_limit(track, config);
   const int tau = track.num_checkpoints();
   karts_.resize(static_cast<size_t>(n));
   last_pos_.resize(static_cast<size_t>(n));
