@@ -16,13 +16,18 @@ dds_entity_t check(dds_entity_t e, const char* what) {
   return e;
 }
 
+enum class Side { Writer, Reader };
+
 struct Qos {
-  explicit Qos(const TopicQos& q) : qos(dds_create_qos()) {
+  Qos(const TopicQos& q, Side side) : qos(dds_create_qos()) {
     if (q.reliable)
       dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
     else
       dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
-    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
+    if (side == Side::Reader && q.keep_all_reader)
+      dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
+    else
+      dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
     dds_qset_durability(qos, q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
   }
   ~Qos() { dds_delete_qos(qos); }
@@ -112,13 +117,13 @@ TopicQos TopicQos::for_topic(Topic t, bool reliable_state) {
     case Topic::Track:
       return {true, true, 1};
     case Topic::Events:
-      return {true, true, 4096};  // per kart, and readers keep all: a slow reader loses none
+      return {true, true, 4096, true};  // per kart, and readers keep all: a slow reader loses none
   }
   return {};
 }
 
 Writer::Writer(Participant& p, Topic t, bool reliable_state) {
-  Qos qos(TopicQos::for_topic(t, reliable_state));
+  Qos qos(TopicQos::for_topic(t, reliable_state), Side::Writer);
   writer_ = check(dds_create_writer(p.handle(), p.topic(t), qos.qos, nullptr), "create writer");
 }
 
@@ -164,12 +169,12 @@ bool Writer::wait_for_acks(std::chrono::milliseconds timeout) const {
 }
 
 Reader::Reader(Participant& p, Topic t, bool reliable_state) {
-  Qos qos(TopicQos::for_topic(t, reliable_state));
+  Qos qos(TopicQos::for_topic(t, reliable_state), Side::Reader);
   reader_ = check(dds_create_reader(p.handle(), p.topic(t), qos.qos, nullptr), "create reader");
 }
 
 Reader::Reader(Participant& p, Topic t, bool reliable_state, OnData on_data) : on_data_(std::move(on_data)) {
-  Qos qos(TopicQos::for_topic(t, reliable_state));
+  Qos qos(TopicQos::for_topic(t, reliable_state), Side::Reader);
   dds_listener_t* listener = dds_create_listener(this);
   dds_lset_data_available(listener, &Reader::on_data_available);
   reader_ = dds_create_reader(p.handle(), p.topic(t), qos.qos, listener);

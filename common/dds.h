@@ -25,7 +25,8 @@ enum class Topic {
   Announce,  // agents -> server: Announce; reliable, transient-local, keep-last 1 per kart
   Results,   // server -> anyone: Results; reliable, transient-local, keep-last 1
   Track,     // server -> anyone: TrackInfo; reliable, transient-local, keep-last 1
-  Events,    // server -> anyone: Event, one per sample; reliable, transient-local, keep-last 4096 per kart
+  Events,    // server -> anyone: Event, one per sample; reliable, transient-local, writer keep-last 4096 per
+             // kart, readers keep all
 };
 constexpr int kNumTopics = 7;
 
@@ -58,7 +59,8 @@ class Participant {
 struct TopicQos {
   bool reliable = true;
   bool transient_local = false;
-  int depth = 1;
+  int depth = 1;                 // keep-last depth per kart (writers; readers unless keep_all_reader)
+  bool keep_all_reader = false;  // readers keep every sample until taken (events: a slow reader loses none)
   static TopicQos for_topic(Topic t, bool reliable_state);
 };
 
