@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -20,11 +21,13 @@
 #include "common/log.h"
 #include "common/replay.h"
 #include "common/textproto.h"
+#include "common/track_info.h"
 #include "proto/control.pb.h"
 #include "proto/plan.pb.h"
 #include "proto/world.pb.h"
 #include "server/control_check.h"
 #include "server/race_sim.h"
+#include "server/reject_notices.h"
 
 namespace pitwall {
 namespace {
@@ -61,6 +64,8 @@ class Server {
         participant_(config.transport().domain(), config.transport().cyclone_config()),
         state_writer_(participant_, dds::Topic::State, lockstep_),
         results_writer_(participant_, dds::Topic::Results),
+        track_writer_(participant_, dds::Topic::Track),
+        events_writer_(participant_, dds::Topic::Events),
         announce_reader_(participant_, dds::Topic::Announce),
         plan_reader_(participant_, dds::Topic::Plan),
         waitset_(participant_) {
@@ -96,6 +101,7 @@ class Server {
 
   ServerExit run(proto::Results& results) {
     const auto wall_start = clock::now();
+    publish_track();
     if (!join()) {
       results = sim_.results();
       results.set_completed(false);
@@ -116,6 +122,16 @@ class Server {
 
  private:
   // ---- joining -----------------------------------------------------------
+  // The track for every client, before anyone joins (transient-local: late
+  // readers get it too).
+  void publish_track() {
+    const auto line = racing_line_beside(config_.track(), track_);
+    const auto info = make_track_info(track_, config_, line ? &*line : nullptr);
+    track_writer_.write(0, info);
+    spdlog::info("published track {} ({} checkpoints, {} lanes, L = {}, {})", track_.name(), info.checkpoints_size(),
+                 info.lane_offsets_size(), info.lane_change_limit(), line ? "with its racing line" : "no racing line");
+  }
+
   bool join() {
     const auto start = clock::now();
     auto last_waiting = clock::time_point{};
@@ -148,14 +164,14 @@ class Server {
   void take_announces() {
     announce_reader_.take([&](const dds::Sample& s) {
       proto::Announce a;
-      if (!s.parse(a)) {
-        ++rejected_.malformed;
+      if (!s.parse(a) || a.kart() != s.kart) {
+        ++rejected_.malformed_announce;
         if (bad_log_.allow()) spdlog::warn("malformed announce (key {})", s.kart);
         return;
       }
       const int i = kart_index(config_, a.kart());
-      if (i < 0 || a.kart() != s.kart) {
-        ++rejected_.unknown_kart;
+      if (i < 0) {
+        ++rejected_.unknown_kart_announce;
         if (bad_log_.allow()) spdlog::warn("announce from kart {} which is not in the race", a.kart());
         return;
       }
@@ -177,7 +193,21 @@ class Server {
   // ---- controls ----------------------------------------------------------
   struct Rejections {
     uint64_t malformed = 0, non_finite = 0, out_of_range = 0, unknown_kart = 0, stale = 0;
+    uint64_t malformed_announce = 0, unknown_kart_announce = 0, malformed_plan = 0, unknown_kart_plan = 0;
   };
+
+  // Tells the client claiming `key` that its control was refused (rate-limited
+  // per key, reasons/counts in the event). mutex_ held.
+  void notify_rejected(uint32_t key, const std::string& reason) {
+    const uint64_t tick = tick_now_.load();
+    const auto e = notices_.refuse(key, reason, clock::now(), tick, static_cast<double>(tick) * physics_dt(config_));
+    if (e) events_writer_.write(e->kart(), *e);
+  }
+
+  // Held-back rejection notices whose interval elapsed. mutex_ held.
+  void send_due_notices() {
+    for (const auto& e : notices_.due(clock::now())) events_writer_.write(e.kart(), e);
+  }
 
   // Validates one control sample; on success stores it as pending. Runs on
   // the receive thread with mutex_ held.
@@ -200,9 +230,10 @@ class Server {
           ++rejected_.out_of_range;
           break;
       }
-      if (bad_log_.allow())
-        spdlog::warn("rejected {} control (key {}, {} bytes, throttle {}, steer {})", sim::describe(problem), s.kart,
-                     s.size, c.throttle(), c.steer());
+      const std::string reason = fmt::format("{} control (kart {}, tick {}, throttle {}, steer {})",
+                                             sim::describe(problem), c.kart(), c.tick(), c.throttle(), c.steer());
+      if (bad_log_.allow()) spdlog::warn("rejected {} (key {}, {} bytes)", reason, s.kart, s.size);
+      notify_rejected(s.kart, reason);
       return;
     }
     const size_t k = static_cast<size_t>(kart_index(config_, c.kart()));
@@ -211,8 +242,11 @@ class Server {
         !accepting_ || (lockstep_ ? c.tick() != awaited_tick_ : static_cast<int64_t>(c.tick()) < last_control_tick_[k]);
     if (wrong_tick) {
       ++rejected_.stale;
-      if (bad_log_.allow())
-        spdlog::warn("ignored control from kart {} for tick {} (awaiting {})", c.kart(), c.tick(), awaited_tick_);
+      const std::string reason =
+          lockstep_ ? fmt::format("stale control for tick {} (awaiting tick {})", c.tick(), awaited_tick_)
+                    : fmt::format("stale control for tick {} (already had tick {})", c.tick(), last_control_tick_[k]);
+      if (bad_log_.allow()) spdlog::warn("ignored control from kart {}: {}", c.kart(), reason);
+      notify_rejected(s.kart, reason);
       return;
     }
     if (static_cast<int64_t>(c.tick()) > last_control_tick_[k]) record_latency(c.tick());
@@ -283,9 +317,14 @@ class Server {
   void take_plans() {
     plan_reader_.take([&](const dds::Sample& s) {
       proto::Plan p;
-      if (!s.parse(p) || p.kart() != s.kart || kart_index(config_, p.kart()) < 0) {
-        ++rejected_.malformed;
+      if (!s.parse(p) || p.kart() != s.kart) {
+        ++rejected_.malformed_plan;
         if (bad_log_.allow()) spdlog::warn("rejected malformed plan (key {})", s.kart);
+        return;
+      }
+      if (kart_index(config_, p.kart()) < 0) {
+        ++rejected_.unknown_kart_plan;
+        if (bad_log_.allow()) spdlog::warn("rejected plan from kart {} which is not in the race", p.kart());
         return;
       }
       pending_plans_.emplace(std::make_pair(p.effective_tick(), p.kart()), std::move(p));
@@ -317,8 +356,10 @@ class Server {
 
   void step_once() {
     const auto& events = sim_.step();
+    tick_now_.store(sim_.tick());
     for (const auto& e : events) {
       log_event(e);
+      events_writer_.write(e.kart(), e);
       *unsent_events_.Add() = e;
     }
     if (replay_) {
@@ -341,6 +382,7 @@ class Server {
       std::lock_guard lock(mutex_);
       publish_time_[sim_.tick()] = clock::now();
       if (publish_time_.size() > 256) publish_time_.erase(publish_time_.begin());
+      send_due_notices();
     }
     state_writer_.write(0, w);
   }
@@ -465,12 +507,17 @@ class Server {
 
   void finish(proto::Results& results, clock::time_point wall_start) {
     control_reader_.reset();  // no more callbacks
+    for (const auto& e : notices_.drain()) events_writer_.write(e.kart(), e);
     auto* rej = results.mutable_rejected();
     rej->set_malformed(rejected_.malformed);
     rej->set_non_finite(rejected_.non_finite);
     rej->set_out_of_range(rejected_.out_of_range);
     rej->set_unknown_kart(rejected_.unknown_kart);
     rej->set_stale(rejected_.stale);
+    rej->set_malformed_announce(rejected_.malformed_announce);
+    rej->set_unknown_kart_announce(rejected_.unknown_kart_announce);
+    rej->set_malformed_plan(rejected_.malformed_plan);
+    rej->set_unknown_kart_plan(rejected_.unknown_kart_plan);
     for (auto& kr : *results.mutable_karts()) {
       const int i = kart_index(config_, kr.kart());
       if (i >= 0) kr.set_late_controls(static_cast<uint32_t>(late_[static_cast<size_t>(i)]));
@@ -514,10 +561,13 @@ class Server {
     // vain for the end), at least 300 ms (best effort in real time).
     const auto acked_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
     if (!state_writer_.wait_for_acks(std::chrono::seconds(3)) ||
-        !results_writer_.wait_for_acks(std::chrono::seconds(1)))
+        !results_writer_.wait_for_acks(std::chrono::seconds(1)) ||
+        !events_writer_.wait_for_acks(std::chrono::seconds(1)))
       spdlog::warn("not every agent acknowledged the final state within 3 s");
     std::this_thread::sleep_until(acked_until);
-    const uint64_t bad = rejected_.malformed + rejected_.non_finite + rejected_.out_of_range + rejected_.unknown_kart;
+    const uint64_t bad = rejected_.malformed + rejected_.non_finite + rejected_.out_of_range + rejected_.unknown_kart +
+                         rejected_.malformed_announce + rejected_.unknown_kart_announce + rejected_.malformed_plan +
+                         rejected_.unknown_kart_plan;
     spdlog::info("race {} after {:.1f} s race time, {:.2f} s wall time; {} bad messages rejected",
                  results.completed() ? "finished" : "stopped", results.race_time(), results.wall_time(), bad);
   }
@@ -530,6 +580,8 @@ class Server {
   dds::Participant participant_;
   dds::Writer state_writer_;
   dds::Writer results_writer_;
+  dds::Writer track_writer_;
+  dds::Writer events_writer_;  // every referee event and CONTROL_REJECTED, one per sample
   dds::Reader announce_reader_;
   dds::Reader plan_reader_;
   dds::WaitSet waitset_;
@@ -543,6 +595,8 @@ class Server {
   uint64_t awaited_tick_ = 0;
   Rejections rejected_;
   RateLimit bad_log_, late_log_;
+  sim::RejectNotices notices_;         // CONTROL_REJECTED per key, rate-limited; mutex_
+  std::atomic<uint64_t> tick_now_{0};  // the sim's tick, for events raised on the receive thread
   std::map<uint64_t, clock::time_point> publish_time_;
   std::vector<float> latency_us_;
   std::map<std::pair<uint64_t, uint32_t>, proto::Plan> pending_plans_;

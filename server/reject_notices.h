@@ -1,0 +1,48 @@
+// CONTROL_REJECTED events for the events topic: the client whose control was
+// refused learns why. At most one event per key per `interval`, so a flood
+// of bad controls costs bounded bandwidth; an event stands for every
+// rejection of its key since the previous one (Event.count), and detail names
+// the latest reason. No DDS, no clock: time is passed in.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "proto/event.pb.h"
+
+namespace pitwall::sim {
+
+class RejectNotices {
+ public:
+  using time_point = std::chrono::steady_clock::time_point;
+  explicit RejectNotices(std::chrono::milliseconds interval = std::chrono::milliseconds(100)) : interval_(interval) {}
+
+  // A control claiming kart `key` was refused for `reason` at `now` (race
+  // tick and time for the event). Returns the event to send now, if any.
+  std::optional<proto::Event> refuse(uint32_t key, const std::string& reason, time_point now, uint64_t tick,
+                                     double time);
+  // Events for keys whose held-back rejections are due (interval elapsed).
+  std::vector<proto::Event> due(time_point now);
+  // Every held-back rejection, due or not (the race ends).
+  std::vector<proto::Event> drain();
+
+ private:
+  struct Key {
+    time_point last_sent{};
+    bool sent = false;
+    uint32_t held = 0;  // rejections not yet reported
+    std::string reason;
+    uint64_t tick = 0;
+    double time = 0.0;
+  };
+  static proto::Event report(uint32_t key, Key& k);
+
+  std::chrono::milliseconds interval_;
+  std::map<uint32_t, Key> keys_;
+};
+
+}  // namespace pitwall::sim
