@@ -8,6 +8,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tournament/CMakeLists.txt)
   add_subdirectory(tournament)
 endif()
 add_subdirectory(train)
+add_subdirectory(view)
 
 file(GLOB TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pitwall-*.cpp)
 foreach(src ${TOOL_MAINS})

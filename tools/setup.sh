@@ -13,6 +13,8 @@ PACKAGES=(
   g++ make cmake pkg-config
   libeigen3-dev libbox2d-dev cyclonedds-dev cyclonedds-tools
   libprotobuf-dev protobuf-compiler libspdlog-dev doctest-dev libcli11-dev
+  libcpp-httplib-dev  # pitwall-view's HTTP server (tools/view/)
+  chromium nodejs     # the browser test of the page (tests/browser/)
   ${EXTRA_PACKAGES:-}
 )
 
@@ -21,6 +23,8 @@ install_missing() {
   for p in "${PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
+  # npm comes with nodejs from some sources; Debian's own nodejs needs the npm package.
+  command -v npm > /dev/null || missing+=(npm)
   if [ ${#missing[@]} -gt 0 ]; then
     echo "== installing: ${missing[*]}"
     local sudo=""
@@ -38,4 +42,15 @@ build() {
   cmake --build "$BUILD_DIR" -j "$JOBS" "$@"
 }
 
+# The browser test's npm packages, exactly as pinned by package-lock.json
+# (npm ci), again only when the lock file changed.
+install_npm() {
+  local dir="$ROOT/tests/browser"
+  if [ ! -f "$dir/node_modules/.package-lock.json" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
+    echo "== npm ci in tests/browser"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+}
+
 install_missing
+install_npm
