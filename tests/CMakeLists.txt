@@ -64,3 +64,6 @@ endif()
 if(TARGET test_tournament_schedule)
   target_link_libraries(test_tournament_schedule PRIVATE pitwall_tournament)
 endif()
+
+# The web view in a real browser (tests/browser/).
+add_subdirectory(browser)
