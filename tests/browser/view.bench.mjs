@@ -2,7 +2,8 @@
 // the config's 50 Hz state rate, raced without and then with a viewer whose
 // page is open in headless chromium; prints the page's frame rate (measured
 // in the browser with requestAnimationFrame) and the server's control
-// latency p50 / p99 (Results.control_latency) of both races.
+// latency p50 / p99 (Results.control_latency) of three races: without a
+// viewer, with pitwall-view alone (no page open) and with the page open.
 //   node view.bench.mjs --bin build/bin --out DIR --domain D --karts 16 --rounds 1
 import fs from 'node:fs';
 import os from 'node:os';
@@ -38,7 +39,16 @@ function latency(out) {
   return { p50_us: Number(l.p50_us ?? 0), p99_us: Number(l.p99_us ?? 0), samples: Number(l.samples ?? 0) };
 }
 
-async function withViewer(browser, cfg, out) {
+async function viewerOnly(cfg, out) {
+  fs.mkdirSync(out, { recursive: true });
+  const { view } = await t.startView(opt.bin, ['--config', cfg], path.join(out, 'view.log'));
+  const code = await (await race(cfg, out)).exited;
+  if (code !== 0) throw new Error(`race with viewer failed (${code}); see ${out}`);
+  view.kill('SIGTERM');
+  await view.exited;
+}
+
+async function withPage(browser, cfg, out) {
   fs.mkdirSync(out, { recursive: true });
   const { view, url } = await t.startView(opt.bin, ['--config', cfg], path.join(out, 'view.log'));
   const page = await browser.newPage();
@@ -79,11 +89,12 @@ async function main() {
   const rounds = [];
   try {
     for (let i = 0; i < Number(opt.rounds); i++) {
-      const plain = path.join(opt.out, `round${i}-noview`), viewed = path.join(opt.out, `round${i}-view`);
-      const r = await race(cfg, plain);
-      if ((await r.exited) !== 0) throw new Error(`race without viewer failed; see ${plain}`);
-      const fps = await withViewer(browser, cfg, viewed);
-      rounds.push({ without: latency(plain), with: latency(viewed), fps });
+      const dir = (what) => path.join(opt.out, `round${i}-${what}`);
+      const r = await race(cfg, dir('noview'));
+      if ((await r.exited) !== 0) throw new Error(`race without viewer failed; see ${dir('noview')}`);
+      await viewerOnly(cfg, dir('viewer'));
+      const fps = await withPage(browser, cfg, dir('page'));
+      rounds.push({ without: latency(dir('noview')), viewer: latency(dir('viewer')), page: latency(dir('page')), fps });
     }
   } finally {
     await browser.close();
@@ -92,11 +103,12 @@ async function main() {
     commit: t.gitDescribe(root), rounds };
   fs.writeFileSync(path.join(opt.out, 'bench.json'), JSON.stringify(report, null, 2));
   console.log(`pitwall-view benchmark, ${N} karts, 50 Hz state; ${report.machine}; commit ${report.commit}`);
-  console.log('| round | page fps mean | page fps min (1 s) | states/s on page | p50 without | p50 with | p99 without | p99 with |');
-  console.log('|---|---|---|---|---|---|---|---|');
+  const us = (l) => `${(l.p50_us / 1000).toFixed(2)} / ${(l.p99_us / 1000).toFixed(2)}`;
+  console.log('| round | page fps mean | page fps min (1 s) | states/s on page | p50 / p99 ms, no viewer | ' +
+    'viewer, no page | viewer + page |');
+  console.log('|---|---|---|---|---|---|---|');
   rounds.forEach((r, i) => console.log(`| ${i + 1} | ${r.fps.mean.toFixed(1)} | ${r.fps.min_1s.toFixed(1)} | ` +
-    `${r.fps.states_per_s.toFixed(1)} | ${r.without.p50_us.toFixed(0)} us | ${r.with.p50_us.toFixed(0)} us | ` +
-    `${r.without.p99_us.toFixed(0)} us | ${r.with.p99_us.toFixed(0)} us |`));
+    `${r.fps.states_per_s.toFixed(1)} | ${us(r.without)} | ${us(r.viewer)} | ${us(r.page)} |`));
 }
 
 main().then(() => process.exit(0), (e) => { console.error(e.stack ?? String(e)); t.stopAll(); process.exit(1); });
