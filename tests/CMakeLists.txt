@@ -67,3 +67,6 @@ endif()
 
 # The web view in a real browser (tests/browser/).
 add_subdirectory(browser)
+if(TARGET test_view)
+  add_dependencies(test_view pitwall-view)
+endif()
