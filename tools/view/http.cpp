@@ -3,6 +3,7 @@
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
+#include <charconv>
 #include <filesystem>
 #include <map>
 #include <stdexcept>
@@ -54,13 +55,15 @@ void ViewHttp::routes() {
     res.set_content(replay_, "application/json");
   });
   server_->Get("/api/stream", [this](const httplib::Request& req, httplib::Response& res) {
-    auto cursor = std::make_shared<SseCursor>();
+    auto watch = std::make_shared<SseHub::Watch>(hub_);
     // A reconnecting page resumes the log after the last entry it got.
-    if (req.has_header("Last-Event-ID"))
-      cursor->log = static_cast<size_t>(std::stoull("0" + req.get_header_value("Last-Event-ID")) + 1);
+    // An id that is not a number starts from the beginning.
+    const std::string last = req.get_header_value("Last-Event-ID");
+    size_t id = 0;
+    if (std::from_chars(last.data(), last.data() + last.size(), id).ec == std::errc{}) watch->cursor.log = id + 1;
     res.set_header("Cache-Control", "no-cache");
-    res.set_chunked_content_provider("text/event-stream", [this, cursor](size_t, httplib::DataSink& sink) {
-      std::string out = hub_.next(*cursor, std::chrono::seconds(1));
+    res.set_chunked_content_provider("text/event-stream", [this, watch](size_t, httplib::DataSink& sink) {
+      std::string out = hub_.next(watch->cursor, std::chrono::seconds(1));
       if (hub_.closed()) return false;
       if (out.empty()) out = ": idle\n\n";  // a comment: finds closed connections
       return sink.write(out.data(), out.size());

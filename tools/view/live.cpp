@@ -96,7 +96,7 @@ void LiveView::on_state(dds::Reader& reader) {
     if (events_reader_->matched() == 0)
       for (const auto& e : state_.events()) hub_.log("event", to_json(e));
     state_.clear_events();
-    hub_.state(to_json(state_));
+    if (hub_.watchers() > 0) hub_.state(to_json(state_));
   });
 }
 

@@ -5,6 +5,7 @@
 // page skips states and never holds anything up.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -40,6 +41,21 @@ class SseHub {
   void close();
   bool closed() const;
   size_t log_size() const;
+  // Pages connected now: with none, nobody needs the state encoded.
+  int watchers() const { return watchers_; }
+
+  // Counts a connected page while it lives.
+  class Watch {
+   public:
+    explicit Watch(SseHub& hub) : hub_(hub) { ++hub_.watchers_; }
+    ~Watch() { --hub_.watchers_; }
+    Watch(const Watch&) = delete;
+    Watch& operator=(const Watch&) = delete;
+    SseCursor cursor;
+
+   private:
+    SseHub& hub_;
+  };
 
  private:
   struct Versioned {
@@ -54,6 +70,7 @@ class SseHub {
   std::map<uint32_t, Versioned> plans_;
   uint64_t version_ = 0;
   bool closed_ = false;
+  std::atomic<int> watchers_{0};
 };
 
 }  // namespace pitwall::view

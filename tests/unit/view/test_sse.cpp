@@ -52,3 +52,13 @@ TEST_CASE("next waits for news and close ends every wait") {
   CHECK(hub.closed());
   closer.join();
 }
+
+TEST_CASE("a Watch counts a connected page while it lives") {
+  SseHub hub;
+  CHECK(hub.watchers() == 0);
+  {
+    SseHub::Watch a(hub), b(hub);
+    CHECK(hub.watchers() == 2);
+  }
+  CHECK(hub.watchers() == 0);
+}
