@@ -24,8 +24,12 @@ karts { id: 3 team: 2 controller: "human" name: "you" }
 `;
 const HUMAN = 3;
 
-const kartOf = (page, id) => page.evaluate((k) =>
-  window.pitwallView.state?.karts.find((s) => Number(s.kart) === k) ?? null, id);
+// The human kart in the state shown, with that state's tick.
+const kartOf = (page, id) => page.evaluate((k) => {
+  const state = window.pitwallView.state;
+  const kart = state?.karts.find((s) => Number(s.kart) === k);
+  return kart ? { ...kart, tick: state.tick } : null;
+}, id);
 const positions = (page) => page.evaluate(() =>
   Object.fromEntries(window.pitwallView.state.karts.map((k) => [Number(k.kart), [k.x ?? 0, k.y ?? 0]])));
 const boardRows = (page) => page.$$eval('#board tbody tr', (rows) =>
@@ -41,13 +45,17 @@ function checkBoard(rows, results, laps, what) {
     `${what}: leaderboard equals results.json\n  page:    ${JSON.stringify(got)}\n  results: ${JSON.stringify(want)}`);
 }
 
-// Holds `keys` for `ms`, sampling the human kart; returns the samples.
-async function hold(page, keys, ms) {
+// Holds `keys` (on top of those already down) until `done(samples)` holds
+// for the human kart's samples, or `timeoutMs` (a loaded machine may stall
+// the race for a while: nothing here is timed); returns the samples.
+async function hold(page, keys, done, timeoutMs = 30000) {
   for (const k of keys) await page.keyboard.down(k);
   const samples = [];
-  const end = Date.now() + ms;
+  const end = Date.now() + timeoutMs;
   while (Date.now() < end) {
-    samples.push(await kartOf(page, HUMAN));
+    const k = await kartOf(page, HUMAN);
+    if (!samples.length || k.tick !== samples.at(-1).tick) samples.push(k);  // each state once
+    if (done(samples)) break;
     await t.sleep(50);
   }
   return samples;
@@ -83,24 +91,28 @@ async function live(browser, out) {
   const before = await positions(page);
 
   const still = await kartOf(page, HUMAN);
-  const accel = await hold(page, ['ArrowUp'], 1500);
+  const speed = (k) => k.speed ?? 0;
+  const accel = await hold(page, ['ArrowUp'], (ss) => speed(ss.at(-1)) > 3);
   const fast = accel.at(-1);
-  t.check((fast.speed ?? 0) > 2 && (fast.speed ?? 0) > (still.speed ?? 0) + 2 && (fast.throttle ?? 0) > 0.5,
-    `ArrowUp accelerates the human kart (speed ${(still.speed ?? 0).toFixed(2)} -> ${(fast.speed ?? 0).toFixed(2)} m/s, throttle ${fast.throttle})`);
-  const left = await hold(page, ['ArrowLeft'], 400);
+  t.check(speed(fast) > 3 && (fast.throttle ?? 0) > 0.5,
+    `ArrowUp accelerates the human kart (speed ${speed(still).toFixed(2)} -> ${speed(fast).toFixed(2)} m/s, throttle ${fast.throttle})`);
+  // Turning: the steer in force and the heading's change must follow the key.
+  const steered = (ss, sign) => ss.some((k) => sign * (k.steer ?? 0) > 0.5) && Math.abs(turned(ss)) > 0.1;
+  const left = await hold(page, ['ArrowLeft'], (ss) => steered(ss, 1));
   await release(page, ['ArrowLeft']);
-  await hold(page, [], 300);
-  const right = await hold(page, ['ArrowRight'], 400);
-  await release(page, ['ArrowRight', 'ArrowUp']);
-  const maxSteer = Math.max(...left.map((s) => s.steer ?? 0)), minSteer = Math.min(...right.map((s) => s.steer ?? 0));
-  t.check(maxSteer > 0.5 && turned(left) > 0.05,
+  const maxSteer = Math.max(...left.map((k) => k.steer ?? 0));
+  t.check(maxSteer > 0.5 && turned(left) > 0.1,
     `ArrowLeft turns it left (steer up to ${maxSteer.toFixed(2)}, heading ${turned(left).toFixed(3)} rad)`);
-  t.check(minSteer < -0.5 && turned(right) < -0.05,
+  const right = await hold(page, ['ArrowRight'], (ss) => steered(ss, -1));
+  await release(page, ['ArrowRight', 'ArrowUp']);
+  const minSteer = Math.min(...right.map((k) => k.steer ?? 0));
+  t.check(minSteer < -0.5 && turned(right) < -0.1,
     `ArrowRight turns it right (steer down to ${minSteer.toFixed(2)}, heading ${turned(right).toFixed(3)} rad)`);
-  const braking = await hold(page, ['ArrowDown'], 800);
+  const top = await kartOf(page, HUMAN);
+  const braking = await hold(page, ['ArrowDown'], (ss) => speed(ss.at(-1)) < speed(top) - 1 || speed(ss.at(-1)) < 0);
   await release(page, ['ArrowDown']);
-  t.check((braking.at(-1).speed ?? 0) < (braking[0].speed ?? 0) && braking.at(-1).throttle < 0,
-    `ArrowDown brakes it (speed ${(braking[0].speed ?? 0).toFixed(2)} -> ${(braking.at(-1).speed ?? 0).toFixed(2)} m/s)`);
+  t.check(speed(braking.at(-1)) < speed(top) && (braking.at(-1).throttle ?? 0) < 0,
+    `ArrowDown brakes it (speed ${speed(top).toFixed(2)} -> ${speed(braking.at(-1)).toFixed(2)} m/s)`);
 
   await t.sleep(1500);
   const after = await positions(page);
