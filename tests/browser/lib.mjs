@@ -21,7 +21,13 @@ export function findChromium() {
 }
 
 export async function launchBrowser(executablePath, width = 1400, height = 820) {
-  const { default: puppeteer } = await import('puppeteer-core');
+  let puppeteer;
+  try {
+    ({ default: puppeteer } = await import('puppeteer-core'));
+  } catch (e) {
+    throw new Error(`puppeteer-core is not installed (${e.message}): run tools/setup.sh, ` +
+      'or npm ci in tests/browser');
+  }
   return puppeteer.launch({
     executablePath,
     headless: true,
