@@ -43,12 +43,15 @@ build() {
 }
 
 # The browser test's npm packages, exactly as pinned by package-lock.json
-# (npm ci), again only when the lock file changed.
+# (npm ci), again only when the lock file's content changed.
 install_npm() {
-  local dir="$ROOT/tests/browser"
-  if [ ! -f "$dir/node_modules/.package-lock.json" ] || [ "$dir/package-lock.json" -nt "$dir/node_modules/.package-lock.json" ]; then
+  local dir="$ROOT/tests/browser" stamp="$ROOT/tests/browser/node_modules/.installed-lock.sha256"
+  local want
+  want="$(sha256sum < "$dir/package-lock.json")"
+  if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
     echo "== npm ci in tests/browser"
     (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error)
+    echo "$want" > "$stamp"
   fi
 }
 
