@@ -1,5 +1,6 @@
 #include "common/config.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <set>
@@ -93,6 +94,19 @@ std::string kart_name(const proto::KartConfig& k) {
 int grid_slot(const proto::RaceConfig& c, int index) {
   const auto& k = c.karts(index);
   return k.has_grid_slot() ? static_cast<int>(k.grid_slot()) : index;
+}
+
+bool is_external(const proto::KartConfig& k) { return k.external() || k.controller() == kHumanController; }
+
+void check_controllers(const proto::RaceConfig& c, const std::vector<std::string>& registered) {
+  for (int i = 0; i < c.karts_size(); ++i) {
+    const auto& k = c.karts(i);
+    if (is_external(k) || std::find(registered.begin(), registered.end(), k.controller()) != registered.end()) continue;
+    std::string known;
+    for (const auto& name : registered) known += (known.empty() ? "" : ", ") + name;
+    throw ConfigError("karts[" + std::to_string(i) + "].controller: unknown controller '" + k.controller() +
+                      "' (known: " + known + "; mark the kart `external: true` if its owner starts its agent)");
+  }
 }
 
 Params::Params(const google::protobuf::Map<std::string, std::string>& values, std::string owner)

@@ -5,6 +5,7 @@
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "proto/config.pb.h"
 
@@ -30,6 +31,15 @@ double physics_dt(const proto::RaceConfig& config);
 int kart_index(const proto::RaceConfig& config, uint32_t kart_id);
 std::string kart_name(const proto::KartConfig& kart);
 int grid_slot(const proto::RaceConfig& config, int index);
+
+// The controller of karts driven from pitwall-view's page.
+inline constexpr const char* kHumanController = "human";
+// A kart whose agent the launchers do not start: marked `external`, or
+// driven by a human (controller "human").
+bool is_external(const proto::KartConfig& kart);
+// Every kart the launchers start needs a controller in `registered`;
+// external karts need none. Throws ConfigError("karts[i].controller: ...").
+void check_controllers(const proto::RaceConfig& config, const std::vector<std::string>& registered);
 
 // Controller parameters (KartConfig.params) read with typed accessors;
 // every key must be read, so a misspelt key is an error, not silence.

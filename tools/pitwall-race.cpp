@@ -1,10 +1,14 @@
 // pitwall-race --config F --out DIR: one whole race as separate processes
 // (server + one agent per kart over DDS), then the results and a picture.
+// External karts (KartConfig.external, controller "human") are not started:
+// it prints the command their owners would run and waits for them.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
 
+#include "agents/controller.h"
+#include "common/config.h"
 #include "common/log.h"
 #include "tools/lib/launch.h"
 
@@ -20,6 +24,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   pitwall::init_logging("race");
   try {
+    std::vector<std::string> registered;
+    for (const auto& [name, what] : pitwall::Registry::instance().list()) registered.push_back(name);
+    pitwall::check_controllers(pitwall::load_race_config(opt.config_path), registered);
     const auto r = pitwall::launch_race(opt);
     if (r.results.karts_size() > 0) std::fputs(pitwall::format_results(r.results).c_str(), stdout);
     if (!r.ok) {

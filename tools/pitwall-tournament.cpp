@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "agents/controller.h"
+#include "common/config.h"
 #include "common/log.h"
 #include "tools/lib/process.h"
 #include "tools/tournament/log.h"
@@ -30,6 +32,16 @@ int exit_code(uint32_t failed, uint32_t missing, bool interrupted) {
 std::string report_line(const proto::TournamentReport& r) {
   return std::to_string(r.scheduled()) + " scheduled, " + std::to_string(r.finished()) + " finished, " +
          std::to_string(r.failed()) + " failed, " + std::to_string(r.missing()) + " missing";
+}
+
+// Every team the runner starts agents for needs a registered controller
+// (external teams need none): checked on the first race of each pairing.
+void check_team_controllers(const proto::TournamentSpec& spec) {
+  std::vector<std::string> registered;
+  for (const auto& [name, what] : Registry::instance().list()) registered.push_back(name);
+  const auto schedule = make_schedule(spec);
+  for (const auto& race : schedule.races())
+    if (race.repetition() == 0 && race.permutation() == 0) check_controllers(race_config(spec, race, 0), registered);
 }
 
 }  // namespace
@@ -76,6 +88,7 @@ int main(int argc, char** argv) {
       if (spec_path.empty()) throw std::runtime_error("--spec is required");
       auto spec = load_spec(spec_path);
       if (batch > 0) spec.set_batch(static_cast<uint32_t>(batch));
+      check_team_controllers(spec);
       return prepare_schedule(spec, out);
     };
     if (run_task >= 0) {

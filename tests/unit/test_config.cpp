@@ -32,7 +32,8 @@ const char* kKart = "karts { id: 1 team: 1 controller: \"lane-follower\" }\n";
 }  // namespace
 
 TEST_CASE("the shipped configs load, with the paper's defaults") {
-  for (const char* name : {"race-2v2-complex", "race-2v2-oval", "race-3teams-oval", "race-2v2-complex-realtime"}) {
+  for (const char* name : {"race-2v2-complex", "race-2v2-oval", "race-3teams-oval", "race-2v2-complex-realtime",
+                           "race-2v2-complex-outside"}) {
     CAPTURE(name);
     const auto c = load_race_config(std::string(PITWALL_SOURCE_DIR) + "/configs/" + name + ".race");
     CHECK(std::filesystem::path(c.track()).is_absolute());
@@ -78,4 +79,39 @@ TEST_CASE("controller parameters: typed, and a misspelt key is an error") {
   CHECK(p.number("absent", 3.25) == 3.25);
   CHECK_THROWS_WITH_AS(p.number("bad", 0), "karts[0]: params[\"bad\"]: 'fast' is not a number", ConfigError);
   CHECK_THROWS_WITH_AS(p.check_all_used(), "karts[0]: unknown parameter(s): lnae", ConfigError);
+}
+
+TEST_CASE("external karts: marked, or driven by a human; they need no registered controller") {
+  proto::KartConfig k;
+  k.set_id(1);
+  k.set_team(1);
+  k.set_controller("lane-follower");
+  CHECK_FALSE(is_external(k));
+  k.set_external(true);
+  CHECK(is_external(k));
+  k.set_external(false);
+  k.set_controller(kHumanController);
+  CHECK(is_external(k));
+
+  const auto c =
+      load_race_config(write_temp("external.race", std::string("track: \"t.track\"\n") + kKart +
+                                                       "karts { id: 2 team: 2 controller: \"my own C agent\" "
+                                                       "external: true }\n"
+                                                       "karts { id: 3 team: 2 controller: \"human\" }\n"));
+  const std::vector<std::string> registered{"lane-follower", "mcts-lqng"};
+  CHECK_NOTHROW(check_controllers(c, registered));
+  auto typo = c;
+  typo.mutable_karts(0)->set_controller("lane-folower");
+  try {
+    check_controllers(typo, registered);
+    FAIL("a misspelt controller passed");
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    CHECK(what.find("karts[0].controller") != std::string::npos);
+    CHECK(what.find("lane-folower") != std::string::npos);
+    CHECK(what.find("known: lane-follower, mcts-lqng") != std::string::npos);
+  }
+  auto unmarked = c;
+  unmarked.mutable_karts(1)->set_external(false);
+  CHECK_THROWS_AS(check_controllers(unmarked, registered), ConfigError);
 }

@@ -185,3 +185,20 @@ TEST_CASE("DDS domains: unique among leases held at once, preferred slot first, 
   DomainLease again(200, 5, 202, dir);  // released when they went away
   CHECK(again.domain() == 202);
 }
+
+TEST_CASE("an external team: its karts are external in every race config, its controller is free text") {
+  const auto spec = spec_of(R"(
+    teams { name: "ours" controller: "lane-follower" }
+    teams { name: "visitors" controller: "their C agent" external: true }
+    tracks { track: "oval.track" }
+  )");
+  const auto s = make_schedule(spec);
+  const auto c = race_config(spec, s.races(0), 151);
+  REQUIRE(c.karts_size() == 4);
+  CHECK_FALSE(is_external(c.karts(0)));
+  CHECK_FALSE(c.karts(1).has_external());  // unchanged configs (and digests) for the other teams
+  CHECK(is_external(c.karts(2)));
+  CHECK(is_external(c.karts(3)));
+  CHECK(c.karts(3).controller() == "their C agent");
+  CHECK_NOTHROW(check_controllers(c, {"lane-follower"}));
+}

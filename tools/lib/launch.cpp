@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "common/dds.h"
 #include "common/textproto.h"
 #include "tools/lib/process.h"
 #include "tools/lib/render.h"
@@ -62,6 +64,48 @@ std::string format_results(const proto::Results& r) {
   return out.str();
 }
 
+namespace {
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// The command line's CYCLONEDDS_URI for an outside agent: the race's own
+// configuration when the config names one, else what this launcher's
+// children get ($CYCLONEDDS_URI when set, otherwise dds::loopback_config()).
+std::string cyclone_env(const proto::RaceConfig& config) {
+  const char* env = std::getenv("CYCLONEDDS_URI");
+  if (config.transport().cyclone_config().empty() && env != nullptr && *env != '\0') return "";
+  const std::string xml =
+      config.transport().cyclone_config().empty() ? dds::loopback_config() : config.transport().cyclone_config();
+  return "CYCLONEDDS_URI=" + shell_quote(xml) + " ";
+}
+
+}  // namespace
+
+std::string external_karts_notice(const proto::RaceConfig& config, uint32_t domain, const std::string& bin_dir) {
+  std::string lines;
+  int count = 0;
+  for (const auto& k : config.karts()) {
+    if (!is_external(k)) continue;
+    ++count;
+    lines += "\n  kart " + std::to_string(k.id()) + " \"" + kart_name(k) + "\" (team " + std::to_string(k.team()) +
+             ", " + k.controller() + "): ";
+    if (k.controller() == kHumanController)
+      lines += "driven from pitwall-view's page";
+    else
+      lines += cyclone_env(config) + bin_dir + "/pitwall-c-agent --domain " + std::to_string(domain) + " --kart " +
+               std::to_string(k.id()) + (config.mode() == proto::MODE_REALTIME ? " --realtime" : "");
+  }
+  if (count == 0) return "";
+  return "waiting for " + std::to_string(count) + " external kart" + (count > 1 ? "s" : "") + " on DDS domain " +
+         std::to_string(domain) + " (the server gives up after " +
+         std::to_string(static_cast<int>(config.timing().join_timeout_s())) +
+         " s); start their agents now, e.g. the example agent of examples/c-agent:" + lines;
+}
+
 LaunchResult launch_race(const LaunchOptions& opt) {
   using clock = std::chrono::steady_clock;
   LaunchResult result;
@@ -70,8 +114,8 @@ LaunchResult launch_race(const LaunchOptions& opt) {
   const std::string logs = opt.out_dir + "/logs";
   std::filesystem::create_directories(logs);
   std::filesystem::remove(opt.out_dir + "/results.json");
-  const std::string domain =
-      std::to_string(opt.domain >= 0 ? opt.domain : static_cast<int>(config.transport().domain()));
+  const uint32_t domain_id = opt.domain >= 0 ? static_cast<uint32_t>(opt.domain) : config.transport().domain();
+  const std::string domain = std::to_string(domain_id);
 
   std::vector<ChildProcess> agents;
   std::vector<std::string> names;
@@ -79,6 +123,7 @@ LaunchResult launch_race(const LaunchOptions& opt) {
                        "--log-level", opt.log_level},
                       logs + "/server.log");
   for (const auto& k : config.karts()) {
+    if (is_external(k)) continue;
     agents.emplace_back(
         std::vector<std::string>{bin + "/pitwall-agent", "--config", opt.config_path, "--kart", std::to_string(k.id()),
                                  "--domain", domain, "--log-level", opt.log_level},
@@ -87,6 +132,8 @@ LaunchResult launch_race(const LaunchOptions& opt) {
   }
   spdlog::info("started server (pid {}) and {} agents on DDS domain {}; logs in {}", server.pid(), agents.size(),
                domain, logs);
+  if (const auto notice = external_karts_notice(config, domain_id, executable_dir()); !notice.empty())
+    spdlog::info("{}", notice);
 
   const double guard = opt.timeout_s > 0
                            ? opt.timeout_s

@@ -2,8 +2,10 @@
 // kart, all on the config's (or the given) DDS domain.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
+#include "proto/config.pb.h"
 #include "proto/results.pb.h"
 
 namespace pitwall {
@@ -24,7 +26,15 @@ struct LaunchResult {
   proto::Results results;
 };
 
+// Starts the server and an agent for every kart that is not external
+// (is_external), waits for the race to end and collects the results. External
+// karts are waited for: the server's timing.join_timeout_s applies.
 LaunchResult launch_race(const LaunchOptions& options);
+
+// Which karts a launcher waits for instead of starting, and the command an
+// owner would run for each (the example agent's, examples/c-agent, with the
+// race's Cyclone configuration, in `bin_dir`); empty when every kart is started.
+std::string external_karts_notice(const proto::RaceConfig& config, uint32_t domain, const std::string& bin_dir);
 
 // Results files (protobuf JSON mapping).
 proto::Results load_results_json(const std::string& path);  // throws

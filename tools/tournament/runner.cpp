@@ -19,6 +19,7 @@
 #include "common/config.h"
 #include "common/textproto.h"
 #include "tools/lib/launch.h"
+#include "tools/lib/process.h"
 #include "tools/tournament/log.h"
 #include "tools/tournament/metrics.h"
 #include "tools/tournament/report.h"
@@ -325,6 +326,8 @@ proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::Schedul
   const proto::RaceConfig config = race_config(spec, race, domain);
   const std::string config_path = dir + "/race.race";
   write_atomically(config_path, to_text(config));
+  if (const auto notice = external_karts_notice(config, domain, executable_dir()); !notice.empty())
+    tlog().info("{}: {}", race.id(), notice);
 
   proto::RaceRecord rec;
   *rec.mutable_race() = race;

@@ -177,6 +177,7 @@ proto::RaceConfig race_config(const proto::TournamentSpec& spec, const proto::Sc
       k->set_id(id);
       k->set_team(static_cast<uint32_t>(t + 1));
       k->set_controller(teams[t]->controller());
+      if (teams[t]->external()) k->set_external(true);
       *k->mutable_params() = teams[t]->params();
       k->set_name(slug(teams[t]->name()) + "-" + std::to_string(j + 1));
       if (static_cast<int>(id - 1) >= race.grid_slots_size())
