@@ -15,6 +15,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler libspdlog-dev doctest-dev libcli11-dev
   libcpp-httplib-dev  # pitwall-view's HTTP server (tools/view/)
   chromium nodejs     # the browser test of the page (tests/browser/)
+  libprotobuf-c-dev protobuf-c-compiler  # the C example agent (examples/c-agent/)
   ${EXTRA_PACKAGES:-}
 )
 
