@@ -4,13 +4,18 @@
 // example agent of examples/c-agent (C, Cyclone's C API, protobuf-c). It
 // races a 2v2 against lane followers, and as a slow reader (sleeping after
 // every state) still receives every one of its events, CONTROL_REJECTED too.
+// pitwall-tournament does the same for a team marked external.
 #include <doctest/doctest.h>
 
+#include <google/protobuf/util/json_util.h>
+
 #include <chrono>
+#include <fstream>
 #include <regex>
 #include <thread>
 
 #include "common/config.h"
+#include "proto/tournament.pb.h"
 #include "race_harness.h"
 #include "tools/lib/process.h"
 
@@ -163,4 +168,40 @@ TEST_CASE("an external kart that never comes: the launcher starts no agent for i
   CHECK(r.error.find("karts 4 did not join within 2 s") != std::string::npos);
   CHECK(std::filesystem::exists(out + "/logs/kart3.log"));
   CHECK_FALSE(std::filesystem::exists(out + "/logs/kart4.log"));
+}
+
+TEST_CASE("pitwall-tournament waits for an external team and logs the commands; the examples race it") {
+  const auto out = out_dir("outside-tournament");
+  const std::string spec = out + "/spec.txtpb";
+  std::ofstream(spec) << "name: \"visitors\"\n"
+                         "teams { name: \"ours\" controller: \"lane-follower\" }\n"
+                         "teams { name: \"visitors\" controller: \"c-example\" external: true }\n"
+                         "tracks { track: \"" +
+                             source("tracks/oval.track") +
+                             "\" laps: 1 time_limit_s: 60 }\n"
+                             "races_per_pairing: 1\nworkers: 1\ndomain_base: 134\ndomain_span: 1\n";
+  const std::string log = out + "/tournament.log";
+  ChildProcess tournament({bin_dir() + "/pitwall-tournament", "--spec", spec, "--out", out + "/t"}, log);
+  std::vector<ChildProcess> agents;
+  for (uint32_t kart : {3u, 4u}) {  // team b: karts 3 and 4
+    const std::string command = printed_command(log, kart);
+    REQUIRE_MESSAGE(!command.empty(), read_file(log));
+    CHECK(command.find("--domain 134 --kart " + std::to_string(kart)) != std::string::npos);
+    agents.emplace_back(std::vector<std::string>{"/bin/sh", "-c", command},
+                        out + "/c-agent-" + std::to_string(kart) + ".log");
+  }
+  INFO(read_file(log));
+  CHECK(tournament.wait().ok());
+  for (auto& a : agents) CHECK(a.wait().ok());
+  const std::string race = out + "/t/races/00000-oval-ours-vs-visitors-g0-r0";
+  proto::RaceRecord rec;
+  REQUIRE(google::protobuf::util::JsonStringToMessage(read_file(race + "/result.json"), &rec).ok());
+  CHECK(rec.status() == "finished");
+  CHECK(rec.attempts() == 1);
+  for (uint32_t kart : {3u, 4u}) {
+    CAPTURE(kart);
+    check_events_match(rec.results(), kart, out + "/c-agent-" + std::to_string(kart) + ".log");
+    CHECK_FALSE(std::filesystem::exists(race + "/logs/kart" + std::to_string(kart) + ".log"));
+  }
+  CHECK(std::filesystem::exists(race + "/logs/kart1.log"));
 }

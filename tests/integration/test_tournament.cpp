@@ -195,16 +195,26 @@ TEST_CASE("a runner killed mid-way (SIGKILL) resumes and every race is recorded 
   CHECK(read_file(dir + "/third.log").find("this run: 0 raced (0 retried), 6 skipped as done") != std::string::npos);
 }
 
-TEST_CASE("a race that cannot run is retried once, then recorded as failed with both attempts' logs") {
-  const auto dir = out_dir("tournament-fail-spec");
+// A spec of two teams, the second `ghost` (text inside its teams { }).
+std::string spec_with_ghost(const std::string& dir, const std::string& ghost) {
   const std::string path = dir + "/spec.txtpb";
   std::ofstream(path) << "name: \"broken\"\n"
                          "teams { name: \"ok\" controller: \"lane-follower\" }\n"
-                         "teams { name: \"ghost\" controller: \"no-such-controller\" }\n"
-                         "tracks { track: \"" +
+                         "teams { name: \"ghost\" " +
+                             ghost +
+                             " }\n"
+                             "tracks { track: \"" +
                              source("tracks/oval.track") +
                              "\" laps: 1 time_limit_s: 60 }\n"
                              "races_per_pairing: 1\nworkers: 1\ndomain_base: 60\ndomain_span: 40\n";
+  return path;
+}
+
+TEST_CASE("a race that cannot run is retried once, then recorded as failed with both attempts' logs") {
+  const auto dir = out_dir("tournament-fail-spec");
+  // The ghost team's agents exit at start: a misspelt parameter.
+  const std::string path =
+      spec_with_ghost(dir, "controller: \"lane-follower\" params { key: \"no-such-param\" value: \"1\" }");
   const auto out = out_dir("tournament-fail");
   const auto st = run_tournament({"--spec", path, "--out", out}, dir + "/run.log");
   INFO(read_file(dir + "/run.log"));
@@ -224,4 +234,21 @@ TEST_CASE("a race that cannot run is retried once, then recorded as failed with 
   CHECK(fs::exists(race + "/attempt-1/logs"));
   CHECK(fs::exists(race + "/attempt-2/logs"));
   CHECK(read_file(dir + "/run.log").find("1 scheduled, 0 finished, 1 failed, 0 missing") != std::string::npos);
+}
+
+TEST_CASE("an unregistered controller is refused before any race runs; an external team needs none") {
+  const auto dir = out_dir("tournament-unknown-spec");
+  const auto out = out_dir("tournament-unknown");
+  const auto st = run_tournament({"--spec", spec_with_ghost(dir, "controller: \"no-such-controller\""), "--out", out},
+                                 dir + "/run.log");
+  const std::string log = read_file(dir + "/run.log");
+  INFO(log);
+  CHECK(st.code == 1);
+  CHECK(log.find("unknown controller 'no-such-controller'") != std::string::npos);
+  CHECK(count_records(out) == 0);
+  // Marked external, the same team passes the check (--plan-only: nothing raced).
+  const auto plan = run_tournament({"--spec", spec_with_ghost(dir, "controller: \"no-such-controller\" external: true"),
+                                    "--out", out, "--plan-only"},
+                                   dir + "/plan.log");
+  CHECK(plan.ok());
 }
