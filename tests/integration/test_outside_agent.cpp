@@ -170,7 +170,7 @@ TEST_CASE("an external kart that never comes: the launcher starts no agent for i
   CHECK_FALSE(std::filesystem::exists(out + "/logs/kart4.log"));
 }
 
-TEST_CASE("pitwall-tournament waits for an external team and logs the commands; the examples race it") {
+TEST_CASE("pitwall-tournament waits for an external team and logs the commands, and the examples race it") {
   const auto out = out_dir("outside-tournament");
   const std::string spec = out + "/spec.txtpb";
   std::ofstream(spec) << "name: \"visitors\"\n"

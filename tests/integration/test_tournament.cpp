@@ -236,7 +236,7 @@ TEST_CASE("a race that cannot run is retried once, then recorded as failed with 
   CHECK(read_file(dir + "/run.log").find("1 scheduled, 0 finished, 1 failed, 0 missing") != std::string::npos);
 }
 
-TEST_CASE("an unregistered controller is refused before any race runs; an external team needs none") {
+TEST_CASE("an unregistered controller is refused before any race runs, and an external team needs none") {
   const auto dir = out_dir("tournament-unknown-spec");
   const auto out = out_dir("tournament-unknown");
   const auto st = run_tournament({"--spec", spec_with_ghost(dir, "controller: \"no-such-controller\""), "--out", out},

@@ -81,7 +81,7 @@ TEST_CASE("controller parameters: typed, and a misspelt key is an error") {
   CHECK_THROWS_WITH_AS(p.check_all_used(), "karts[0]: unknown parameter(s): lnae", ConfigError);
 }
 
-TEST_CASE("external karts: marked, or driven by a human; they need no registered controller") {
+TEST_CASE("external karts: marked, or driven by a human, and they need no registered controller") {
   proto::KartConfig k;
   k.set_id(1);
   k.set_team(1);
