@@ -96,18 +96,21 @@ async function live(browser, out) {
   const fast = accel.at(-1);
   t.check(speed(fast) > 3 && (fast.throttle ?? 0) > 0.5,
     `ArrowUp accelerates the human kart (speed ${speed(still).toFixed(2)} -> ${speed(fast).toFixed(2)} m/s, throttle ${fast.throttle})`);
-  // Turning: the steer in force and the heading's change must follow the key.
-  const steered = (ss, sign) => ss.some((k) => sign * (k.steer ?? 0) > 0.5) && Math.abs(turned(ss)) > 0.1;
-  const left = await hold(page, ['ArrowLeft'], (ss) => steered(ss, 1));
+  // Turning: once the steer in force follows the key (it ramps from where
+  // it was), the heading must turn that way.
+  const answering = (ss, sign) => {
+    const i = ss.findIndex((k) => sign * (k.steer ?? 0) > 0.5);
+    return i < 0 ? [] : ss.slice(i);
+  };
+  const steered = (ss, sign) => sign * turned(answering(ss, sign)) > 0.1;
+  const left = answering(await hold(page, ['ArrowLeft'], (ss) => steered(ss, 1)), 1);
   await release(page, ['ArrowLeft']);
-  const maxSteer = Math.max(...left.map((k) => k.steer ?? 0));
-  t.check(maxSteer > 0.5 && turned(left) > 0.1,
-    `ArrowLeft turns it left (steer up to ${maxSteer.toFixed(2)}, heading ${turned(left).toFixed(3)} rad)`);
-  const right = await hold(page, ['ArrowRight'], (ss) => steered(ss, -1));
+  t.check(left.length > 1 && turned(left) > 0.1,
+    `ArrowLeft turns it left (steer ${left[0]?.steer ?? 'never > 0.5'}, heading ${turned(left).toFixed(3)} rad)`);
+  const right = answering(await hold(page, ['ArrowRight'], (ss) => steered(ss, -1)), -1);
   await release(page, ['ArrowRight', 'ArrowUp']);
-  const minSteer = Math.min(...right.map((k) => k.steer ?? 0));
-  t.check(minSteer < -0.5 && turned(right) < -0.1,
-    `ArrowRight turns it right (steer down to ${minSteer.toFixed(2)}, heading ${turned(right).toFixed(3)} rad)`);
+  t.check(right.length > 1 && turned(right) < -0.1,
+    `ArrowRight turns it right (steer ${right[0]?.steer ?? 'never < -0.5'}, heading ${turned(right).toFixed(3)} rad)`);
   const top = await kartOf(page, HUMAN);
   const braking = await hold(page, ['ArrowDown'], (ss) => speed(ss.at(-1)) < speed(top) - 1 || speed(ss.at(-1)) < 0);
   await release(page, ['ArrowDown']);
