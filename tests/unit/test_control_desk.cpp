@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "server/control_check.h"
+#include "server/control_desk.h"
 
 using namespace pitwall;
 using sim::ControlProblem;

@@ -1,0 +1,222 @@
+#include "server/control_desk.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/config.h"
+
+namespace pitwall::sim {
+
+const char* describe(ControlProblem p) {
+  switch (p) {
+    case ControlProblem::None:
+      return "ok";
+    case ControlProblem::Malformed:
+      return "malformed";
+    case ControlProblem::UnknownKart:
+      return "unknown kart";
+    case ControlProblem::NonFinite:
+      return "non-finite";
+    case ControlProblem::OutOfRange:
+      return "out of range";
+  }
+  return "?";
+}
+
+ControlProblem check_control(bool parsed, const proto::Control& c, uint32_t key, const proto::RaceConfig& config) {
+  if (!parsed || c.kart() != key) return ControlProblem::Malformed;
+  if (kart_index(config, c.kart()) < 0) return ControlProblem::UnknownKart;
+  if (!std::isfinite(c.throttle()) || !std::isfinite(c.steer())) return ControlProblem::NonFinite;
+  if (std::abs(c.throttle()) > 1.0 || std::abs(c.steer()) > 1.0) return ControlProblem::OutOfRange;
+  return ControlProblem::None;
+}
+
+proto::Control slow_down_control(uint32_t kart, uint64_t tick, double speed) {
+  proto::Control safe;
+  safe.set_kart(kart);
+  safe.set_tick(tick);
+  safe.set_throttle(speed > 0.2 ? -0.5 : (speed < -0.2 ? 0.5 : 0.0));
+  return safe;
+}
+
+namespace {
+
+Verdict verdict_of(ControlProblem p) {
+  switch (p) {
+    case ControlProblem::None:
+      return Verdict::Taken;
+    case ControlProblem::Malformed:
+      return Verdict::Malformed;
+    case ControlProblem::UnknownKart:
+      return Verdict::UnknownKart;
+    case ControlProblem::NonFinite:
+      return Verdict::NonFinite;
+    case ControlProblem::OutOfRange:
+      return Verdict::OutOfRange;
+  }
+  return Verdict::Malformed;
+}
+
+}  // namespace
+
+ControlDesk::ControlDesk(const proto::RaceConfig& config)
+    : config_(config),
+      lockstep_(config.mode() == proto::MODE_LOCKSTEP),
+      dt_(physics_dt(config)),
+      stale_after_(config.timing().stale_control_s()) {
+  slots_.resize(static_cast<size_t>(config.karts_size()));
+  for (int i = 0; i < config.karts_size(); ++i) slots_[static_cast<size_t>(i)].id = config.karts(i).id();
+}
+
+Offer ControlDesk::offer(bool parsed, const proto::Control& c, uint32_t key, time_point now, uint64_t race_tick) {
+  const auto problem = check_control(parsed, c, key, config_);
+  if (problem != ControlProblem::None)
+    return refuse(verdict_of(problem),
+                  fmt::format("{} control (kart {}, tick {}, throttle {}, steer {})", describe(problem), c.kart(),
+                              c.tick(), c.throttle(), c.steer()),
+                  key, now, race_tick);
+  KartSlot& k = slots_[static_cast<size_t>(kart_index(config_, c.kart()))];
+  if (!k.racing) return Offer{Verdict::NotRacing, "", false, std::nullopt};  // before the start, or finished
+  if (stale_tick(k, c.tick())) {
+    const std::string reason =
+        lockstep_ ? fmt::format("stale control for tick {} (awaiting tick {})", c.tick(), awaited_tick_)
+                  : fmt::format("stale control for tick {} (already had tick {})", c.tick(), k.last_control_tick);
+    return refuse(Verdict::Stale, reason, key, now, race_tick);
+  }
+  Offer offer;
+  take(k, c, now, offer);
+  return offer;
+}
+
+bool ControlDesk::stale_tick(const KartSlot& k, uint64_t tick) const {
+  if (!accepting_) return true;
+  return lockstep_ ? tick != awaited_tick_ : static_cast<int64_t>(tick) < k.last_control_tick;
+}
+
+void ControlDesk::take(KartSlot& k, const proto::Control& c, time_point now, Offer& offer) {
+  offer.new_tick = static_cast<int64_t>(c.tick()) > k.last_control_tick;
+  k.last_control_tick = static_cast<int64_t>(c.tick());
+  k.last_control_time = now;
+  k.pending = c;
+  if (k.silent) {
+    k.silent = false;  // it is back; awaited again from the next tick
+    spdlog::info("kart {}: controls are back", k.id);
+  }
+}
+
+Offer ControlDesk::refuse(Verdict v, std::string reason, uint32_t key, time_point now, uint64_t race_tick) {
+  switch (v) {
+    case Verdict::Malformed:
+      ++malformed_;
+      break;
+    case Verdict::UnknownKart:
+      ++unknown_kart_;
+      break;
+    case Verdict::NonFinite:
+      ++non_finite_;
+      break;
+    case Verdict::OutOfRange:
+      ++out_of_range_;
+      break;
+    default:
+      ++stale_;
+      break;
+  }
+  if (bad_log_.allow()) spdlog::warn("rejected {} (key {})", reason, key);
+  Offer offer{v, std::move(reason), false, std::nullopt};
+  offer.notice = notices_.refuse(key, offer.reason, now, race_tick, static_cast<double>(race_tick) * dt_);
+  return offer;
+}
+
+void ControlDesk::update_racing(uint64_t tick, const std::vector<bool>& racing) {
+  for (size_t i = 0; i < slots_.size(); ++i) {
+    KartSlot& k = slots_[i];
+    if (k.racing && !racing[i]) k.stop_tick = tick;
+    k.racing = racing[i];
+    k.awaited = k.racing && !k.silent;
+  }
+}
+
+void ControlDesk::open_tick(uint64_t tick) {
+  awaited_tick_ = tick;
+  for (auto& k : slots_) {
+    k.pending.reset();
+    k.awaited = k.racing && !k.silent;
+  }
+  accepting_ = true;
+}
+
+bool ControlDesk::all_arrived() const {
+  for (const auto& k : slots_)
+    if (k.awaited && !k.pending) return false;
+  return true;
+}
+
+std::vector<Action> ControlDesk::close_tick() {
+  std::vector<Action> out;
+  std::vector<bool> fell(slots_.size(), false);
+  for (size_t i = 0; i < slots_.size(); ++i) {
+    if (!slots_[i].awaited || slots_[i].pending) continue;
+    fall_silent(slots_[i], "no control within the lockstep timeout");
+    fell[i] = true;
+    out.push_back(Action{Action::SlowDown, i, {}});
+  }
+  for (size_t i = 0; i < slots_.size(); ++i) {
+    const KartSlot& k = slots_[i];
+    if (k.pending)
+      out.push_back(Action{Action::Apply, i, *k.pending});
+    else if (k.silent && k.racing && !fell[i])
+      out.push_back(Action{Action::SlowDown, i, {}});
+  }
+  accepting_ = false;  // late answers for this tick are stale
+  return out;
+}
+
+void ControlDesk::end(uint64_t tick) {
+  for (auto& k : slots_) k.stop_tick = std::min(k.stop_tick, tick);
+}
+
+void ControlDesk::start(time_point now) {
+  for (auto& k : slots_) k.last_control_time = now;
+  accepting_ = true;
+}
+
+std::vector<Action> ControlDesk::due(time_point now) {
+  std::vector<Action> out;
+  for (size_t i = 0; i < slots_.size(); ++i) {
+    KartSlot& k = slots_[i];
+    if (!k.racing) continue;
+    if (k.pending) {
+      out.push_back(Action{Action::Apply, i, *k.pending});
+      k.pending.reset();
+    } else if (k.silent) {
+      out.push_back(Action{Action::SlowDown, i, {}});
+    } else if (now - k.last_control_time > stale_after_) {
+      fall_silent(k, "control stale");
+      out.push_back(Action{Action::SlowDown, i, {}});
+    }
+  }
+  return out;
+}
+
+void ControlDesk::fall_silent(KartSlot& k, const char* why) {
+  ++k.late;
+  k.silent = true;
+  k.awaited = false;
+  if (late_log_.allow()) spdlog::warn("kart {}: {}; slowing it down until its controls return", k.id, why);
+}
+
+void ControlDesk::fill(proto::Rejections& out) const {
+  out.set_malformed(malformed_);
+  out.set_non_finite(non_finite_);
+  out.set_out_of_range(out_of_range_);
+  out.set_unknown_kart(unknown_kart_);
+  out.set_stale(stale_);
+}
+
+uint64_t ControlDesk::refused() const { return malformed_ + non_finite_ + out_of_range_ + unknown_kart_; }
+
+}  // namespace pitwall::sim

@@ -1,0 +1,136 @@
+// The control desk: decides which controls the server takes, which it
+// refuses and why, which karts are late or silent, and what to apply to each
+// kart on a tick, in both modes. No DDS, no threads, no clock of its own:
+// the caller passes the time and serialises the calls.
+//
+// Lockstep. open_tick(t) awaits one control for tick t from every racing
+// kart that is not silent; offer() takes a control only for the awaited tick
+// while the tick is open. close_tick() (when all arrived, or at the
+// control timeout) makes every awaited kart without a control silent (one
+// late control) and returns what to apply.
+// Real time. offer() takes a control for any tick not older than the kart's
+// last one; due(now) per physics tick applies each kart's newest control
+// once, and makes silent a kart whose last control is older than
+// stale_control_s.
+// Silent karts are slowed down (slow_down_control) every tick and are not
+// awaited; a control from a silent kart is taken, and the kart is awaited
+// again from the next tick.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/controls.h"
+#include "common/log.h"
+#include "proto/config.pb.h"
+#include "proto/control.pb.h"
+#include "proto/event.pb.h"
+#include "proto/results.pb.h"
+#include "server/reject_notices.h"
+
+namespace pitwall::sim {
+
+enum class ControlProblem {
+  None,
+  Malformed,    // the payload did not parse, or its kart differs from the envelope's key
+  UnknownKart,  // no such kart in the race
+  NonFinite,    // NaN or infinite throttle or steer
+  OutOfRange,   // throttle or steer outside [-1, 1]
+};
+
+const char* describe(ControlProblem p);
+
+// `parsed` says whether the payload parsed into `c`; `key` is the envelope's kart.
+ControlProblem check_control(bool parsed, const proto::Control& c, uint32_t key, const proto::RaceConfig& config);
+
+// The control of a silent kart moving at `speed`: brake at half force
+// towards a standstill (never into reverse), wheels straight.
+proto::Control slow_down_control(uint32_t kart, uint64_t tick, double speed);
+
+// What the desk keeps per kart (index in config order).
+struct KartSlot {
+  uint32_t id = 0;
+  std::optional<proto::Control> pending;  // taken, not yet applied
+  std::chrono::steady_clock::time_point last_control_time{};
+  int64_t last_control_tick = -1;   // tick of the newest control taken
+  uint64_t late = 0;                // times it fell silent (Results.late_controls)
+  bool racing = false;              // neither finished nor DNF
+  bool awaited = false;             // lockstep: a control is awaited this tick
+  bool silent = false;              // its controls stopped coming
+  uint64_t stop_tick = UINT64_MAX;  // tick at which it stopped racing
+};
+
+enum class Verdict { Taken, NotRacing, Malformed, UnknownKart, NonFinite, OutOfRange, Stale };
+
+struct Offer {
+  Verdict verdict = Verdict::Taken;
+  std::string reason;                  // why it was refused (empty when taken or not racing)
+  bool new_tick = false;               // taken, and for a newer tick than the kart's previous control
+  std::optional<proto::Event> notice;  // CONTROL_REJECTED to send now (rate-limited per key)
+};
+
+// One thing to do to a kart this tick.
+struct Action {
+  enum Kind { Apply, SlowDown };
+  Kind kind = Apply;
+  size_t kart = 0;         // index
+  proto::Control control;  // Apply: the control taken
+};
+
+class ControlDesk {
+ public:
+  using time_point = std::chrono::steady_clock::time_point;
+  explicit ControlDesk(const proto::RaceConfig& config);
+
+  // A control sample (`parsed`: the payload parsed into c; `key`: its
+  // envelope's kart) at `now`, while the race is at tick `race_tick`.
+  Offer offer(bool parsed, const proto::Control& c, uint32_t key, time_point now, uint64_t race_tick);
+  // Held-back CONTROL_REJECTED notices now due; drain: all of them (the end).
+  std::vector<proto::Event> due_notices(time_point now) { return notices_.due(now); }
+  std::vector<proto::Event> drain_notices() { return notices_.drain(); }
+
+  // Which karts race, at `tick` (after each step; before the first tick).
+  void update_racing(uint64_t tick, const std::vector<bool>& racing);
+  // Lockstep: await tick `tick` from every racing kart that is not silent.
+  void open_tick(uint64_t tick);
+  bool all_arrived() const;
+  // Lockstep: the tick's controls are in, or the timeout passed: every
+  // awaited kart without one falls silent. What to apply, in order: the
+  // slow-downs of the karts that fell silent now, then by kart the controls
+  // taken and the slow-downs of karts silent before. The tick is closed.
+  std::vector<Action> close_tick();
+  // The race ended at `tick`: karts still racing stopped there.
+  void end(uint64_t tick);
+  // Real time: the race starts at `now` (every kart's controls count as fresh).
+  void start(time_point now);
+  // Real time, once per physics tick: what to apply.
+  std::vector<Action> due(time_point now);
+
+  const std::vector<KartSlot>& karts() const { return slots_; }
+  uint64_t awaited_tick() const { return awaited_tick_; }
+  // Control rejections so far (the control fields of Results.rejected).
+  void fill(proto::Rejections& out) const;
+  uint64_t refused() const;
+
+ private:
+  Offer refuse(Verdict v, std::string reason, uint32_t key, time_point now, uint64_t race_tick);
+  bool stale_tick(const KartSlot& k, uint64_t tick) const;
+  void take(KartSlot& k, const proto::Control& c, time_point now, Offer& offer);
+  void fall_silent(KartSlot& k, const char* why);
+
+  proto::RaceConfig config_;
+  bool lockstep_;
+  double dt_;
+  std::chrono::duration<double> stale_after_;
+  std::vector<KartSlot> slots_;
+  uint64_t awaited_tick_ = 0;
+  bool accepting_ = false;  // controls are taken now
+  uint64_t malformed_ = 0, non_finite_ = 0, out_of_range_ = 0, unknown_kart_ = 0, stale_ = 0;
+  RejectNotices notices_;
+  RateLimit bad_log_, late_log_;
+};
+
+}  // namespace pitwall::sim
