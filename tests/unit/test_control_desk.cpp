@@ -1,8 +1,12 @@
-// Which controls the server applies, and why it rejects the others.
+// The control desk: which controls the server takes and applies, which it
+// refuses and why, and which karts are late or silent, in both modes.
+// Expectations worked out by hand in the comments.
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <chrono>
 #include <limits>
+#include <string>
 
 #include "server/control_desk.h"
 
@@ -37,4 +41,243 @@ TEST_CASE("control validation: malformed, unknown kart, non-finite, out of range
   c.set_steer(-1.5);
   CHECK(sim::check_control(true, c, 3, cfg) == ControlProblem::OutOfRange);
   CHECK(std::string(sim::describe(ControlProblem::NonFinite)) == "non-finite");
+}
+
+// ---- the control desk ------------------------------------------------------
+namespace {
+
+using sim::Action;
+using sim::ControlDesk;
+using sim::Verdict;
+using ms = std::chrono::milliseconds;
+const ControlDesk::time_point t0{std::chrono::seconds(100)};
+
+// Karts 3 (index 0) and 5 (index 1); timing defaults (stale after 0.25 s).
+proto::RaceConfig two_karts(proto::Mode mode) {
+  proto::RaceConfig cfg;
+  cfg.set_mode(mode);
+  for (uint32_t id : {3u, 5u}) {
+    auto* k = cfg.add_karts();
+    k->set_id(id);
+    k->set_team(1);
+    k->set_controller("x");
+  }
+  return cfg;
+}
+
+proto::Control control(uint32_t kart, uint64_t tick, double throttle = 0.5, double steer = 0.25) {
+  proto::Control c;
+  c.set_kart(kart);
+  c.set_tick(tick);
+  c.set_throttle(throttle);
+  c.set_steer(steer);
+  return c;
+}
+
+Verdict offer(ControlDesk& d, const proto::Control& c, ControlDesk::time_point at = t0) {
+  return d.offer(true, c, c.kart(), at, 0).verdict;
+}
+
+// The actions as text, e.g. "slow 1, apply 0 (t 10)".
+std::string describe(const std::vector<Action>& actions) {
+  std::string s;
+  for (const auto& a : actions) {
+    if (!s.empty()) s += ", ";
+    s += a.kind == Action::Apply ? "apply " + std::to_string(a.kart) + " (t " + std::to_string(a.control.tick()) + ")"
+                                 : "slow " + std::to_string(a.kart);
+  }
+  return s;
+}
+
+ControlDesk lockstep_desk(const proto::RaceConfig& cfg) {
+  ControlDesk d(cfg);
+  d.update_racing(0, {true, true});
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("lockstep desk: on time, both controls are applied and nobody is late") {
+  const auto cfg = two_karts(proto::MODE_LOCKSTEP);
+  auto d = lockstep_desk(cfg);
+  d.open_tick(10);
+  CHECK_FALSE(d.all_arrived());
+  CHECK(offer(d, control(5, 10, -0.25)) == Verdict::Taken);
+  CHECK_FALSE(d.all_arrived());  // kart 3 still awaited
+  CHECK(offer(d, control(3, 10)) == Verdict::Taken);
+  CHECK(d.all_arrived());
+  const auto actions = d.close_tick();
+  CHECK(describe(actions) == "apply 0 (t 10), apply 1 (t 10)");
+  CHECK(actions[1].control.throttle() == -0.25);
+  CHECK(d.karts()[0].late == 0);
+  CHECK(d.karts()[1].late == 0);
+  CHECK_FALSE(d.karts()[1].silent);
+}
+
+TEST_CASE("lockstep desk: late, silent, back") {
+  const auto cfg = two_karts(proto::MODE_LOCKSTEP);
+  auto d = lockstep_desk(cfg);
+  // Late: kart 5 sends nothing for tick 10; at the timeout it falls silent,
+  // its slow-down comes first, then kart 3's control.
+  d.open_tick(10);
+  CHECK(offer(d, control(3, 10)) == Verdict::Taken);
+  CHECK_FALSE(d.all_arrived());
+  CHECK(describe(d.close_tick()) == "slow 1, apply 0 (t 10)");
+  CHECK(d.karts()[1].silent);
+  CHECK(d.karts()[1].late == 1);
+  // Silent: no longer awaited; slowed every tick; late counted once.
+  d.update_racing(12, {true, true});
+  d.open_tick(12);
+  CHECK_FALSE(d.karts()[1].awaited);
+  CHECK(offer(d, control(3, 12)) == Verdict::Taken);
+  CHECK(d.all_arrived());  // without kart 5
+  CHECK(describe(d.close_tick()) == "apply 0 (t 12), slow 1");
+  CHECK(d.karts()[1].late == 1);
+  // Back: its control for the open tick is taken and applied; it is awaited
+  // again from the next tick, not this one.
+  d.open_tick(14);
+  CHECK(offer(d, control(5, 14)) == Verdict::Taken);
+  CHECK_FALSE(d.karts()[1].silent);
+  CHECK_FALSE(d.all_arrived());  // kart 3 awaited
+  CHECK(offer(d, control(3, 14)) == Verdict::Taken);
+  CHECK(describe(d.close_tick()) == "apply 0 (t 14), apply 1 (t 14)");
+  d.open_tick(16);
+  CHECK(d.karts()[1].awaited);
+  CHECK(offer(d, control(3, 16)) == Verdict::Taken);
+  CHECK_FALSE(d.all_arrived());  // kart 5 is awaited again
+}
+
+TEST_CASE("lockstep desk: a kart coming back before the timeout is awaited only from the next tick") {
+  const auto cfg = two_karts(proto::MODE_LOCKSTEP);
+  auto d = lockstep_desk(cfg);
+  d.open_tick(10);
+  CHECK(offer(d, control(3, 10)) == Verdict::Taken);
+  d.close_tick();  // kart 5 silent
+  d.open_tick(12);
+  CHECK(offer(d, control(3, 12)) == Verdict::Taken);
+  CHECK(d.all_arrived());  // closes at once: kart 5 is not waited for
+  CHECK(describe(d.close_tick()) == "apply 0 (t 12), slow 1");
+}
+
+TEST_CASE("lockstep desk: stale ticks are refused, with the reason") {
+  const auto cfg = two_karts(proto::MODE_LOCKSTEP);
+  auto d = lockstep_desk(cfg);
+  d.open_tick(10);
+  const auto early = d.offer(true, control(3, 8), 3, t0, 10);
+  CHECK(early.verdict == Verdict::Stale);
+  CHECK(early.reason == "stale control for tick 8 (awaiting tick 10)");
+  CHECK(offer(d, control(3, 12)) == Verdict::Stale);  // a future tick is not the awaited one either
+  CHECK(offer(d, control(3, 10)) == Verdict::Taken);
+  CHECK(offer(d, control(5, 10)) == Verdict::Taken);
+  d.close_tick();
+  CHECK(offer(d, control(5, 10)) == Verdict::Stale);  // the tick is closed
+  proto::Rejections r;
+  d.fill(r);
+  CHECK(r.stale() == 3);
+  CHECK(d.refused() == 0);  // stale answers are not bad messages
+}
+
+TEST_CASE("control desk: unknown kart, malformed, NaN and out of range are refused and counted") {
+  for (auto mode : {proto::MODE_LOCKSTEP, proto::MODE_REALTIME}) {
+    CAPTURE(mode);
+    const auto cfg = two_karts(mode);
+    ControlDesk d(cfg);
+    d.update_racing(0, {true, true});
+    if (mode == proto::MODE_LOCKSTEP)
+      d.open_tick(0);
+    else
+      d.start(t0);
+    const auto unknown = d.offer(true, control(4, 0), 4, t0, 7);
+    CHECK(unknown.verdict == Verdict::UnknownKart);
+    CHECK(unknown.reason.find("unknown kart control (kart 4") == 0);
+    REQUIRE(unknown.notice.has_value());  // to the key it claimed
+    CHECK(unknown.notice->kind() == proto::Event::CONTROL_REJECTED);
+    CHECK(unknown.notice->kart() == 4);
+    CHECK(unknown.notice->tick() == 7);
+    CHECK(unknown.notice->detail() == unknown.reason);
+    CHECK(d.offer(false, control(3, 0), 3, t0, 7).verdict == Verdict::Malformed);
+    CHECK(d.offer(true, control(3, 0), 5, t0, 7).verdict == Verdict::Malformed);  // key of another kart
+    const auto nan = d.offer(true, control(3, 0, std::numeric_limits<double>::quiet_NaN()), 3, t0 + ms(1), 7);
+    CHECK(nan.verdict == Verdict::NonFinite);
+    CHECK_FALSE(nan.notice.has_value());  // key 3 was told 1 ms ago: held back
+    CHECK(offer(d, control(3, 0, 0.5, 1.5)) == Verdict::OutOfRange);
+    CHECK_FALSE(d.karts()[0].pending.has_value());  // nothing refused is pending
+    proto::Rejections r;
+    d.fill(r);
+    CHECK(r.unknown_kart() == 1);
+    CHECK(r.malformed() == 2);
+    CHECK(r.non_finite() == 1);
+    CHECK(r.out_of_range() == 1);
+    CHECK(d.refused() == 5);
+    // The held-back refusals of key 3 (the wrong-key one was key 5's) come out at the end.
+    uint32_t for_3 = 0;
+    for (const auto& e : d.drain_notices())
+      if (e.kart() == 3) for_3 += e.count();
+    CHECK(for_3 == 2);  // NaN and out of range; the first malformed one was sent at once
+  }
+}
+
+TEST_CASE("control desk: a kart that is not racing is neither awaited nor controlled") {
+  const auto cfg = two_karts(proto::MODE_LOCKSTEP);
+  auto d = lockstep_desk(cfg);
+  d.update_racing(40, {true, false});  // kart 5 finished
+  CHECK(d.karts()[1].stop_tick == 40);
+  d.open_tick(40);
+  CHECK(offer(d, control(5, 40)) == Verdict::NotRacing);
+  CHECK(offer(d, control(3, 40)) == Verdict::Taken);
+  CHECK(d.all_arrived());
+  CHECK(describe(d.close_tick()) == "apply 0 (t 40)");
+  d.end(50);
+  CHECK(d.karts()[0].stop_tick == 50);
+  CHECK(d.karts()[1].stop_tick == 40);
+  proto::Rejections r;
+  d.fill(r);
+  CHECK(r.stale() == 0);
+}
+
+TEST_CASE("real-time desk: on time, late (stale), silent, back, stale tick") {
+  const auto cfg = two_karts(proto::MODE_REALTIME);
+  ControlDesk d(cfg);
+  d.update_racing(0, {true, true});
+  d.start(t0);
+  // On time: the newest control is applied once.
+  const auto first = d.offer(true, control(3, 0), 3, t0 + ms(5), 0);
+  CHECK(first.verdict == Verdict::Taken);
+  CHECK(first.new_tick);
+  CHECK(describe(d.due(t0 + ms(10))) == "apply 0 (t 0)");
+  CHECK(describe(d.due(t0 + ms(20))).empty());  // kart 5 not stale yet (0.25 s)
+  // Late: 255 ms after kart 3's control and 260 ms after the start, both are stale.
+  CHECK(describe(d.due(t0 + ms(260))) == "slow 0, slow 1");
+  CHECK(d.karts()[0].late == 1);
+  CHECK(d.karts()[1].late == 1);
+  // Silent: slowed every tick, counted once.
+  CHECK(describe(d.due(t0 + ms(270))) == "slow 0, slow 1");
+  CHECK(d.karts()[1].late == 1);
+  // Back: kart 5's control is taken and applied at the next tick.
+  CHECK(offer(d, control(5, 30), t0 + ms(300)) == Verdict::Taken);
+  CHECK_FALSE(d.karts()[1].silent);
+  CHECK(describe(d.due(t0 + ms(310))) == "slow 0, apply 1 (t 30)");
+  CHECK(describe(d.due(t0 + ms(320))) == "slow 0");  // kart 5 applied once, fresh for 0.25 s
+  // Stale tick: older than its last control.
+  const auto old = d.offer(true, control(5, 29), 5, t0 + ms(330), 33);
+  CHECK(old.verdict == Verdict::Stale);
+  CHECK(old.reason == "stale control for tick 29 (already had tick 30)");
+  const auto same = d.offer(true, control(5, 30, 0.1), 5, t0 + ms(330), 33);
+  CHECK(same.verdict == Verdict::Taken);  // the same tick again replaces it
+  CHECK_FALSE(same.new_tick);
+  CHECK(describe(d.due(t0 + ms(340))) == "slow 0, apply 1 (t 30)");
+  proto::Rejections r;
+  d.fill(r);
+  CHECK(r.stale() == 1);
+}
+
+TEST_CASE("slow_down_control: brake at half force towards a standstill, wheels straight") {
+  auto c = sim::slow_down_control(3, 77, 4.0);
+  CHECK(c.kart() == 3);
+  CHECK(c.tick() == 77);
+  CHECK(c.throttle() == -0.5);
+  CHECK(c.steer() == 0.0);
+  CHECK(sim::slow_down_control(3, 77, -1.0).throttle() == 0.5);  // rolling backwards: push forwards
+  CHECK(sim::slow_down_control(3, 77, 0.15).throttle() == 0.0);  // stopped: never into reverse
+  CHECK(sim::slow_down_control(3, 77, -0.15).throttle() == 0.0);
 }
