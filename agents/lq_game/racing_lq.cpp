@@ -5,12 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace pitwall::lq_game {
-
-namespace {
-constexpr int kX = 0, kY = 1, kV = 2, kH = 3;
-}
 
 Controls to_command(double accel, double yaw_rate, double speed, const Options& o) {
   Controls c;
@@ -30,7 +27,7 @@ void reference_inputs(const Kart& k, const Options& o, double& accel, double& ya
   accel = std::clamp(o.speed_gain * (k.target_speed - k.v), -o.max_brake, o.max_accel);
 }
 
-RacingGame::RacingGame(Options options) : options_(options) {
+RacingGame::RacingGame(Options options, std::vector<CostTerm> terms) : options_(options), terms_(std::move(terms)) {
   if (options_.steps < 1) throw std::invalid_argument("lq_game: steps must be at least 1");
   if (options_.max_players < 1) throw std::invalid_argument("lq_game: max_players must be at least 1");
   if (!(options_.dt > 0.0)) throw std::invalid_argument("lq_game: dt must be positive");
@@ -42,8 +39,7 @@ RacingGame::RacingGame(Options options) : options_(options) {
     solvers_.push_back(std::make_unique<lq::Solver>(d, so));
   }
   participants_.reserve(static_cast<size_t>(options_.max_players));
-  ref_.assign(static_cast<size_t>(options_.max_players),
-              Eigen::Matrix<double, 4, Eigen::Dynamic>::Zero(4, options_.steps + 1));
+  ref_.assign(static_cast<size_t>(options_.max_players), Reference::Zero(4, options_.steps + 1));
   a_ref_.assign(static_cast<size_t>(options_.max_players), 0.0);
   w_ref_.assign(static_cast<size_t>(options_.max_players), 0.0);
 }
@@ -93,97 +89,52 @@ Result RacingGame::solve(const std::vector<Kart>& karts, int ego) {
 }
 
 void RacingGame::build(const std::vector<Kart>& karts, lq::Game& g) {
-  const Options& o = options_;
-  const Weights& W = o.weights;
-  const int p = static_cast<int>(participants_.size());
-  const int T = o.steps;
-  const double dt = o.dt;
   g.set_zero();
+  roll_out_references(karts);
+  linearise_dynamics(g);
+  const CostContext context{options_, karts, participants_, ref_};
+  for (int i = 0; i < context.players(); ++i)
+    for (const CostTerm& term : terms_) term.add(context, i, g);
+}
 
-  // References: pure pursuit towards each player's waypoint, rolled out.
-  for (int k = 0; k < p; ++k) {
-    const Kart& kt = karts[static_cast<size_t>(participants_[static_cast<size_t>(k)])];
+void RacingGame::roll_out_references(const std::vector<Kart>& karts) {
+  const double dt = options_.dt;
+  for (size_t k = 0; k < participants_.size(); ++k) {
+    const Kart& kt = karts[static_cast<size_t>(participants_[k])];
     double a = 0, w = 0;
-    reference_inputs(kt, o, a, w);
-    a_ref_[static_cast<size_t>(k)] = a;
-    w_ref_[static_cast<size_t>(k)] = w;
-    auto& rho = ref_[static_cast<size_t>(k)];
+    reference_inputs(kt, options_, a, w);
+    a_ref_[k] = a;
+    w_ref_[k] = w;
+    Reference& rho = ref_[k];
     rho(kX, 0) = kt.x;
     rho(kY, 0) = kt.y;
     rho(kV, 0) = kt.v;
     rho(kH, 0) = kt.heading;
-    for (int t = 0; t < T; ++t) {
+    for (int t = 0; t < options_.steps; ++t) {
       rho(kX, t + 1) = rho(kX, t) + rho(kV, t) * std::cos(rho(kH, t)) * dt;
       rho(kY, t + 1) = rho(kY, t) + rho(kV, t) * std::sin(rho(kH, t)) * dt;
       rho(kV, t + 1) = rho(kV, t) + a * dt;
       rho(kH, t + 1) = rho(kH, t) + w * dt;
     }
   }
+}
 
-  // Dynamics, linearised along the references (deviation coordinates).
-  for (int t = 0; t < T; ++t) {
+void RacingGame::linearise_dynamics(lq::Game& g) const {
+  const double dt = options_.dt;
+  for (int t = 0; t < options_.steps; ++t) {
     auto& A = g.A(t);
     A.setIdentity();
     auto& B = g.B(t);
-    for (int k = 0; k < p; ++k) {
-      const auto& rho = ref_[static_cast<size_t>(k)];
-      const int b = 4 * k;
+    for (size_t k = 0; k < participants_.size(); ++k) {
+      const Reference& rho = ref_[k];
+      const int b = 4 * static_cast<int>(k), u = 2 * static_cast<int>(k);
       const double v = rho(kV, t), h = rho(kH, t);
       A(b + kX, b + kV) = std::cos(h) * dt;
       A(b + kX, b + kH) = -v * std::sin(h) * dt;
       A(b + kY, b + kV) = std::sin(h) * dt;
       A(b + kY, b + kH) = v * std::cos(h) * dt;
-      B(b + kV, 2 * k) = dt;
-      B(b + kH, 2 * k + 1) = dt;
-    }
-  }
-
-  // Costs, player by player, in the participants' order.
-  for (int i = 0; i < p; ++i) {
-    const Kart& ki = karts[static_cast<size_t>(participants_[static_cast<size_t>(i)])];
-    const int bi = 4 * i;
-    for (int t = 0; t < T; ++t) {
-      auto R = g.R(i, i, t);
-      R(0, 0) = 2.0 * W.r_accel;
-      R(1, 1) = 2.0 * W.r_yaw;
-    }
-    for (int t = 1; t <= T; ++t) {
-      auto& Q = g.Q(i, t);
-      auto& l = g.l(i, t);
-      const auto& ri = ref_[static_cast<size_t>(i)];
-      // Own waypoint (lqng_obj1): offsets of the reference from the targets.
-      Q(bi + kX, bi + kX) += 2.0 * W.rho1;
-      Q(bi + kY, bi + kY) += 2.0 * W.rho1;
-      l(bi + kX) += 2.0 * W.rho1 * (ri(kX, t) - ki.target_x);
-      l(bi + kY) += 2.0 * W.rho1 * (ri(kY, t) - ki.target_y);
-      Q(bi + kV, bi + kV) += 2.0 * W.rho2;
-      l(bi + kV) += 2.0 * W.rho2 * (ri(kV, t) - ki.target_speed);
-      Q(bi + kH, bi + kH) += 2.0 * W.rho3;  // the heading target is the reference heading: no offset
-
-      for (int j = 0; j < p; ++j) {
-        if (j == i) continue;
-        const Kart& kj = karts[static_cast<size_t>(participants_[static_cast<size_t>(j)])];
-        const auto& rj = ref_[static_cast<size_t>(j)];
-        const int bj = 4 * j;
-        // Teammates' / opponents' waypoints (lqng_obj2): +rho4 or -rho5.
-        const double wj = kj.team == ki.team ? W.rho4 : -W.rho5;
-        Q(bj + kX, bj + kX) += 2.0 * wj;
-        Q(bj + kY, bj + kY) += 2.0 * wj;
-        l(bj + kX) += 2.0 * wj * (rj(kX, t) - kj.target_x);
-        l(bj + kY) += 2.0 * wj * (rj(kY, t) - kj.target_y);
-        // Separation (lqng_obj3): -w |d + dp_j - dp_i|^2, d = rho_j - rho_i.
-        const double d0 = std::max(std::hypot(kj.x - ki.x, kj.y - ki.y), 1e-3);
-        const double ws = W.rho6 * std::min(1.0, (o.separation_scale / d0) * (o.separation_scale / d0));
-        for (int c = 0; c < 2; ++c) {
-          const double d = rj(c, t) - ri(c, t);
-          Q(bi + c, bi + c) -= 2.0 * ws;
-          Q(bj + c, bj + c) -= 2.0 * ws;
-          Q(bi + c, bj + c) += 2.0 * ws;
-          Q(bj + c, bi + c) += 2.0 * ws;
-          l(bj + c) -= 2.0 * ws * d;
-          l(bi + c) += 2.0 * ws * d;
-        }
-      }
+      B(b + kV, u) = dt;
+      B(b + kH, u + 1) = dt;
     }
   }
 }

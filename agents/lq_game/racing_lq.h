@@ -54,6 +54,7 @@
 #include <vector>
 
 #include "agents/lq/nash.h"
+#include "agents/lq_game/cost_terms.h"
 #include "common/controls.h"
 
 namespace pitwall::lq_game {
@@ -111,7 +112,8 @@ void reference_inputs(const Kart& k, const Options& o, double& accel, double& ya
 
 class RacingGame {
  public:
-  explicit RacingGame(Options options);
+  // The game's cost is the sum of `terms` (cost_terms.h), added in list order.
+  explicit RacingGame(Options options, std::vector<CostTerm> terms = racing_costs());
 
   const Options& options() const { return options_; }
   // Solves the game around karts[ego]. Allocates nothing after construction
@@ -126,15 +128,21 @@ class RacingGame {
   long total_regularisations() const { return total_regularised_; }
 
  private:
+  // The game of the current participants: references, dynamics, then the cost terms.
   void build(const std::vector<Kart>& karts, lq::Game& g);
+  // Pure-pursuit references rho_t and their inputs, per participant.
+  void roll_out_references(const std::vector<Kart>& karts);
+  // A_t, B along the references (deviation coordinates).
+  void linearise_dynamics(lq::Game& g) const;
 
   Options options_;
+  std::vector<CostTerm> terms_;
   std::vector<std::unique_ptr<lq::Game>> games_;  // index p - 1: p players
   std::vector<std::unique_ptr<lq::Solver>> solvers_;
   std::vector<int> participants_;
   std::vector<std::pair<double, int>> candidates_;
   // Reference per participant: states rho_t (t = 0..T) and inputs.
-  std::vector<Eigen::Matrix<double, 4, Eigen::Dynamic>> ref_;
+  std::vector<Reference> ref_;
   std::vector<double> a_ref_, w_ref_;
   int last_players_ = 1;
   long total_regularised_ = 0;
