@@ -125,147 +125,172 @@ SolveResult Solver::solve(const Game& game) {
   const int T = dims_.horizon, N = dims_.players();
   const bool lean = !options_.values_at_start;
   SolveResult result;
-
-  for (int i = 0; i < N; ++i) {
-    Z_[vidx(i, T)] = game.Q(i, T);
-    zeta_[vidx(i, T)] = game.l(i, T);
-    k_[vidx(i, T)] = 0.0;
-  }
-
+  set_terminal_values(game);
   for (int t = T - 1; t >= 0; --t) {
-    const Eigen::MatrixXd& A = game.A(t);
-    const Eigen::MatrixXd& B = game.B(t);
-    const Eigen::VectorXd& c = game.c(t);
-
-    // Block rows of the coupled system, one player at a time.
-    for (int i = 0; i < N; ++i) {
-      const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
-      const Eigen::MatrixXd& Zn = Z_[vidx(i, t + 1)];
-      const Eigen::VectorXd& zn = zeta_[vidx(i, t + 1)];
-      const Eigen::MatrixXd& R = game.R(i, t);
-      auto Bi = B.middleCols(oi, mi);
-      auto BtZ = BtZ_.topRows(mi);
-      if (lean && t == 0 && T >= 2)
-        BtZ = proj_[static_cast<size_t>(i)];  // B_i(0)'Z_i(1), formed at stage 1
-      else
-        BtZ.noalias() = Bi.transpose() * Zn;
-
-      // Convexity of player i's own problem: H_i = R_ii + B_i' Z_i B_i > 0.
-      Eigen::MatrixXd& Hi = Hi_[static_cast<size_t>(i)];
-      Hi.noalias() = BtZ * Bi;
-      Hi += R.block(oi, oi, mi, mi);
-      symmetrise(Hi);
-      auto& llt = llt_[static_cast<size_t>(i)];
-      double lambda = 0.0;
-      llt.compute(Hi);
-      if (llt.info() != Eigen::Success) {
-        double scale = 1.0;
-        for (int k = 0; k < mi; ++k) scale = std::max(scale, std::abs(Hi(k, k)));
-        double trial = options_.initial_lambda * scale;
-        bool pd = false;
-        for (int d = 0; d < options_.max_doublings && std::isfinite(trial); ++d, trial *= 2.0) {
-          Hi.diagonal().array() += trial - lambda;
-          lambda = trial;
-          llt.compute(Hi);
-          if (llt.info() == Eigen::Success) {
-            pd = true;
-            break;
-          }
-        }
-        if (!pd) result.ok = false;
-        // One more doubling: smallest eigenvalue >= the last lambda that failed.
-        Hi.diagonal().array() += lambda;
-        lambda *= 2.0;
-        ++result.regularised;
-      }
-      lambda_[static_cast<size_t>(i * T + t)] = lambda;
-
-      // S rows: [R_i + B'Z_i B]_{i,:} (+ lambda on the own block); Y, y rows.
-      auto Srows = S_.middleRows(oi, mi);
-      Srows = R.middleRows(oi, mi);
-      Srows.noalias() += BtZ * B;
-      if (lambda > 0.0) Srows.middleCols(oi, mi).diagonal().array() += lambda;
-      Y_.middleRows(oi, mi).noalias() = BtZ * A;
-      auto yi = y_.segment(oi, mi);
-      yi = game.r(i, t).segment(oi, mi);
-      yi.noalias() += BtZ * c;
-      yi.noalias() += Bi.transpose() * zn;
-    }
-
-    lu_.compute(S_);
-    Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
-    Eigen::VectorXd& alpha = alpha_[static_cast<size_t>(t)];
-    P.noalias() = lu_.solve(Y_);
-    alpha.noalias() = lu_.solve(y_);
-    if (!P.allFinite() || !alpha.allFinite()) result.ok = false;
-
-    // Closed loop x+ = F x + beta.
-    F_ = A;
-    F_.noalias() -= B * P;
-    beta_ = c;
-    beta_.noalias() -= B * alpha;
-
+    for (int i = 0; i < N; ++i) form_rows(game, i, t, result);
+    solve_gains(t, result);
+    close_loop(game, t);
     if (lean && t == 0) break;  // no values of stage 0 in gains-only mode
     for (int i = 0; i < N; ++i) {
-      const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
-      const Eigen::MatrixXd& Zn = Z_[vidx(i, t + 1)];
-      const Eigen::VectorXd& zn = zeta_[vidx(i, t + 1)];
-      const double kn = k_[vidx(i, t + 1)];
-      Eigen::MatrixXd& Z = Z_[vidx(i, t)];
-      Eigen::VectorXd& z = zeta_[vidx(i, t)];
-      const Eigen::VectorXd& r = game.r(i, t);
-      // Effective input cost: R_i plus the regularisation on player i's own block.
-      H_ = game.R(i, t);
-      const double lambda = lambda_[static_cast<size_t>(i * T + t)];
-      if (lambda > 0.0) H_.block(oi, oi, mi, mi).diagonal().array() += lambda;
-
-      if (lean && t == 1) {
-        // Only what stage 0's gains need: B_i(0)'Z_i(1) and zeta_i(1).
-        auto B0i = game.B(0).middleCols(oi, mi);
-        auto& proj = proj_[static_cast<size_t>(i)];
-        proj.noalias() = B0i.transpose() * game.Q(i, t);
-        auto PB = PB_.leftCols(mi);
-        auto HPB = HPB_.leftCols(mi);
-        PB.noalias() = P * B0i;
-        HPB.noalias() = H_.transpose() * PB;  // (PB)'H P = (H'PB)'P
-        proj.noalias() += HPB.transpose() * P;
-        auto FB = FB_.leftCols(mi);
-        auto FBZ = FBZ_.topRows(mi);
-        FB.noalias() = F_ * B0i;
-        FBZ.noalias() = FB.transpose() * Zn;
-        proj.noalias() += FBZ * F_;
-        Ra_.noalias() = H_ * alpha;
-        Ra_ -= r;
-        z = game.l(i, t);
-        z.noalias() += P.transpose() * Ra_;
-        Zb_.noalias() = Zn * beta_;
-        Zb_ += zn;
-        z.noalias() += F_.transpose() * Zb_;
-        continue;
-      }
-      // Z = Q + P'R P + F'Z' F
-      RP_.noalias() = H_ * P;
-      Z = game.Q(i, t);
-      Z.noalias() += P.transpose() * RP_;
-      ZF_.noalias() = Zn * F_;
-      Z.noalias() += F_.transpose() * ZF_;
-      symmetrise(Z);
-      // zeta = l + P'(R alpha - r) + F'(Z' beta + zeta')
-      Ra_.noalias() = H_ * alpha;
-      const double quad_u = 0.5 * alpha.dot(Ra_);
-      Ra_ -= r;
-      z = game.l(i, t);
-      z.noalias() += P.transpose() * Ra_;
-      Zb_.noalias() = Zn * beta_;
-      const double quad_x = 0.5 * beta_.dot(Zb_);
-      Zb_ += zn;
-      z.noalias() += F_.transpose() * Zb_;
-      k_[vidx(i, t)] = kn + quad_u - r.dot(alpha) + quad_x + zn.dot(beta_);
+      if (lean && t == 1)
+        project_first_stage(game, i);
+      else
+        update_value(game, i, t);
     }
   }
   last_regularised_ = result.regularised;
   total_regularised_ += result.regularised;
   return result;
+}
+
+void Solver::set_terminal_values(const Game& game) {
+  const int T = dims_.horizon;
+  for (int i = 0; i < dims_.players(); ++i) {
+    Z_[vidx(i, T)] = game.Q(i, T);
+    zeta_[vidx(i, T)] = game.l(i, T);
+    k_[vidx(i, T)] = 0.0;
+  }
+}
+
+void Solver::form_rows(const Game& game, int i, int t, SolveResult& result) {
+  const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
+  const Eigen::MatrixXd& B = game.B(t);
+  const Eigen::MatrixXd& R = game.R(i, t);
+  auto Bi = B.middleCols(oi, mi);
+  auto BtZ = BtZ_.topRows(mi);
+  if (!options_.values_at_start && t == 0 && dims_.horizon >= 2)
+    BtZ = proj_[static_cast<size_t>(i)];  // B_i(0)'Z_i(1), formed at stage 1
+  else
+    BtZ.noalias() = Bi.transpose() * Z_[vidx(i, t + 1)];
+
+  // Convexity of player i's own problem: H_i = R_ii + B_i' Z_i B_i > 0.
+  Eigen::MatrixXd& Hi = Hi_[static_cast<size_t>(i)];
+  Hi.noalias() = BtZ * Bi;
+  Hi += R.block(oi, oi, mi, mi);
+  symmetrise(Hi);
+  const double lambda = convexify(i, result);
+  lambda_[static_cast<size_t>(i * dims_.horizon + t)] = lambda;
+
+  // S rows: [R_i + B'Z_i B]_{i,:} (+ lambda on the own block); Y, y rows.
+  auto Srows = S_.middleRows(oi, mi);
+  Srows = R.middleRows(oi, mi);
+  Srows.noalias() += BtZ * B;
+  if (lambda > 0.0) Srows.middleCols(oi, mi).diagonal().array() += lambda;
+  Y_.middleRows(oi, mi).noalias() = BtZ * game.A(t);
+  auto yi = y_.segment(oi, mi);
+  yi = game.r(i, t).segment(oi, mi);
+  yi.noalias() += BtZ * game.c(t);
+  yi.noalias() += Bi.transpose() * zeta_[vidx(i, t + 1)];
+}
+
+double Solver::convexify(int i, SolveResult& result) {
+  Eigen::MatrixXd& Hi = Hi_[static_cast<size_t>(i)];
+  auto& llt = llt_[static_cast<size_t>(i)];
+  llt.compute(Hi);
+  if (llt.info() == Eigen::Success) return 0.0;
+  double scale = 1.0;
+  for (Eigen::Index k = 0; k < Hi.rows(); ++k) scale = std::max(scale, std::abs(Hi(k, k)));
+  double lambda = 0.0;
+  double trial = options_.initial_lambda * scale;
+  bool pd = false;
+  for (int d = 0; d < options_.max_doublings && std::isfinite(trial); ++d, trial *= 2.0) {
+    Hi.diagonal().array() += trial - lambda;
+    lambda = trial;
+    llt.compute(Hi);
+    if (llt.info() == Eigen::Success) {
+      pd = true;
+      break;
+    }
+  }
+  if (!pd) result.ok = false;
+  // One more doubling: smallest eigenvalue >= the last lambda that failed.
+  Hi.diagonal().array() += lambda;
+  lambda *= 2.0;
+  ++result.regularised;
+  return lambda;
+}
+
+void Solver::solve_gains(int t, SolveResult& result) {
+  lu_.compute(S_);
+  Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
+  Eigen::VectorXd& alpha = alpha_[static_cast<size_t>(t)];
+  P.noalias() = lu_.solve(Y_);
+  alpha.noalias() = lu_.solve(y_);
+  if (!P.allFinite() || !alpha.allFinite()) result.ok = false;
+}
+
+void Solver::close_loop(const Game& game, int t) {
+  F_ = game.A(t);
+  F_.noalias() -= game.B(t) * P_[static_cast<size_t>(t)];
+  beta_ = game.c(t);
+  beta_.noalias() -= game.B(t) * alpha_[static_cast<size_t>(t)];
+}
+
+void Solver::effective_input_cost(const Game& game, int i, int t) {
+  const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
+  H_ = game.R(i, t);
+  const double lambda = lambda_[static_cast<size_t>(i * dims_.horizon + t)];
+  if (lambda > 0.0) H_.block(oi, oi, mi, mi).diagonal().array() += lambda;
+}
+
+void Solver::project_first_stage(const Game& game, int i) {
+  constexpr int t = 1;
+  const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
+  const Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
+  const Eigen::VectorXd& alpha = alpha_[static_cast<size_t>(t)];
+  const Eigen::MatrixXd& Zn = Z_[vidx(i, t + 1)];
+  effective_input_cost(game, i, t);
+  // Only what stage 0's gains need: B_i(0)'Z_i(1) and zeta_i(1).
+  auto B0i = game.B(0).middleCols(oi, mi);
+  auto& proj = proj_[static_cast<size_t>(i)];
+  proj.noalias() = B0i.transpose() * game.Q(i, t);
+  auto PB = PB_.leftCols(mi);
+  auto HPB = HPB_.leftCols(mi);
+  PB.noalias() = P * B0i;
+  HPB.noalias() = H_.transpose() * PB;  // (PB)'H P = (H'PB)'P
+  proj.noalias() += HPB.transpose() * P;
+  auto FB = FB_.leftCols(mi);
+  auto FBZ = FBZ_.topRows(mi);
+  FB.noalias() = F_ * B0i;
+  FBZ.noalias() = FB.transpose() * Zn;
+  proj.noalias() += FBZ * F_;
+  Eigen::VectorXd& z = zeta_[vidx(i, t)];
+  Ra_.noalias() = H_ * alpha;
+  Ra_ -= game.r(i, t);
+  z = game.l(i, t);
+  z.noalias() += P.transpose() * Ra_;
+  Zb_.noalias() = Zn * beta_;
+  Zb_ += zeta_[vidx(i, t + 1)];
+  z.noalias() += F_.transpose() * Zb_;
+}
+
+void Solver::update_value(const Game& game, int i, int t) {
+  const Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
+  const Eigen::VectorXd& alpha = alpha_[static_cast<size_t>(t)];
+  const Eigen::MatrixXd& Zn = Z_[vidx(i, t + 1)];
+  const Eigen::VectorXd& zn = zeta_[vidx(i, t + 1)];
+  const Eigen::VectorXd& r = game.r(i, t);
+  Eigen::MatrixXd& Z = Z_[vidx(i, t)];
+  Eigen::VectorXd& z = zeta_[vidx(i, t)];
+  effective_input_cost(game, i, t);
+  // Z = Q + P'R P + F'Z' F
+  RP_.noalias() = H_ * P;
+  Z = game.Q(i, t);
+  Z.noalias() += P.transpose() * RP_;
+  ZF_.noalias() = Zn * F_;
+  Z.noalias() += F_.transpose() * ZF_;
+  symmetrise(Z);
+  // zeta = l + P'(R alpha - r) + F'(Z' beta + zeta')
+  Ra_.noalias() = H_ * alpha;
+  const double quad_u = 0.5 * alpha.dot(Ra_);
+  Ra_ -= r;
+  z = game.l(i, t);
+  z.noalias() += P.transpose() * Ra_;
+  Zb_.noalias() = Zn * beta_;
+  const double quad_x = 0.5 * beta_.dot(Zb_);
+  Zb_ += zn;
+  z.noalias() += F_.transpose() * Zb_;
+  k_[vidx(i, t)] = k_[vidx(i, t + 1)] + quad_u - r.dot(alpha) + quad_x + zn.dot(beta_);
 }
 
 }  // namespace pitwall::lq

@@ -176,6 +176,22 @@ class Solver {
 
  private:
   size_t vidx(int i, int t) const { return static_cast<size_t>(i * (dims_.horizon + 1) + t); }
+  // The steps of solve(), in order. Z, zeta, k at t = T from the terminal cost.
+  void set_terminal_values(const Game& game);
+  // Player i's block rows of S, Y and y at stage t, after convexify().
+  void form_rows(const Game& game, int i, int t, SolveResult& result);
+  // The convexity check of H_i (in Hi_[i]) and its regularisation; returns lambda (0: none).
+  double convexify(int i, SolveResult& result);
+  // P_t, alpha_t from S P = Y, S alpha = y.
+  void solve_gains(int t, SolveResult& result);
+  // F = A - B P, beta = c - B alpha at stage t.
+  void close_loop(const Game& game, int t);
+  // H_ = R_i + lambda on player i's own block (the regularised input cost).
+  void effective_input_cost(const Game& game, int i, int t);
+  // Gains-only mode at t = 1: B_i(0)'Z_i(1) and zeta_i(1) only.
+  void project_first_stage(const Game& game, int i);
+  // Z_i, zeta_i, k_i at stage t.
+  void update_value(const Game& game, int i, int t);
 
   Dimensions dims_;
   SolverOptions options_;
