@@ -74,13 +74,11 @@ bool finite(double v) { return std::isfinite(v); }
 // ---------------------------------------------------------------------------
 // Construction
 
-Track Track::from_proto(const proto::Track& spec) {
-  Track t;
-  t.spec_ = spec;
+namespace {
 
+void validate_header(const proto::Track& spec) {
   if (!spec.has_name() || spec.name().empty()) fail("name: required");
   if (!finite(spec.width()) || spec.width() <= 0) fail("width: " + fmt(spec.width()) + " must be positive");
-  const double half = spec.width() / 2.0;
   if (!finite(spec.checkpoint_spacing()) || spec.checkpoint_spacing() <= 0)
     fail("checkpoint_spacing: " + fmt(spec.checkpoint_spacing()) + " must be positive");
   if (!finite(spec.closure_tolerance()) || spec.closure_tolerance() < 0)
@@ -88,162 +86,201 @@ Track Track::from_proto(const proto::Track& spec) {
   if (!finite(spec.start_x())) fail("start_x: must be finite");
   if (!finite(spec.start_y())) fail("start_y: must be finite");
   if (!finite(spec.start_heading_deg())) fail("start_heading_deg: must be finite");
+}
 
-  // Lanes.
+const std::vector<double> kDefaultLanes = {-3.5, -1.25, 1.25, 3.5};
+
+void validate_lanes(const proto::Track& spec) {
+  const double half = spec.width() / 2.0;
   if (spec.lane_offsets_size() == 0) {
-    t.lane_offsets_ = {-3.5, -1.25, 1.25, 3.5};
-    for (double o : t.lane_offsets_)
+    for (double o : kDefaultLanes)
       if (std::abs(o) >= half)
         fail("lane_offsets: the default lanes (-3.5, -1.25, 1.25, 3.5) do not fit inside the width " +
              fmt(spec.width()) + "; list the lanes explicitly");
-  } else {
-    for (int i = 0; i < spec.lane_offsets_size(); ++i) {
-      const double o = spec.lane_offsets(i);
-      const std::string f = "lane_offsets[" + std::to_string(i) + "]: ";
-      if (!finite(o)) fail(f + "must be finite");
-      if (std::abs(o) >= half) fail(f + fmt(o) + " is outside the track (half width " + fmt(half) + ")");
-      if (i > 0 && o <= spec.lane_offsets(i - 1))
-        fail(f + fmt(o) + " must be greater than lane_offsets[" + std::to_string(i - 1) + "] (" +
-             fmt(spec.lane_offsets(i - 1)) + ")");
-      t.lane_offsets_.push_back(o);
-    }
+    return;
   }
+  for (int i = 0; i < spec.lane_offsets_size(); ++i) {
+    const double o = spec.lane_offsets(i);
+    const std::string f = "lane_offsets[" + std::to_string(i) + "]: ";
+    if (!finite(o)) fail(f + "must be finite");
+    if (std::abs(o) >= half) fail(f + fmt(o) + " is outside the track (half width " + fmt(half) + ")");
+    if (i > 0 && o <= spec.lane_offsets(i - 1))
+      fail(f + fmt(o) + " must be greater than lane_offsets[" + std::to_string(i - 1) + "] (" +
+           fmt(spec.lane_offsets(i - 1)) + ")");
+  }
+}
 
-  // Pieces and checkpoints.
+void validate_straight(const proto::Straight& st, const std::string& f) {
+  if (!st.has_length()) fail(f + ".straight.length: required");
+  if (!finite(st.length()) || st.length() <= 0) fail(f + ".straight.length: " + fmt(st.length()) + " must be positive");
+  if (st.has_checkpoints() && st.checkpoints() < 1) fail(f + ".straight.checkpoints: must be at least 1");
+}
+
+void validate_arc(const proto::Arc& arc, const std::string& f, double half) {
+  if (!arc.has_radius()) fail(f + ".arc.radius: required");
+  if (!arc.has_angle_deg()) fail(f + ".arc.angle_deg: required");
+  if (!finite(arc.radius()) || arc.radius() <= half)
+    fail(f + ".arc.radius: " + fmt(arc.radius()) + " must exceed half the track width (" + fmt(half) + ")");
+  if (!finite(arc.angle_deg()) || arc.angle_deg() == 0.0 || std::abs(arc.angle_deg()) > 360.0)
+    fail(f + ".arc.angle_deg: " + fmt(arc.angle_deg()) + " must be non-zero and at most 360 in magnitude");
+  if (arc.has_checkpoints() && arc.checkpoints() < 1) fail(f + ".arc.checkpoints: must be at least 1");
+}
+
+void validate_segments(const proto::Track& spec) {
   if (spec.segments_size() == 0) fail("segments: at least one segment is required");
-  Eigen::Vector2d p(spec.start_x(), spec.start_y());
-  const double h_start = spec.start_heading_deg() * kPi / 180.0;
-  double h = h_start;
-  double s = 0.0;
-  double turned = 0.0;
   for (int i = 0; i < spec.segments_size(); ++i) {
     const proto::Segment& seg = spec.segments(i);
     const std::string f = "segments[" + std::to_string(i) + "]";
+    if (seg.has_straight())
+      validate_straight(seg.straight(), f);
+    else if (seg.has_arc())
+      validate_arc(seg.arc(), f, spec.width() / 2.0);
+    else
+      fail(f + ": must be a straight or an arc");
+  }
+}
+
+// The number of checkpoints (sections) of a valid segment.
+int sections_of(const proto::Segment& seg, double spacing) {
+  if (seg.has_straight()) {
+    const proto::Straight& st = seg.straight();
+    if (st.has_checkpoints()) return static_cast<int>(st.checkpoints());
+    return std::max(1, static_cast<int>(std::lround(st.length() / spacing)));
+  }
+  const proto::Arc& arc = seg.arc();
+  if (arc.has_checkpoints()) return static_cast<int>(arc.checkpoints());
+  return std::max(1, static_cast<int>(std::ceil(std::abs(arc.angle_deg()) / 45.0 - 1e-9)));
+}
+
+// Every wall segment that crosses another one (a and b the same wall: same).
+void check_no_crossing(const WallSample& a, const WallSample& b, bool same, const char* what) {
+  const size_t na = a.pts.size(), nb = b.pts.size();
+  for (size_t i = 0; i < na; ++i) {
+    const Eigen::Vector2d& a0 = a.pts[i];
+    const Eigen::Vector2d& a1 = a.pts[(i + 1) % na];
+    const double minx = std::min(a0.x(), a1.x()), maxx = std::max(a0.x(), a1.x());
+    const double miny = std::min(a0.y(), a1.y()), maxy = std::max(a0.y(), a1.y());
+    for (size_t j = same ? i + 2 : 0; j < nb; ++j) {
+      if (same && i == 0 && j == nb - 1) continue;  // closing neighbours
+      const Eigen::Vector2d& b0 = b.pts[j];
+      const Eigen::Vector2d& b1 = b.pts[(j + 1) % nb];
+      if (std::max(b0.x(), b1.x()) < minx || std::min(b0.x(), b1.x()) > maxx || std::max(b0.y(), b1.y()) < miny ||
+          std::min(b0.y(), b1.y()) > maxy)
+        continue;
+      if (segments_cross(a0, a1, b0, b1))
+        fail(std::string("segments: ") + what + " near s = " + fmt(a.s[i]) + " and s = " + fmt(b.s[j]) +
+             " (the track overlaps itself)");
+    }
+  }
+}
+
+}  // namespace
+
+Track Track::from_proto(const proto::Track& spec) {
+  validate_header(spec);
+  validate_lanes(spec);
+  validate_segments(spec);
+  Track t;
+  t.spec_ = spec;
+  if (spec.lane_offsets_size() == 0)
+    t.lane_offsets_ = kDefaultLanes;
+  else
+    t.lane_offsets_.assign(spec.lane_offsets().begin(), spec.lane_offsets().end());
+  const Pose end = t.build_centre_line();
+  t.check_closure(end);
+  t.check_walls();
+  return t;
+}
+
+Track::Pose Track::build_centre_line() {
+  Pose pose{{spec_.start_x(), spec_.start_y()}, spec_.start_heading_deg() * kPi / 180.0, 0.0};
+  double s = 0.0;
+  for (const proto::Segment& seg : spec_.segments()) {
     Piece piece;
     piece.s0 = s;
-    piece.p0 = p;
-    piece.heading0 = h;
-    int n = 1;
+    piece.p0 = pose.p;
+    piece.heading0 = pose.heading;
     double angle = 0.0, radius = 0.0;
     if (seg.has_straight()) {
-      const proto::Straight& st = seg.straight();
-      if (!st.has_length()) fail(f + ".straight.length: required");
-      if (!finite(st.length()) || st.length() <= 0)
-        fail(f + ".straight.length: " + fmt(st.length()) + " must be positive");
-      if (st.has_checkpoints()) {
-        if (st.checkpoints() < 1) fail(f + ".straight.checkpoints: must be at least 1");
-        n = static_cast<int>(st.checkpoints());
-      } else {
-        n = std::max(1, static_cast<int>(std::lround(st.length() / spec.checkpoint_spacing())));
-      }
-      piece.length = st.length();
+      piece.length = seg.straight().length();
       piece.curvature = 0.0;
-    } else if (seg.has_arc()) {
-      const proto::Arc& arc = seg.arc();
-      if (!arc.has_radius()) fail(f + ".arc.radius: required");
-      if (!arc.has_angle_deg()) fail(f + ".arc.angle_deg: required");
-      if (!finite(arc.radius()) || arc.radius() <= half)
-        fail(f + ".arc.radius: " + fmt(arc.radius()) + " must exceed half the track width (" + fmt(half) + ")");
-      if (!finite(arc.angle_deg()) || arc.angle_deg() == 0.0 || std::abs(arc.angle_deg()) > 360.0)
-        fail(f + ".arc.angle_deg: " + fmt(arc.angle_deg()) + " must be non-zero and at most 360 in magnitude");
-      angle = arc.angle_deg() * kPi / 180.0;
-      radius = arc.radius();
-      if (arc.has_checkpoints()) {
-        if (arc.checkpoints() < 1) fail(f + ".arc.checkpoints: must be at least 1");
-        n = static_cast<int>(arc.checkpoints());
-      } else {
-        n = std::max(1, static_cast<int>(std::ceil(std::abs(arc.angle_deg()) / 45.0 - 1e-9)));
-      }
+    } else {
+      angle = seg.arc().angle_deg() * kPi / 180.0;
+      radius = seg.arc().radius();
       piece.length = radius * std::abs(angle);
       piece.curvature = (angle > 0 ? 1.0 : -1.0) / radius;
-    } else {
-      fail(f + ": must be a straight or an arc");
     }
-    t.pieces_.push_back(piece);
-
-    const double sec_len = piece.length / n;
-    for (int k = 0; k < n; ++k) {
-      Checkpoint cp;
-      cp.index = static_cast<int>(t.checkpoints_.size());
-      cp.s = s + k * sec_len;
-      cp.type = seg.has_straight() ? SectionType::Straight : SectionType::Curve;
-      cp.length = sec_len;
-      cp.angle = angle / n;
-      cp.radius = radius;
-      cp.lane_radius.reserve(t.lane_offsets_.size());
-      for (double o : t.lane_offsets_)
-        cp.lane_radius.push_back(seg.has_straight() ? 0.0 : (angle > 0 ? radius - o : radius + o));
-      t.checkpoints_.push_back(std::move(cp));
-    }
-
+    pieces_.push_back(piece);
+    add_checkpoints(piece, sections_of(seg, spec_.checkpoint_spacing()), angle, radius);
     // Advance to the end of the piece.
     if (seg.has_straight()) {
-      p += piece.length * dir(h);
+      pose.p += piece.length * dir(pose.heading);
     } else {
-      const Eigen::Vector2d c = p + left_of(h) / piece.curvature;
-      h += angle;
-      p = c - left_of(h) / piece.curvature;
-      turned += angle;
+      const Eigen::Vector2d c = pose.p + left_of(pose.heading) / piece.curvature;
+      pose.heading += angle;
+      pose.p = c - left_of(pose.heading) / piece.curvature;
+      pose.turned += angle;
     }
     s += piece.length;
   }
-  t.length_ = s;
+  length_ = s;
   // Fill in the checkpoint geometry now that the pieces exist.
-  for (Checkpoint& cp : t.checkpoints_) {
-    cp.centre = t.centre(cp.s);
-    const double hh = t.heading(cp.s);
+  for (Checkpoint& cp : checkpoints_) {
+    cp.centre = centre(cp.s);
+    const double hh = heading(cp.s);
     cp.tangent = dir(hh);
     cp.normal = left_of(hh);
   }
+  return pose;
+}
 
-  // Closure.
-  const double gap = (p - Eigen::Vector2d(spec.start_x(), spec.start_y())).norm();
-  if (gap > spec.closure_tolerance())
+void Track::add_checkpoints(const Piece& piece, int n, double angle, double radius) {
+  const bool straight = piece.curvature == 0.0;
+  const double sec_len = piece.length / n;
+  for (int k = 0; k < n; ++k) {
+    Checkpoint cp;
+    cp.index = static_cast<int>(checkpoints_.size());
+    cp.s = piece.s0 + k * sec_len;
+    cp.type = straight ? SectionType::Straight : SectionType::Curve;
+    cp.length = sec_len;
+    cp.angle = angle / n;
+    cp.radius = radius;
+    cp.lane_radius.reserve(lane_offsets_.size());
+    for (double o : lane_offsets_) cp.lane_radius.push_back(straight ? 0.0 : (angle > 0 ? radius - o : radius + o));
+    checkpoints_.push_back(std::move(cp));
+  }
+}
+
+void Track::check_closure(const Pose& end) const {
+  const double gap = (end.p - Eigen::Vector2d(spec_.start_x(), spec_.start_y())).norm();
+  if (gap > spec_.closure_tolerance())
     fail("segments: centre line does not close: ends " + fmt(gap) + " m from the start");
-  const double dh = std::abs(wrap_pi(h - h_start)) * 180.0 / kPi;
-  if (dh > spec.closure_tolerance())
+  const double h_start = spec_.start_heading_deg() * kPi / 180.0;
+  const double dh = std::abs(wrap_pi(end.heading - h_start)) * 180.0 / kPi;
+  if (dh > spec_.closure_tolerance())
     fail("segments: centre line does not close: ends with heading " + fmt(dh) +
-         " deg off the start heading (net turning " + fmt(turned * 180.0 / kPi) + " deg)");
-  if (std::abs(std::abs(turned) - kTwoPi) > 1e-6)
-    fail("segments: centre line must turn once around (net turning +-360 deg), turns " + fmt(turned * 180.0 / kPi) +
+         " deg off the start heading (net turning " + fmt(end.turned * 180.0 / kPi) + " deg)");
+  if (std::abs(std::abs(end.turned) - kTwoPi) > 1e-6)
+    fail("segments: centre line must turn once around (net turning +-360 deg), turns " + fmt(end.turned * 180.0 / kPi) +
          " deg");
+}
 
-  // Walls must not cross themselves or each other.
+void Track::check_walls() const {
   auto sample = [&](double offset) {
     WallSample w;
-    w.pts = t.polyline(offset, 0.5);
+    w.pts = polyline(offset, 0.5);
     // s of each sample point, in the order polyline produces them.
-    for (const Piece& pc : t.pieces_) {
+    for (const Piece& pc : pieces_) {
       const int m = std::max(1, static_cast<int>(std::ceil(pc.length / 0.5)));
       for (int k = 0; k < m; ++k) w.s.push_back(pc.s0 + pc.length * k / m);
     }
     return w;
   };
+  const double half = width() / 2.0;
   const WallSample wl = sample(half), wr = sample(-half);
-  auto check = [&](const WallSample& a, const WallSample& b, bool same, const char* what) {
-    const size_t na = a.pts.size(), nb = b.pts.size();
-    for (size_t i = 0; i < na; ++i) {
-      const Eigen::Vector2d& a0 = a.pts[i];
-      const Eigen::Vector2d& a1 = a.pts[(i + 1) % na];
-      const double minx = std::min(a0.x(), a1.x()), maxx = std::max(a0.x(), a1.x());
-      const double miny = std::min(a0.y(), a1.y()), maxy = std::max(a0.y(), a1.y());
-      for (size_t j = same ? i + 2 : 0; j < nb; ++j) {
-        if (same && i == 0 && j == nb - 1) continue;  // closing neighbours
-        const Eigen::Vector2d& b0 = b.pts[j];
-        const Eigen::Vector2d& b1 = b.pts[(j + 1) % nb];
-        if (std::max(b0.x(), b1.x()) < minx || std::min(b0.x(), b1.x()) > maxx || std::max(b0.y(), b1.y()) < miny ||
-            std::min(b0.y(), b1.y()) > maxy)
-          continue;
-        if (segments_cross(a0, a1, b0, b1))
-          fail(std::string("segments: ") + what + " near s = " + fmt(a.s[i]) + " and s = " + fmt(b.s[j]) +
-               " (the track overlaps itself)");
-      }
-    }
-  };
-  check(wl, wl, true, "left wall crosses itself");
-  check(wr, wr, true, "right wall crosses itself");
-  check(wl, wr, false, "left wall crosses the right wall");
-  return t;
+  check_no_crossing(wl, wl, true, "left wall crosses itself");
+  check_no_crossing(wr, wr, true, "right wall crosses itself");
+  check_no_crossing(wl, wr, false, "left wall crosses the right wall");
 }
 
 Track Track::load(const std::string& path) {
@@ -349,6 +386,54 @@ struct Candidate {
   double d2 = 0;  // squared distance
 };
 
+// Closest point to p of the straight from p0 in direction heading0, with the
+// arc length t restricted to [ta, tb].
+Candidate closest_on_straight(const Eigen::Vector2d& p0, double heading0, const Eigen::Vector2d& p, double ta,
+                              double tb) {
+  Candidate c;
+  const Eigen::Vector2d u = dir(heading0);
+  c.t = std::clamp((p - p0).dot(u), ta, tb);
+  c.d2 = (p0 + c.t * u - p).squaredNorm();
+  return c;
+}
+
+// The same for the arc from p0 leaving at heading0 with signed curvature k.
+Candidate closest_on_arc(const Eigen::Vector2d& p0, double heading0, double k, const Eigen::Vector2d& p, double ta,
+                         double tb) {
+  Candidate c;
+  const double R = 1.0 / std::abs(k);
+  const Eigen::Vector2d cen = p0 + left_of(heading0) / k;
+  const Eigen::Vector2d v = p - cen;
+  const double vn = v.norm();
+  if (vn > 1e-12) {
+    const double phi = std::atan2(v.y(), v.x());
+    // Point on the circle at heading h lies in direction h - pi/2 (left
+    // turn) or h + pi/2 (right turn) from the centre.
+    const double h = k > 0 ? phi + kPi / 2 : phi - kPi / 2;
+    const double dh = k > 0 ? wrap_2pi(h - heading0) : wrap_2pi(heading0 - h);
+    const double t = dh * R;
+    if (t >= ta && t <= tb) {
+      c.t = t;
+      c.d2 = (vn - R) * (vn - R);
+      return c;
+    }
+  }
+  // Outside [ta, tb]: the nearer end.
+  auto dist2_at = [&](double t) {
+    const Eigen::Vector2d q = cen - left_of(heading0 + k * t) / k;
+    return (q - p).squaredNorm();
+  };
+  const double da = dist2_at(ta), db = dist2_at(tb);
+  if (da <= db) {
+    c.t = ta;
+    c.d2 = da;
+  } else {
+    c.t = tb;
+    c.d2 = db;
+  }
+  return c;
+}
+
 }  // namespace
 
 TrackPoint Track::project(const Eigen::Vector2d& p, std::optional<double> s_hint, double search) const {
@@ -357,45 +442,8 @@ TrackPoint Track::project(const Eigen::Vector2d& p, std::optional<double> s_hint
 
   // Closest point of piece `pc` to p with t restricted to [ta, tb].
   auto on_piece = [&](const Piece& pc, double ta, double tb) {
-    Candidate c;
-    if (pc.curvature == 0.0) {
-      const Eigen::Vector2d u = dir(pc.heading0);
-      c.t = std::clamp((p - pc.p0).dot(u), ta, tb);
-      c.d2 = (pc.p0 + c.t * u - p).squaredNorm();
-    } else {
-      const double R = 1.0 / std::abs(pc.curvature);
-      const Eigen::Vector2d cen = pc.p0 + left_of(pc.heading0) / pc.curvature;
-      const Eigen::Vector2d v = p - cen;
-      const double vn = v.norm();
-      auto dist2_at = [&](double t) {
-        const Eigen::Vector2d q = cen - left_of(pc.heading0 + pc.curvature * t) / pc.curvature;
-        return (q - p).squaredNorm();
-      };
-      bool inside = false;
-      if (vn > 1e-12) {
-        const double phi = std::atan2(v.y(), v.x());
-        // Point on the circle at heading h lies in direction h - pi/2 (left
-        // turn) or h + pi/2 (right turn) from the centre.
-        const double h = pc.curvature > 0 ? phi + kPi / 2 : phi - kPi / 2;
-        const double dh = pc.curvature > 0 ? wrap_2pi(h - pc.heading0) : wrap_2pi(pc.heading0 - h);
-        const double t = dh * R;
-        if (t >= ta && t <= tb) {
-          c.t = t;
-          c.d2 = (vn - R) * (vn - R);
-          inside = true;
-        }
-      }
-      if (!inside) {
-        const double da = dist2_at(ta), db = dist2_at(tb);
-        if (da <= db) {
-          c.t = ta;
-          c.d2 = da;
-        } else {
-          c.t = tb;
-          c.d2 = db;
-        }
-      }
-    }
+    const Candidate c = pc.curvature == 0.0 ? closest_on_straight(pc.p0, pc.heading0, p, ta, tb)
+                                            : closest_on_arc(pc.p0, pc.heading0, pc.curvature, p, ta, tb);
     if (c.d2 < best_d2) {
       best_d2 = c.d2;
       best_s = pc.s0 + c.t;

@@ -104,6 +104,18 @@ class Track {
     double curvature = 0;  // 0 on straights
   };
   const Piece& piece_at(double s) const;
+  // Where the centre line ends: position, heading and the net turning (rad).
+  struct Pose {
+    Eigen::Vector2d p{0, 0};
+    double heading = 0.0;
+    double turned = 0.0;
+  };
+  // Construction from a validated spec_ and lane_offsets_: pieces and checkpoints.
+  Pose build_centre_line();
+  void add_checkpoints(const Piece& piece, int n, double angle, double radius);
+  // Validation of the geometry built: the centre line closes, the walls do not cross.
+  void check_closure(const Pose& end) const;
+  void check_walls() const;
 
   proto::Track spec_;
   std::vector<Piece> pieces_;
