@@ -7,9 +7,7 @@
 # and the agent runtime (planner + control threads), the controller registry,
 # the controllers (controllers/) and the agent process.
 foreach(lib mcts racing_game lq lq_game policy)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${lib}/CMakeLists.txt)
-    add_subdirectory(${lib})
-  endif()
+  add_subdirectory(${lib})
 endforeach()
 
 file(GLOB AGENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/controllers/*.cpp)
@@ -20,11 +18,7 @@ target_link_libraries(pitwall_agents PUBLIC pitwall_common)
 # Trained policies (mcts-rl, fixed-rl, e2e) are looked up here unless a param or
 # $PITWALL_POLICY_DIR says otherwise.
 target_compile_definitions(pitwall_agents PRIVATE PITWALL_POLICY_DIR="${PROJECT_SOURCE_DIR}/policies")
-foreach(lib mcts racing_game lq lq_game policy)
-  if(TARGET pitwall_${lib})
-    target_link_libraries(pitwall_agents PUBLIC pitwall_${lib})
-  endif()
-endforeach()
+target_link_libraries(pitwall_agents PUBLIC pitwall_mcts pitwall_racing_game pitwall_lq pitwall_lq_game pitwall_policy)
 
 add_executable(pitwall-agent main.cpp)
 target_compile_options(pitwall-agent PRIVATE ${PITWALL_WARNINGS})

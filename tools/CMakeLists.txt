@@ -4,9 +4,7 @@ file(GLOB TOOL_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.c
 add_library(pitwall_tools STATIC ${TOOL_LIB_SOURCES})
 target_compile_options(pitwall_tools PRIVATE ${PITWALL_WARNINGS})
 target_link_libraries(pitwall_tools PUBLIC pitwall_common)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tournament/CMakeLists.txt)
-  add_subdirectory(tournament)
-endif()
+add_subdirectory(tournament)
 add_subdirectory(train)
 add_subdirectory(view)
 
@@ -17,9 +15,7 @@ foreach(src ${TOOL_MAINS})
   target_compile_options(${name} PRIVATE ${PITWALL_WARNINGS})
   target_link_libraries(${name} PRIVATE pitwall_tools pitwall_sim "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>" CLI11::CLI11)
 endforeach()
-if(TARGET pitwall-tournament)
-  target_link_libraries(pitwall-tournament PRIVATE pitwall_tournament)
-endif()
+target_link_libraries(pitwall-tournament PRIVATE pitwall_tournament)
 
 # Benchmarks register themselves from tools/bench/bench_*.cpp.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
