@@ -89,7 +89,7 @@
 // (checked with a malloc counter: 0 in 20000 steady-state steps).
 //
 // Cost, 4 karts in two 200-vertex loops: ~50k instructions per step (callgrind)
-// against ~47k for the bare Box2D loop of platform-notes; most of it is
+// against ~47k for a bare Box2D loop of the same scene; most of it is
 // Box2D's time-of-impact queries of karts near walls.
 
 #include "server/physics.h"

@@ -26,7 +26,7 @@ struct KartDynamics {
   double yaw_integral = 0.0;   // S: accumulated |yaw rate| dt, rad
 };
 
-// Tyre model (paper-facts): grip factor 4 exp(-S / scale) floored at 1,
+// Tyre model (the authors' code): grip factor 4 exp(-S / scale) floored at 1,
 // wear = (4 - factor) / 3; lateral limit ((1 - wear)(max_g - min_g) + min_g) g.
 double wear_from_yaw_integral(const proto::Physics& p, double yaw_integral);
 double yaw_integral_for_wear(const proto::Physics& p, double wear);  // inverse, for the start state
