@@ -21,11 +21,23 @@ find_package(doctest REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 # Optional: libtorch (Debian libtorch-dev) for the trainer, tools/train/.
-# Found here so its imported targets are visible to the tests too.
-find_package(Torch CONFIG QUIET)
+# Found here so its imported targets are visible to the tests too. Not in
+# sanitizer builds: libtorch is not instrumented (docs/testing.md).
+if(NOT PITWALL_SANITIZE)
+  find_package(Torch CONFIG QUIET)
+endif()
 
 # Warnings as errors on project code only (generated code is compiled without them).
 set(PITWALL_WARNINGS -Wall -Wextra -Werror)
+
+# Sanitizers on all project code, e.g. -DPITWALL_SANITIZE=address,undefined or
+# thread (tools/test.sh runs the tests once more in such builds). Any report
+# stops the program (no recovery), so a test that triggers one fails.
+set(PITWALL_SANITIZE "" CACHE STRING "comma-separated -fsanitize= list (empty: none)")
+if(PITWALL_SANITIZE)
+  add_compile_options(-fsanitize=${PITWALL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PITWALL_SANITIZE})
+endif()
 
 include(CTest)
 add_subdirectory(proto)

@@ -1,5 +1,19 @@
 #!/usr/bin/env bash
-# Install what is missing, build everything and run every test through ctest.
+# Install what is missing, build everything and run every test through ctest;
+# then the tests once more under sanitizers, each in its own build folder:
+#   build-asan  -DPITWALL_SANITIZE=address,undefined: every test except the
+#               trainer's (tests/unit/poca): libtorch is not built with the
+#               sanitizers, so a sanitizer build leaves pitwall-train and its
+#               tests out (CMakeLists.txt). The trainer's environment, rewards
+#               and returns (tests/unit/train) do run.
+#   build-tsan  -DPITWALL_SANITIZE=thread: the tests whose code runs threads
+#               of its own: the agent's planner and control threads
+#               (test_control_loop), the training environment's stepping
+#               threads (train_test_racing_env), and the races over DDS (the
+#               server's receive thread, the agents' threads:
+#               integration.test_races). The other tests are single-threaded.
+# Any sanitizer report fails its test. SANITIZERS=0 skips both passes.
+#   tools/test.sh [CTEST_ARGS...]   (ctest arguments apply to the first pass)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # The trainer (tools/train/) and its tests need libtorch; OpenBLAS makes its
@@ -7,6 +21,29 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # Racing needs neither.
 EXTRA_PACKAGES="libtorch-dev libopenblas-dev ${EXTRA_PACKAGES:-}"
 source "$ROOT/tools/setup.sh"
+MAIN_BUILD="$BUILD_DIR"
 build
-cd "$BUILD_DIR"
-ctest --output-on-failure -j "${CTEST_JOBS:-2}" "$@"
+(cd "$MAIN_BUILD" && ctest --output-on-failure -j "${CTEST_JOBS:-2}" "$@")
+[ "${SANITIZERS:-1}" = 1 ] || exit 0
+
+# A sanitizer build: configured once with its option (build() keeps the cache).
+sanitized() {
+  local dir="$1" sanitize="$2"
+  shift 2
+  mkdir -p "$dir"
+  cmake -S "$ROOT" -B "$dir" -DPITWALL_SANITIZE="$sanitize" > "$dir/configure-sanitize.log" 2>&1 \
+    || { cat "$dir/configure-sanitize.log"; exit 1; }
+  BUILD_DIR="$dir" build "$@"
+}
+
+export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+echo "== ASan + UBSan"
+sanitized "$ROOT/build-asan" address,undefined
+(cd "$ROOT/build-asan" && ctest --output-on-failure -j "${CTEST_JOBS:-2}")
+
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
+TSAN_TESTS='^(unit\.test_control_loop\.|unit\.train\.train_test_racing_env\.|integration\.test_races\.)'
+echo "== TSan"
+sanitized "$ROOT/build-tsan" thread --target test_control_loop train_test_racing_env test_races
+(cd "$ROOT/build-tsan" && ctest --output-on-failure -j "${CTEST_JOBS:-2}" -R "$TSAN_TESTS")
