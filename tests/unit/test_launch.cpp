@@ -61,3 +61,13 @@ TEST_CASE("with $CYCLONEDDS_URI set and no XML in the config, the owner's shell 
   ::unsetenv("CYCLONEDDS_URI");
   CHECK(n.find("(team 2, c-example): /b/pitwall-c-agent --domain 131 --kart 2") != std::string::npos);
 }
+
+TEST_CASE("the README shows the loopback configuration that loopback_config() builds") {
+  const std::string readme = read_file(std::string(PITWALL_SOURCE_DIR) + "/README.md");
+  const auto marker = readme.find("<!-- loopback_config()");
+  REQUIRE(marker != std::string::npos);
+  const auto begin = readme.find("```xml\n", marker);
+  REQUIRE(begin != std::string::npos);
+  const auto end = readme.find("\n```", begin + 7);
+  CHECK(readme.substr(begin + 7, end - begin - 7) == dds::loopback_config());
+}
