@@ -52,10 +52,10 @@ Game::Game(Dimensions dims) : dims_(std::move(dims)) {
   A_.assign(static_cast<size_t>(T), Eigen::MatrixXd::Zero(n, n));
   B_.assign(static_cast<size_t>(T), Eigen::MatrixXd::Zero(n, M));
   c_.assign(static_cast<size_t>(T), Eigen::VectorXd::Zero(n));
-  Q_.assign(static_cast<size_t>(N * (T + 1)), Eigen::MatrixXd::Zero(n, n));
-  l_.assign(static_cast<size_t>(N * (T + 1)), Eigen::VectorXd::Zero(n));
-  R_.assign(static_cast<size_t>(N * T), Eigen::MatrixXd::Zero(M, M));
-  r_.assign(static_cast<size_t>(N * T), Eigen::VectorXd::Zero(M));
+  Q_.assign(static_cast<size_t>(N) * static_cast<size_t>(T + 1), Eigen::MatrixXd::Zero(n, n));
+  l_.assign(static_cast<size_t>(N) * static_cast<size_t>(T + 1), Eigen::VectorXd::Zero(n));
+  R_.assign(static_cast<size_t>(N) * static_cast<size_t>(T), Eigen::MatrixXd::Zero(M, M));
+  r_.assign(static_cast<size_t>(N) * static_cast<size_t>(T), Eigen::VectorXd::Zero(M));
 }
 
 void Game::set_zero() {
@@ -86,10 +86,10 @@ Solver::Solver(const Dimensions& dims, SolverOptions options) : dims_(dims), opt
   for (int i = 0; i < N; ++i) offsets_.push_back(dims_.offset(i));
   P_.assign(static_cast<size_t>(T), Eigen::MatrixXd::Zero(M_, n));
   alpha_.assign(static_cast<size_t>(T), Eigen::VectorXd::Zero(M_));
-  Z_.assign(static_cast<size_t>(N * (T + 1)), Eigen::MatrixXd::Zero(n, n));
-  zeta_.assign(static_cast<size_t>(N * (T + 1)), Eigen::VectorXd::Zero(n));
-  k_.assign(static_cast<size_t>(N * (T + 1)), 0.0);
-  lambda_.assign(static_cast<size_t>(N * T), 0.0);
+  Z_.assign(static_cast<size_t>(N) * static_cast<size_t>(T + 1), Eigen::MatrixXd::Zero(n, n));
+  zeta_.assign(static_cast<size_t>(N) * static_cast<size_t>(T + 1), Eigen::VectorXd::Zero(n));
+  k_.assign(static_cast<size_t>(N) * static_cast<size_t>(T + 1), 0.0);
+  lambda_.assign(static_cast<size_t>(N) * static_cast<size_t>(T), 0.0);
   int mmax = 0;
   for (int m : dims_.inputs) mmax = std::max(mmax, m);
   S_.setZero(M_, M_);
@@ -169,7 +169,7 @@ void Solver::form_rows(const Game& game, int i, int t, SolveResult& result) {
   Hi += R.block(oi, oi, mi, mi);
   symmetrise(Hi);
   const double lambda = convexify(i, result);
-  lambda_[static_cast<size_t>(i * dims_.horizon + t)] = lambda;
+  lambda_[ridx(i, t)] = lambda;
 
   // S rows: [R_i + B'Z_i B]_{i,:} (+ lambda on the own block); Y, y rows.
   auto Srows = S_.middleRows(oi, mi);
@@ -229,7 +229,7 @@ void Solver::close_loop(const Game& game, int t) {
 void Solver::effective_input_cost(const Game& game, int i, int t) {
   const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
   H_ = game.R(i, t);
-  const double lambda = lambda_[static_cast<size_t>(i * dims_.horizon + t)];
+  const double lambda = lambda_[ridx(i, t)];
   if (lambda > 0.0) H_.block(oi, oi, mi, mi).diagonal().array() += lambda;
 }
 

@@ -58,6 +58,11 @@
 
 namespace pitwall::lq {
 
+// Index of (i, t) in a player-major array of `stages` entries per player.
+inline size_t flat(int i, int stages, int t) {
+  return static_cast<size_t>(i) * static_cast<size_t>(stages) + static_cast<size_t>(t);
+}
+
 // Problem sizes: n states, m_i inputs per player, T stages.
 struct Dimensions {
   int states = 0;
@@ -114,8 +119,8 @@ class Game {
 
  private:
   size_t idx(int t) const { return static_cast<size_t>(t); }
-  size_t qidx(int i, int t) const { return static_cast<size_t>(i * (dims_.horizon + 1) + t); }
-  size_t ridx(int i, int t) const { return static_cast<size_t>(i * dims_.horizon + t); }
+  size_t qidx(int i, int t) const { return flat(i, dims_.horizon + 1, t); }
+  size_t ridx(int i, int t) const { return flat(i, dims_.horizon, t); }
 
   Dimensions dims_;
   std::vector<int> offsets_;
@@ -169,13 +174,14 @@ class Solver {
   double value_constant(int i, int t) const { return k_[vidx(i, t)]; }
   double value(int i, int t, const Eigen::VectorXd& x) const;
   // Regularisation applied to player i at stage t in the last solve (0: none).
-  double lambda(int i, int t) const { return lambda_[static_cast<size_t>(i * dims_.horizon + t)]; }
+  double lambda(int i, int t) const { return lambda_[ridx(i, t)]; }
 
   int last_regularisations() const { return last_regularised_; }
   long total_regularisations() const { return total_regularised_; }  // over all solves
 
  private:
-  size_t vidx(int i, int t) const { return static_cast<size_t>(i * (dims_.horizon + 1) + t); }
+  size_t vidx(int i, int t) const { return flat(i, dims_.horizon + 1, t); }
+  size_t ridx(int i, int t) const { return flat(i, dims_.horizon, t); }
   // The steps of solve(), in order. Z, zeta, k at t = T from the terminal cost.
   void set_terminal_values(const Game& game);
   // Player i's block rows of S, Y and y at stage t, after convexify().
