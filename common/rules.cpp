@@ -1,5 +1,4 @@
-// The paper's rule functions: "behind", the collision-avoidance gap and the
-// recent-lane-change counter l.
+// The paper's rule functions (see rules.h).
 #include "common/rules.h"
 
 namespace pitwall {
@@ -8,6 +7,14 @@ bool behind(double progress_i, double progress_j, double margin) { return progre
 
 double required_gap(double progress_i, double progress_j, double margin, double s0, double s1) {
   return behind(progress_i, progress_j, margin) ? s1 : s0;
+}
+
+Fault at_fault(double ds, double gap, const proto::Rules& rules) {
+  const double m = rules.behind_margin();
+  if (behind(0.0, ds, m)) return Fault{gap < required_gap(0.0, ds, m, rules.s0(), rules.s1()), false};
+  if (behind(0.0, -ds, m)) return Fault{false, gap < required_gap(0.0, -ds, m, rules.s0(), rules.s1())};
+  const bool close = gap < required_gap(0.0, ds, m, rules.s0(), rules.s1());
+  return Fault{close, close};
 }
 
 int next_lane_changes(int l_prev, bool straight_prev, bool straight_now, int lane_prev, int lane_now) {

@@ -1,5 +1,8 @@
-// The paper's rule functions on top of the track model: the "behind"
-// relation, the recent-lane-change counter l and the lane-change limit.
+// The paper's rule functions on top of the track model, each written once and
+// used by the referee, the planner, the observation and the training env: the
+// "behind" relation and the at-fault decision of eq. (gen_coll_avoid), the
+// recent-lane-change counter l (eq. gen_lane_var), the lane-change limit L
+// and its test (eq. gen_lane_lim).
 #pragma once
 
 #include "common/track.h"
@@ -18,6 +21,17 @@ bool behind(double progress_i, double progress_j, double margin);
 // Required gap of kart i to kart j under eq. (gen_coll_avoid).
 double required_gap(double progress_i, double progress_j, double margin, double s0, double s1);
 
+// Who is at fault when karts a and b are `gap` metres apart and b leads a by
+// `ds` metres along the track (eq. gen_coll_avoid, the follower responsible):
+// a kart behind the other is at fault when the gap is below its required gap
+// s1 (the one ahead never); karts side by side (neither behind) are both at
+// fault below s0.
+struct Fault {
+  bool a = false;
+  bool b = false;
+};
+Fault at_fault(double ds, double gap, const proto::Rules& rules);
+
 // Recent-lane-change counter l (eq. gen_lane_var) at a checkpoint passage:
 // +1 when the section type is unchanged and the lane changed, unchanged when
 // the lane is the same, and 0 when the section type changes. (The equation's
@@ -31,5 +45,12 @@ int lane_change_limit(const Track& track, const proto::RaceConfig& config);
 
 // The lane-change limit (eq. gen_lane_lim) holds at a state: curves are free.
 inline bool lane_changes_legal(int l, bool on_straight, int limit) { return !on_straight || l <= limit; }
+
+// A passage that moved the counter from l_prev to l is an illegal lane change:
+// on a straight, beyond L, and the count grew (each change beyond L counts
+// once; a count already beyond L that stays is not charged again).
+inline bool illegal_lane_change(int l_prev, int l, bool on_straight, int limit) {
+  return !lane_changes_legal(l, on_straight, limit) && l > l_prev;
+}
 
 }  // namespace pitwall

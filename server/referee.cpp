@@ -144,71 +144,74 @@ Referee::Referee(const Track& track, const proto::RaceConfig& config, const std:
   finishing_.reserve(static_cast<size_t>(n));
 }
 
-void Referee::observe(uint64_t tick, double time, const StepObservation& obs, std::vector<proto::Event>& events) {
-  const int n = num_karts();
+void Referee::move_kart(int i, uint64_t tick, double time, const StepObservation& obs,
+                        std::vector<proto::Event>& events) {
   const int tau = track_.num_checkpoints();
   const int laps = static_cast<int>(config_.laps());
   const double t0 = last_time_;
-  finishing_.clear();
+  KartRaceState& k = karts_[static_cast<size_t>(i)];
+  const bool racing = !k.finished && !k.dnf && i < static_cast<int>(obs.karts.size()) &&
+                      obs.karts[static_cast<size_t>(i)].position.allFinite();
+  racing_[static_cast<size_t>(i)] = racing ? 1 : 0;
+  if (!racing || tau == 0) return;
 
-  for (int i = 0; i < n; ++i) {
-    KartRaceState& k = karts_[static_cast<size_t>(i)];
-    const bool racing = !k.finished && !k.dnf && i < static_cast<int>(obs.karts.size()) &&
-                        obs.karts[static_cast<size_t>(i)].position.allFinite();
-    racing_[static_cast<size_t>(i)] = racing ? 1 : 0;
-    if (!racing || tau == 0) continue;
+  const Eigen::Vector2d& pos = obs.karts[static_cast<size_t>(i)].position;
+  const TrackPoint tp = track_.project(pos, k.s);
+  const double prev_progress = k.progress;
+  const double prev_offset = k.offset;
+  k.progress += track_.signed_gap(k.s, tp.s);
+  k.s = tp.s;
+  k.offset = tp.offset;
+  last_pos_[static_cast<size_t>(i)] = pos;
+  const double moved = k.progress - prev_progress;
+  const uint32_t id = config_.karts(i).id();
 
-    const Eigen::Vector2d& pos = obs.karts[static_cast<size_t>(i)].position;
-    const TrackPoint tp = track_.project(pos, k.s);
-    const double prev_progress = k.progress;
-    const double prev_offset = k.offset;
-    k.progress += track_.signed_gap(k.s, tp.s);
-    k.s = tp.s;
-    k.offset = tp.offset;
-    last_pos_[static_cast<size_t>(i)] = pos;
-    const double moved = k.progress - prev_progress;
-    const uint32_t id = config_.karts(i).id();
+  while (!k.finished) {
+    const double next_progress =
+        race_progress(track_, k.lap, track_.checkpoint(k.checkpoint).s) + section_length(track_, k.checkpoint);
+    if (k.progress < next_progress) break;
+    const int next = (k.checkpoint + 1) % tau;
+    double frac = moved > 0.0 ? (next_progress - prev_progress) / moved : 1.0;
+    frac = std::clamp(frac, 0.0, 1.0);
+    const double t = t0 + frac * (time - t0);
+    const double off = prev_offset + frac * (k.offset - prev_offset);
+    const int lane_now = track_.lane_at(off);
+    const int l_prev = k.lane_changes;
+    k.lane_changes =
+        next_lane_changes(l_prev, track_.is_straight(k.checkpoint), track_.is_straight(next), k.lane, lane_now);
+    k.lane = lane_now;
+    k.on_straight = track_.is_straight(next);
+    k.checkpoint = next;
+    ++k.passed;
+    k.checkpoint_times[static_cast<size_t>(next)] = t;
+    const Eigen::Vector2d at = track_.point(track_.checkpoint(next).s, off);
 
-    while (!k.finished) {
-      const double next_progress =
-          race_progress(track_, k.lap, track_.checkpoint(k.checkpoint).s) + section_length(track_, k.checkpoint);
-      if (k.progress < next_progress) break;
-      const int next = (k.checkpoint + 1) % tau;
-      double frac = moved > 0.0 ? (next_progress - prev_progress) / moved : 1.0;
-      frac = std::clamp(frac, 0.0, 1.0);
-      const double t = t0 + frac * (time - t0);
-      const double off = prev_offset + frac * (k.offset - prev_offset);
-      const int lane_now = track_.lane_at(off);
-      const int l_prev = k.lane_changes;
-      k.lane_changes =
-          next_lane_changes(l_prev, track_.is_straight(k.checkpoint), track_.is_straight(next), k.lane, lane_now);
-      k.lane = lane_now;
-      k.on_straight = track_.is_straight(next);
-      k.checkpoint = next;
-      ++k.passed;
-      k.checkpoint_times[static_cast<size_t>(next)] = t;
-      const Eigen::Vector2d at = track_.point(track_.checkpoint(next).s, off);
+    auto push = [&](proto::Event::Kind kind) -> proto::Event& {
+      return add_event(events, kind, tick, t, id, next, k.lap, at);
+    };
 
-      auto push = [&](proto::Event::Kind kind) -> proto::Event& {
-        return add_event(events, kind, tick, t, id, next, k.lap, at);
-      };
-
-      if (k.on_straight && k.lane_changes > limit_ && k.lane_changes > l_prev) {
-        ++k.illegal_lane_changes;
-        push(proto::Event::ILLEGAL_LANE_CHANGE).set_count(static_cast<uint32_t>(k.lane_changes));
-      }
-      if (next == 0) ++k.lap;  // the CHECKPOINT event of the line already carries the new lap
-      push(proto::Event::CHECKPOINT);
-      if (next == 0) {
-        push(proto::Event::LAP);
-        if (k.lap >= laps) {
-          k.finished = true;
-          k.finish_time = t;
-          finishing_.emplace_back(t, i);
-        }
+    if (illegal_lane_change(l_prev, k.lane_changes, k.on_straight, limit_)) {
+      ++k.illegal_lane_changes;
+      push(proto::Event::ILLEGAL_LANE_CHANGE).set_count(static_cast<uint32_t>(k.lane_changes));
+    }
+    if (next == 0) ++k.lap;  // the CHECKPOINT event of the line already carries the new lap
+    push(proto::Event::CHECKPOINT);
+    if (next == 0) {
+      push(proto::Event::LAP);
+      if (k.lap >= laps) {
+        k.finished = true;
+        k.finish_time = t;
+        finishing_.emplace_back(t, i);
       }
     }
   }
+}
+
+void Referee::observe(uint64_t tick, double time, const StepObservation& obs, std::vector<proto::Event>& events) {
+  const int n = num_karts();
+  finishing_.clear();
+
+  for (int i = 0; i < n; ++i) move_kart(i, tick, time, obs, events);
 
   // Finishing positions in order of finish time within this observation.
   if (!finishing_.empty()) {
@@ -246,16 +249,10 @@ void Referee::judge_pair(uint64_t tick, double time, int a, int b, double gap, c
   if (a < 0 || b < 0 || a >= n || b >= n || a == b) return;
   if (!racing_[static_cast<size_t>(a)] || !racing_[static_cast<size_t>(b)]) return;
   if (!std::isfinite(gap)) return;
-  const proto::Rules& rules = config_.rules();
   const double ds = track_.signed_gap(karts_[static_cast<size_t>(a)].s, karts_[static_cast<size_t>(b)].s);
-  if (behind(0.0, ds, rules.behind_margin())) {
-    if (gap < rules.s1()) charge_collision(tick, time, a, b, obs, events);
-  } else if (behind(0.0, -ds, rules.behind_margin())) {
-    if (gap < rules.s1()) charge_collision(tick, time, b, a, obs, events);
-  } else if (gap < rules.s0()) {
-    charge_collision(tick, time, a, b, obs, events);
-    charge_collision(tick, time, b, a, obs, events);
-  }
+  const Fault fault = at_fault(ds, gap, config_.rules());
+  if (fault.a) charge_collision(tick, time, a, b, obs, events);
+  if (fault.b) charge_collision(tick, time, b, a, obs, events);
 }
 
 void Referee::charge_collision(uint64_t tick, double time, int at_fault, int other, const StepObservation& obs,

@@ -88,6 +88,8 @@ class Referee {
   std::vector<char> racing_;                       // scratch: racing at the start of observe()
   std::vector<std::pair<double, int>> finishing_;  // scratch: (finish time, kart) in this step
 
+  // Moves kart i to its observed position: checkpoint passages, laps, finish.
+  void move_kart(int i, uint64_t tick, double time, const StepObservation& obs, std::vector<proto::Event>& events);
   void judge_pair(uint64_t tick, double time, int a, int b, double gap, const StepObservation& obs,
                   std::vector<proto::Event>& events);
   void charge_collision(uint64_t tick, double time, int at_fault, int other, const StepObservation& obs,

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/rules.h"
+
 namespace pitwall {
 namespace {
 
@@ -33,8 +35,7 @@ double ray_box(const Eigen::Vector2d& o, const Eigen::Vector2d& d, const Eigen::
 
 void own_values(const Track& track, const proto::RaceConfig& config, const proto::KartState& k, float* out) {
   const double vmax = config.physics().top_speed();
-  const int L = config.rules().has_lane_change_limit() ? static_cast<int>(config.rules().lane_change_limit())
-                                                       : track.lane_change_limit();
+  const int L = lane_change_limit(track, config);
   const double total = static_cast<double>(config.laps()) * track.num_checkpoints();
   out[0] = static_cast<float>(k.speed() / vmax);
   out[1] = k.throttle() > 0.0 ? 1.0f : 0.0f;

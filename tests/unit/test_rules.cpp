@@ -87,3 +87,50 @@ TEST_CASE("lane-change counter along the oval's checkpoints") {
     CHECK(lane_changes_legal(l, t.is_straight(kk), t.lane_change_limit()) == legal[k]);
   }
 }
+
+TEST_CASE("at_fault: eq. gen_coll_avoid, the follower responsible") {
+  proto::Rules r;  // defaults: s0 0.05 m, s1 0.3 m, behind margin 0.5 m
+  // b leads a by 2 m (> 0.5): a is behind and must keep s1 = 0.3; b is never at fault.
+  CHECK(at_fault(2.0, 0.2, r).a);  // 0.2 < 0.3
+  CHECK_FALSE(at_fault(2.0, 0.2, r).b);
+  CHECK_FALSE(at_fault(2.0, 0.3, r).a);  // exactly s1: kept
+  // a leads b by 2 m: b is behind.
+  CHECK(at_fault(-2.0, 0.2, r).b);
+  CHECK_FALSE(at_fault(-2.0, 0.2, r).a);
+  // Side by side (|ds| = 0.4 <= 0.5): both must keep s0 = 0.05.
+  CHECK_FALSE(at_fault(0.4, 0.2, r).a);  // 0.2 >= 0.05: neither
+  CHECK_FALSE(at_fault(0.4, 0.2, r).b);
+  CHECK(at_fault(0.4, 0.04, r).a);
+  CHECK(at_fault(-0.4, 0.04, r).b);
+  CHECK(at_fault(0.5, 0.0, r).a);  // ds exactly the margin: not behind, both
+  CHECK(at_fault(0.5, 0.0, r).b);
+  // The required gaps are required_gap's: s1 for the one behind, s0 otherwise.
+  r.set_s0(1.0);
+  r.set_s1(4.0);
+  r.set_behind_margin(0.0);
+  CHECK(at_fault(0.1, 3.9, r).a == (3.9 < required_gap(0.0, 0.1, 0.0, 1.0, 4.0)));
+  CHECK(at_fault(0.0, 0.9, r).a);  // level: s0 = 1 > 0.9
+  CHECK_FALSE(at_fault(0.0, 1.0, r).b);
+}
+
+TEST_CASE("lane_change_limit: the race's rule, else the track's") {
+  const Track oval = Track::load(std::string(PITWALL_SOURCE_DIR) + "/tracks/oval.track");
+  proto::RaceConfig c;
+  CHECK(lane_change_limit(oval, c) == 3);  // paper-facts: L = 3 on the oval
+  c.mutable_rules()->set_lane_change_limit(1);
+  CHECK(lane_change_limit(oval, c) == 1);
+  c.mutable_rules()->set_lane_change_limit(0);  // set to 0 is a limit of 0, not "unset"
+  CHECK(lane_change_limit(oval, c) == 0);
+}
+
+TEST_CASE("illegal_lane_change: an (L+1)-th change on a straight, once") {
+  // L = 3: the 4th change on a straight is illegal (l grew 3 -> 4).
+  CHECK(illegal_lane_change(3, 4, true, 3));
+  CHECK_FALSE(illegal_lane_change(2, 3, true, 3));   // the 3rd is allowed
+  CHECK_FALSE(illegal_lane_change(4, 4, true, 3));   // kept lane: not charged again
+  CHECK(illegal_lane_change(4, 5, true, 3));         // each further change counts
+  CHECK_FALSE(illegal_lane_change(3, 4, false, 3));  // curves are free
+  CHECK_FALSE(illegal_lane_change(5, 0, true, 3));   // a reset is never a change
+  // The oval's counter above: cp5 takes l from 3 to 4 on a straight.
+  CHECK(illegal_lane_change(3, 4, true, 3) == !lane_changes_legal(4, true, 3));
+}

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "common/rules.h"
+
 namespace pitwall::train {
 
 StepTerms step_reward(const proto::RewardWeights& w, const StepInput& in) {
@@ -11,7 +13,7 @@ StepTerms step_reward(const proto::RewardWeights& w, const StepInput& in) {
   t.speed = w.speed() * in.speed / in.top_speed;
   const Eigen::Vector2d to = in.next_checkpoint - in.position;
   if (to.norm() > 1e-9) t.direction = w.direction() * in.velocity.dot(to.normalized()) / in.top_speed;
-  if (in.on_straight && in.lane_changes > in.lane_change_limit) t.swerve = -w.swerve();
+  if (!lane_changes_legal(in.lane_changes, in.on_straight, in.lane_change_limit)) t.swerve = -w.swerve();
   const double wall_h = w.wall_distance() / in.range, kart_h = w.kart_distance() / in.range;
   for (size_t j = 0; j < in.rays.size(); ++j) {
     const double v = in.rays[j];
