@@ -2,31 +2,51 @@
 
 #include <algorithm>
 
+#include "agents/racing_game/from_state.h"
+
 namespace pitwall {
+
+const PartSpec& mcts_planner_part() {
+  const racing::GameParams g;
+  const racing::SearchParams s;
+  static const PartSpec part{
+      "planner",
+      "mcts",
+      "the paper's discrete racing game around the ego, solved by max^n MCTS; waypoints per checkpoint",
+      {{"iterations", num(static_cast<double>(s.iterations)), "search budget in lockstep (deterministic)"},
+       {"time_budget_s", "0.9/planner_hz", "search budget in real time, s (at most 0.9)"},
+       {"seed", "race seed", "mixed with the tick and the kart"},
+       {"zeta", num(g.zeta), "team weight of the objective"},
+       {"horizon", num(g.horizon), "checkpoints planned ahead of the ego"},
+       {"band_width", num(g.band_width), "speed band width, m/s"},
+       {"band_min", num(g.band_min), "lowest speed band, m/s"},
+       {"band_max", num(g.band_max), "highest speed band, m/s (top speed caps it)"},
+       {"collision_window_s", num(g.collision_window_s), "same lane at a checkpoint closer in time: ruled out"},
+       {"others_checkpoints", num(g.others_checkpoints), "others within this many checkpoints are in the game"},
+       {"others_radius_m", num(g.others_radius_m), "> 0: and within this distance along the track"},
+       {"exploration", num(s.exploration), "UCT exploration constant"},
+       {"time_scale_s", num(g.time_scale_s), "returns are the objective over this"},
+       {"max_nodes", num(static_cast<double>(s.max_nodes)), "search tree size cap"},
+       {"min_pv_visits", num(s.min_pv_visits), "principal-variation moves with fewer visits are continued"},
+       {"wear_straight", num(g.wear_straight), "tyre wear per m on straights"},
+       {"wear_curve", num(g.wear_curve), "tyre wear per m per m/s^2 in curves"},
+       // The planner departs from the game's neutral 0 here: a change counted
+       // early or late by the referee (a kart crossing a checkpoint
+       // mid-manoeuvre) stays legal, and the referee never reads an
+       // intermediate lane of a multi-lane jump as an extra change.
+       {"lane_change_reserve", "1", "plan with at most L - this many changes per straight"},
+       {"max_lane_step", "1", "at most this many lanes sideways per section (0: any)"}}};
+  return part;
+}
 
 MctsPlanner::MctsPlanner(ControllerContext& ctx, std::string name)
     : track_(ctx.track),
       config_(ctx.config),
       index_(ctx.kart_index),
       name_(std::move(name)),
+      game_(game_params(ctx, name_)),
       planner_(search_params(ctx, name_)) {
-  auto& p = ctx.params;
-  game_.zeta = p.number("zeta", game_.zeta);
-  game_.horizon = static_cast<int>(p.integer("horizon", game_.horizon));
-  game_.band_width = p.number("band_width", game_.band_width);
-  game_.band_min = p.number("band_min", game_.band_min);
-  game_.band_max = p.number("band_max", game_.band_max);
-  game_.collision_window_s = p.number("collision_window_s", game_.collision_window_s);
-  game_.others_checkpoints = static_cast<int>(p.integer("others_checkpoints", game_.others_checkpoints));
-  game_.others_radius_m = p.number("others_radius_m", game_.others_radius_m);
-  game_.time_scale_s = p.number("time_scale_s", game_.time_scale_s);
-  game_.wear_straight = p.number("wear_straight", game_.wear_straight);
-  game_.wear_curve = p.number("wear_curve", game_.wear_curve);
-  game_.lane_change_reserve = static_cast<int>(p.integer("lane_change_reserve", 1));
-  game_.max_lane_step = static_cast<int>(p.integer("max_lane_step", 1));
-  seed_ = static_cast<uint64_t>(p.integer("seed", static_cast<long>(ctx.config.seed())));
-  if (game_.zeta < 0.0 || game_.zeta > 1.0) throw ConfigError(name_ + ": zeta must be in [0, 1]");
-  if (game_.horizon < 1 || game_.horizon > 24) throw ConfigError(name_ + ": horizon must be in [1, 24]");
+  seed_ = static_cast<uint64_t>(ctx.params.integer("seed", static_cast<long>(ctx.config.seed())));
 }
 
 proto::Plan MctsPlanner::plan(const proto::WorldState& state) {
@@ -39,12 +59,33 @@ proto::Plan MctsPlanner::plan(const proto::WorldState& state) {
   return racing::to_proto(tp, game, track_, state, name_.c_str());
 }
 
+racing::GameParams MctsPlanner::game_params(ControllerContext& ctx, const std::string& name) {
+  const Params& p = ctx.params;
+  racing::GameParams g;
+  g.zeta = p.number("zeta");
+  g.horizon = static_cast<int>(p.integer("horizon"));
+  g.band_width = p.number("band_width");
+  g.band_min = p.number("band_min");
+  g.band_max = p.number("band_max");
+  g.collision_window_s = p.number("collision_window_s");
+  g.others_checkpoints = static_cast<int>(p.integer("others_checkpoints"));
+  g.others_radius_m = p.number("others_radius_m");
+  g.time_scale_s = p.number("time_scale_s");
+  g.wear_straight = p.number("wear_straight");
+  g.wear_curve = p.number("wear_curve");
+  g.lane_change_reserve = static_cast<int>(p.integer("lane_change_reserve"));
+  g.max_lane_step = static_cast<int>(p.integer("max_lane_step"));
+  if (g.zeta < 0.0 || g.zeta > 1.0) throw ConfigError(name + ": zeta must be in [0, 1]");
+  if (g.horizon < 1 || g.horizon > 24) throw ConfigError(name + ": horizon must be in [1, 24]");
+  return g;
+}
+
 racing::SearchParams MctsPlanner::search_params(ControllerContext& ctx, const std::string& name) {
   racing::SearchParams s;
-  auto& p = ctx.params;
+  const Params& p = ctx.params;
   const bool lockstep = ctx.config.mode() == proto::MODE_LOCKSTEP;
   const double hz = ctx.config.timing().planner_hz();
-  s.iterations = p.integer("iterations", 20000);
+  s.iterations = p.integer("iterations");
   const double time_budget = p.number("time_budget_s", std::min(0.9, 0.9 / std::max(hz, 1e-3)));
   if (lockstep) {
     s.seconds = 0.0;  // deterministic: iterations only
@@ -54,9 +95,9 @@ racing::SearchParams MctsPlanner::search_params(ControllerContext& ctx, const st
     s.iterations = 0;
     if (!(s.seconds > 0.0)) throw ConfigError(name + ": time_budget_s must be > 0");
   }
-  s.exploration = p.number("exploration", s.exploration);
-  s.max_nodes = static_cast<size_t>(p.integer("max_nodes", static_cast<long>(s.max_nodes)));
-  s.min_pv_visits = static_cast<uint32_t>(p.integer("min_pv_visits", s.min_pv_visits));
+  s.exploration = p.number("exploration");
+  s.max_nodes = static_cast<size_t>(p.integer("max_nodes"));
+  s.min_pv_visits = static_cast<uint32_t>(p.integer("min_pv_visits"));
   return s;
 }
 

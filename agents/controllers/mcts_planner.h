@@ -1,17 +1,10 @@
-// The tactical planner shared by the hierarchical controllers (mcts-pursuit,
-// mcts-lqng): the paper's discrete racing game around the ego
-// (racing::make_game), searched by max^n MCTS (racing::TacticalPlanner), out
-// as waypoints (racing::to_proto). Its parameters, read from the kart's
-// params (defaults in brackets):
-//   iterations (20000; the budget in lockstep), time_budget_s (0.9 /
-//   planner_hz, at most 0.9; the budget in real time), seed (the race seed,
-//   mixed with the tick and the kart), zeta (0.75), horizon (8), band_width
-//   (1 m/s), band_min (6), band_max (15), collision_window_s (0.1),
-//   others_checkpoints (1), others_radius_m (0: off), exploration (0.7),
-//   time_scale_s (1), max_nodes (1048576), min_pv_visits (32), wear_straight
-//   (1e-5 per m), wear_curve (1e-5 per m per m/s^2), lane_change_reserve (1:
-//   plans use at most L - 1 changes per straight), max_lane_step (1: one lane
-//   sideways per section).
+// The tactical planner part shared by the hierarchical controllers
+// (mcts-pursuit, mcts-lqng, mcts-rl, mcts-stanley): the paper's discrete
+// racing game around the ego (racing::make_game), searched by max^n MCTS
+// (racing::TacticalPlanner), out as waypoints (racing::to_proto). Its
+// parameters and their defaults: mcts_planner_part() (the game's and the
+// search's own defaults, racing::GameParams and racing::SearchParams, except
+// where the table says the planner departs from them).
 #pragma once
 
 #include <string>
@@ -21,6 +14,8 @@
 
 namespace pitwall {
 
+const PartSpec& mcts_planner_part();
+
 class MctsPlanner : public Planner {
  public:
   // `name` is the controller's, for errors and the plan's planner field.
@@ -29,6 +24,7 @@ class MctsPlanner : public Planner {
 
  private:
   static racing::SearchParams search_params(ControllerContext& ctx, const std::string& name);
+  static racing::GameParams game_params(ControllerContext& ctx, const std::string& name);
 
   const Track& track_;
   proto::RaceConfig config_;

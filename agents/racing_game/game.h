@@ -26,6 +26,9 @@
 // leader commits first. Terminal: every player reached the final checkpoint
 // (horizon checkpoints after the ego's). Returns: the paper's team objective
 // (see team_score), negated and divided by (1 + zeta(|mu| - 1)) time_scale_s.
+//
+// The game knows no wire format: racing_game/from_state.h builds one from a
+// race's WorldState.
 #pragma once
 
 #include <array>
@@ -36,8 +39,6 @@
 #include <vector>
 
 #include "common/track.h"
-#include "proto/config.pb.h"
-#include "proto/world.pb.h"
 
 namespace pitwall::racing {
 
@@ -58,8 +59,10 @@ struct GameParams {
   double wear_straight = 1e-5;      // L_straight, wear per metre
   double wear_curve = 1e-5;         // L_curve, wear per metre per m/s^2 of lateral acceleration
   double time_scale_s = 1.0;        // returns are score / time_scale_s (see RacingGame::returns)
-  int lane_change_reserve = 0;      // plan with at most L - reserve changes per straight (tracking margin)
-  int max_lane_step = 0;            // > 0: at most this many lanes sideways per section (0: any)
+  // The game's neutral values; the tactical planner's own defaults are in its
+  // parameter table (agents/controllers/mcts_planner.cpp).
+  int lane_change_reserve = 0;  // plan with at most L - reserve changes per straight (tracking margin)
+  int max_lane_step = 0;        // > 0: at most this many lanes sideways per section (0: any)
 };
 
 // ---- The equations (SI units, doubles). ----
@@ -261,18 +264,5 @@ class RacingGame {
   int8_t n_ = 0;
   int8_t to_move_ = -1;
 };
-
-// Builds the game of kart `ego` (index into state.karts and config.karts):
-// the ego is player 0; the others within params.others_checkpoints (and
-// others_radius_m when set), neither finished nor out, follow in kart order
-// (at most kMaxPlayers, the nearest kept). Starting states from the
-// WorldState: lane, lane changes, wear, speed (the band holding it, its
-// measured value below the lowest band), and time = the kart's passage time
-// of its last checkpoint minus the ego's (checkpoint_times), which for a
-// kart at the ego's checkpoint is the paper's time difference at the last
-// checkpoint both passed. The final checkpoint is the ego's + horizon, or
-// the finish line if that comes first.
-RacingGame make_game(const proto::WorldState& state, const Track& track, const proto::RaceConfig& config, int ego,
-                     const GameParams& params = {});
 
 }  // namespace pitwall::racing

@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "agents/racing_game/from_state.h"
 #include "agents/racing_game/planner.h"
 #include "tools/bench/bench.h"
 

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <vector>
 
+#include "agents/racing_game/from_state.h"
 #include "agents/racing_game/game.h"
 #include "agents/racing_game/planner.h"
 

@@ -1,0 +1,171 @@
+#include "agents/racing_game/from_state.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/rules.h"
+
+namespace pitwall::racing {
+namespace {
+
+int abs_checkpoint(const proto::KartState& k, int tau) {
+  return static_cast<int>(k.lap()) * tau + static_cast<int>(k.checkpoint());
+}
+
+double passage_time(const proto::KartState& k) {
+  const int c = static_cast<int>(k.checkpoint());
+  if (c < k.checkpoint_times_size() && k.checkpoint_times(c) >= 0.0) return k.checkpoint_times(c);
+  return 0.0;
+}
+
+void check(const GameParams& params, const Track& track) {
+  if (params.horizon < 1 || params.horizon + 2 * params.others_checkpoints > kMaxSteps)
+    throw std::invalid_argument("make_game: horizon + 2 * others_checkpoints must be in [1, 32]");
+  if (!(params.band_width > 0.0) || !(params.band_max > params.band_min) || params.band_min <= 0.0)
+    throw std::invalid_argument("make_game: bands need 0 < band_min < band_max and band_width > 0");
+  if (!(params.time_scale_s > 0.0)) throw std::invalid_argument("make_game: time_scale_s must be > 0");
+  if (track.num_lanes() > kMaxLanes) throw std::invalid_argument("make_game: more than 6 lanes");
+}
+
+// The race's constants: physics, the lane-change limit, lanes and speed bands.
+void set_constants(Model& m, const Track& track, const proto::RaceConfig& config, const GameParams& params) {
+  m.params = params;
+  m.tau = track.num_checkpoints();
+  const auto& ph = config.physics();
+  m.accel = ph.max_accel();
+  m.brake = ph.max_brake();
+  m.v_max = ph.top_speed();
+  m.a_max = ph.max_g() * 9.81;
+  m.a_min = ph.min_g() * 9.81;
+  m.lane_limit = std::max(0, lane_change_limit(track, config) - std::max(0, params.lane_change_reserve));
+  m.collision_window_cs = static_cast<int32_t>(std::lround(params.collision_window_s * 100.0));
+  m.lanes = track.num_lanes();
+  const double top = std::min(params.band_max, m.v_max);
+  if (!(top > params.band_min)) throw std::invalid_argument("make_game: band_min must be below the top speed");
+  m.bands = static_cast<int>(std::ceil((top - params.band_min) / params.band_width - 1e-9));
+  if (m.bands > kMaxBands) throw std::invalid_argument("make_game: more than 16 speed bands");
+  for (int b = 0; b < m.bands; ++b) {
+    const double lo = params.band_min + b * params.band_width;
+    const double hi = std::min(lo + params.band_width, top);
+    m.band_cms[b] = static_cast<int16_t>(std::lround(50.0 * (lo + hi)));
+    m.band_v[b] = m.band_cms[b] / 100.0;
+    m.band_v2[b] = m.band_v[b] * m.band_v[b];
+  }
+  m.actions = m.lanes * m.bands;
+}
+
+struct Candidate {
+  int kart;
+  int step;
+  double gap;
+};
+
+// The others in the game, in kart order (the nearest kMaxPlayers - 1 when more).
+std::vector<Candidate> others_in_game(const proto::WorldState& state, const Track& track, const Model& m, int ego) {
+  const GameParams& params = m.params;
+  const auto& me = state.karts(ego);
+  std::vector<Candidate> others;
+  for (int j = 0; j < state.karts_size(); ++j) {
+    if (j == ego) continue;
+    const auto& k = state.karts(j);
+    if (k.finished() || k.dnf()) continue;
+    const int step = abs_checkpoint(k, m.tau) - m.ego_abs;
+    if (std::abs(step) > params.others_checkpoints || step >= m.final_step) continue;
+    const double gap = track.signed_gap(me.s(), k.s());
+    if (params.others_radius_m > 0.0 && std::abs(gap) > params.others_radius_m) continue;
+    others.push_back({j, step, gap});
+  }
+  if (others.size() > static_cast<size_t>(kMaxPlayers - 1)) {
+    std::stable_sort(others.begin(), others.end(),
+                     [](const Candidate& a, const Candidate& b) { return std::abs(a.gap) < std::abs(b.gap); });
+    others.resize(static_cast<size_t>(kMaxPlayers - 1));
+    std::stable_sort(others.begin(), others.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.kart < b.kart; });
+  }
+  return others;
+}
+
+// A player's starting state from its kart's.
+PlayerState initial_state(const Model& m, const proto::KartState& k, int step) {
+  const GameParams& params = m.params;
+  PlayerState p;
+  p.step = static_cast<int16_t>(step);
+  p.time_cs = static_cast<int32_t>(std::lround((passage_time(k) - m.time0) * 100.0));
+  const double v = std::clamp(k.speed(), 0.0, m.v_max);
+  if (v < params.band_min) {
+    p.speed_cms = static_cast<int16_t>(std::lround(v * 100.0));
+  } else {
+    const int b = std::min(m.bands - 1, static_cast<int>((v - params.band_min) / params.band_width));
+    p.speed_cms = m.band_cms[b];
+  }
+  p.wear = static_cast<int16_t>(std::clamp<long>(std::lround(k.wear() * 10000.0), 0, 10000));
+  p.lane = static_cast<int8_t>(std::clamp(static_cast<int>(k.lane()), 0, m.lanes - 1));
+  p.lane_changes = static_cast<int8_t>(std::min<uint32_t>(k.lane_changes(), 100));
+  return p;
+}
+
+// The sections from the first player's checkpoint to the final one.
+void set_sections(Model& m, const Track& track) {
+  const GameParams& params = m.params;
+  for (int step = m.first_step; step < m.final_step; ++step) {
+    Section& s = m.sections[step - m.first_step];
+    const int k = ((m.ego_abs + step) % m.tau + m.tau) % m.tau;
+    const Checkpoint& cp = track.checkpoint(k);
+    s.checkpoint = k;
+    s.straight = track.is_straight(k);
+    s.next_straight = track.is_straight(k + 1);
+    for (int a = 0; a < m.lanes; ++a) {
+      s.radius[a] = s.straight ? 0.0 : cp.lane_radius[static_cast<size_t>(a)];
+      for (int b = 0; b < m.lanes; ++b) {
+        const double d = section_distance(track, k, a, b);
+        s.distance[a][b] = d;
+        if (s.straight) {
+          s.wear_fixed[a][b] = wear_update(true, d, 0.0, 0.0, 0.0, params.wear_straight, params.wear_curve);
+        } else {
+          // de = 2 d L_curve v1^2 / (r_k + r_{k+1}) = wear_per_v2 * v1^2.
+          s.wear_per_v2[a][b] =
+              wear_update(false, d, 1.0, cp.lane_radius[static_cast<size_t>(a)], cp.lane_radius[static_cast<size_t>(b)],
+                          params.wear_straight, params.wear_curve);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+RacingGame make_game(const proto::WorldState& state, const Track& track, const proto::RaceConfig& config, int ego,
+                     const GameParams& params) {
+  if (ego < 0 || ego >= state.karts_size()) throw std::invalid_argument("make_game: no kart " + std::to_string(ego));
+  check(params, track);
+  auto model = std::make_shared<Model>();
+  Model& m = *model;
+  set_constants(m, track, config, params);
+  const auto& me = state.karts(ego);
+  m.ego_abs = abs_checkpoint(me, m.tau);
+  m.ego_passed = static_cast<int>(me.passed());
+  m.time0 = passage_time(me);
+  const int finish_abs = static_cast<int>(config.laps()) * m.tau;
+  m.final_step = std::max(1, std::min(params.horizon, finish_abs - m.ego_abs));
+
+  std::vector<PlayerState> players{initial_state(m, me, 0)};
+  m.kart[0] = ego;
+  m.team[0] = static_cast<int>(me.team());
+  m.first_step = 0;
+  for (const Candidate& c : others_in_game(state, track, m, ego)) {
+    const size_t i = players.size();
+    players.push_back(initial_state(m, state.karts(c.kart), c.step));
+    m.kart[i] = c.kart;
+    m.team[i] = static_cast<int>(state.karts(c.kart).team());
+    m.first_step = std::min(m.first_step, c.step);
+  }
+  m.num_players = static_cast<int>(players.size());
+  set_sections(m, track);
+  return RacingGame(std::move(model), players);
+}
+
+}  // namespace pitwall::racing
