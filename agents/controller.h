@@ -1,6 +1,9 @@
 // What a controller is: an optional high-level Planner (slow, on its own
 // thread, waypoints out) and a low-level Tracker (fast, every state message,
-// kart controls out). Controllers are built by name from the Registry.
+// kart controls out), built from named parts (agents/parts/params.h: each
+// part declares its parameters). Controllers are registered by name with the
+// parts they are built from and built by name from the Registry, which
+// checks the kart's params against the parts' tables.
 #pragma once
 
 #include <functional>
@@ -10,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "agents/parts/params.h"
 #include "common/config.h"
 #include "common/controls.h"
 #include "common/track.h"
@@ -24,8 +28,8 @@ struct ControllerContext {
   const Track& track;
   const proto::RaceConfig& config;
   const proto::KartConfig& kart;
-  int kart_index;  // index of the kart in config.karts() and in WorldState.karts
-  Params& params;  // read what you need; unknown keys are an error afterwards
+  int kart_index;        // index of the kart in config.karts() and in WorldState.karts
+  const Params& params;  // the keys the controller's parts declare
 };
 
 class Planner {
@@ -41,6 +45,9 @@ class Tracker {
   virtual ~Tracker() = default;
   // Called on every state message; `plan` is the plan in force (may be null).
   virtual Controls control(const proto::WorldState& state, const proto::Plan* plan) = 0;
+  // A reflex (agents/controllers/recovery.h) took the wheel from this
+  // tracker: whatever it holds between calls (a decision, a command) is stale.
+  virtual void interrupted() {}
 };
 
 struct Controller {
@@ -50,28 +57,39 @@ struct Controller {
 
 using ControllerFactory = std::function<Controller(ControllerContext&)>;
 
+struct ControllerSpec {
+  std::string name;
+  std::string doc;
+  std::vector<const PartSpec*> parts;  // whose parameters the controller accepts
+};
+
 class Registry {
  public:
   static Registry& instance();
-  void add(const std::string& name, const std::string& description, ControllerFactory factory);
-  // Throws ConfigError naming the known controllers when `name` is unknown.
-  Controller make(const std::string& name, ControllerContext& ctx) const;
+  void add(ControllerSpec spec, ControllerFactory factory);
+  // Throws ConfigError naming the known controllers when `name` is unknown,
+  // or naming the keys of `params` no part of the controller declares.
+  Controller make(const std::string& name, const Track& track, const proto::RaceConfig& config, int kart_index) const;
   bool contains(const std::string& name) const { return entries_.count(name) != 0; }
-  std::vector<std::pair<std::string, std::string>> list() const;  // name, description
+  const ControllerSpec& spec(const std::string& name) const;
+  std::vector<std::pair<std::string, std::string>> list() const;  // name, doc
+  // Every controller with its parts and their parameter tables.
+  std::string describe() const;
 
  private:
   struct Entry {
-    std::string description;
+    ControllerSpec spec;
     ControllerFactory factory;
   };
   std::map<std::string, Entry> entries_;
 };
 
 // Registers a controller from a static initialiser:
-//   static const RegisterController reg("lane-follower", "…", [](ControllerContext& c) {…});
+//   static const RegisterController reg({"lane-follower", "…", {&lane_follower_part()}},
+//                                       [](ControllerContext& c) {…});
 struct RegisterController {
-  RegisterController(const std::string& name, const std::string& description, ControllerFactory factory) {
-    Registry::instance().add(name, description, std::move(factory));
+  RegisterController(ControllerSpec spec, ControllerFactory factory) {
+    Registry::instance().add(std::move(spec), std::move(factory));
   }
 };
 

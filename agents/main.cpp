@@ -19,11 +19,10 @@ int main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
   app.add_option("--server-timeout", options.server_timeout_s, "seconds without state before giving up");
   app.add_option("--log-level", level, "trace, debug, info, warn, error");
-  app.add_flag("--list-controllers", list, "print the registered controllers and exit");
+  app.add_flag("--list-controllers", list, "print the registered controllers, their parts and parameters, and exit");
   CLI11_PARSE(app, argc, argv);
   if (list) {
-    for (const auto& [name, what] : pitwall::Registry::instance().list())
-      std::printf("%-16s %s\n", name.c_str(), what.c_str());
+    std::fputs(pitwall::Registry::instance().describe().c_str(), stdout);
     return 0;
   }
   try {

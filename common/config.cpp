@@ -109,40 +109,4 @@ void check_controllers(const proto::RaceConfig& c, const std::vector<std::string
   }
 }
 
-Params::Params(const google::protobuf::Map<std::string, std::string>& values, std::string owner)
-    : values_(values.begin(), values.end()), owner_(std::move(owner)) {}
-
-double Params::number(const std::string& key, double fallback) {
-  used_[key] = true;
-  auto it = values_.find(key);
-  if (it == values_.end()) return fallback;
-  try {
-    size_t end = 0;
-    const double v = std::stod(it->second, &end);
-    if (end != it->second.size() || !std::isfinite(v)) throw std::invalid_argument("trailing");
-    return v;
-  } catch (const std::exception&) {
-    throw ConfigError(owner_ + ": params[\"" + key + "\"]: '" + it->second + "' is not a number");
-  }
-}
-
-long Params::integer(const std::string& key, long fallback) {
-  const double v = number(key, static_cast<double>(fallback));
-  if (std::floor(v) != v) throw ConfigError(owner_ + ": params[\"" + key + "\"]: must be a whole number");
-  return static_cast<long>(v);
-}
-
-std::string Params::text(const std::string& key, const std::string& fallback) {
-  used_[key] = true;
-  auto it = values_.find(key);
-  return it == values_.end() ? fallback : it->second;
-}
-
-void Params::check_all_used() const {
-  std::string unknown;
-  for (const auto& [k, v] : values_)
-    if (!used_.count(k)) unknown += (unknown.empty() ? "" : ", ") + k;
-  if (!unknown.empty()) throw ConfigError(owner_ + ": unknown parameter(s): " + unknown);
-}
-
 }  // namespace pitwall

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <cstdint>
-#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -40,23 +39,5 @@ bool is_external(const proto::KartConfig& kart);
 // Every kart the launchers start needs a controller in `registered`;
 // external karts need none. Throws ConfigError("karts[i].controller: ...").
 void check_controllers(const proto::RaceConfig& config, const std::vector<std::string>& registered);
-
-// Controller parameters (KartConfig.params) read with typed accessors;
-// every key must be read, so a misspelt key is an error, not silence.
-class Params {
- public:
-  Params(const google::protobuf::Map<std::string, std::string>& values, std::string owner);
-  double number(const std::string& key, double fallback);
-  long integer(const std::string& key, long fallback);
-  std::string text(const std::string& key, const std::string& fallback);
-  bool has(const std::string& key) const { return values_.count(key) != 0; }
-  // Throws ConfigError listing keys never read.
-  void check_all_used() const;
-
- private:
-  std::map<std::string, std::string> values_;
-  std::map<std::string, bool> used_;
-  std::string owner_;
-};
 
 }  // namespace pitwall

@@ -10,10 +10,7 @@
 // curvature 2 sin(alpha) / lookahead, steer = curvature * min_turn_radius.
 // Speed: proportional throttle towards the profile speed, and it backs off
 // behind a kart ahead in its corridor instead of hitting it.
-//
-// Parameters: lane (default: the grid lane), grip_margin (0.85),
-// brake_margin (0.6), lookahead_base (2.5 m), lookahead_gain (0.25 s),
-// speed_gain (0.6 per m/s), max_speed (top speed), follow_gap (6 m).
+// Parameters: lane_follower_part() below.
 #include <algorithm>
 #include <cmath>
 
@@ -27,13 +24,13 @@ class LaneFollower : public Tracker {
   explicit LaneFollower(ControllerContext& ctx)
       : track_(ctx.track), physics_(ctx.config.physics()), index_(ctx.kart_index) {
     lane_ = static_cast<int>(ctx.params.integer("lane", -1));
-    grip_margin_ = ctx.params.number("grip_margin", 0.85);
-    brake_margin_ = ctx.params.number("brake_margin", 0.6);
-    lookahead_base_ = ctx.params.number("lookahead_base", 2.5);
-    lookahead_gain_ = ctx.params.number("lookahead_gain", 0.25);
-    speed_gain_ = ctx.params.number("speed_gain", 0.6);
+    grip_margin_ = ctx.params.number("grip_margin");
+    brake_margin_ = ctx.params.number("brake_margin");
+    lookahead_base_ = ctx.params.number("lookahead_base");
+    lookahead_gain_ = ctx.params.number("lookahead_gain");
+    speed_gain_ = ctx.params.number("speed_gain");
     max_speed_ = std::min(ctx.params.number("max_speed", physics_.top_speed()), physics_.top_speed());
-    follow_gap_ = ctx.params.number("follow_gap", 6.0);
+    follow_gap_ = ctx.params.number("follow_gap");
     if (lane_ >= track_.num_lanes())
       throw ConfigError("lane-follower: lane " + std::to_string(lane_) + " does not exist");
   }
@@ -118,7 +115,9 @@ class LaneFollower : public Tracker {
   double step_ = kStep;
 };
 
-const RegisterController reg("lane-follower", "pure pursuit along one lane with a curvature speed profile",
+const RegisterController reg({"lane-follower",
+                              "pure pursuit along one lane with a curvature speed profile",
+                              {&lane_follower_part()}},
                              [](ControllerContext& ctx) {
                                Controller c;
                                c.tracker = make_lane_follower(ctx);
@@ -127,6 +126,29 @@ const RegisterController reg("lane-follower", "pure pursuit along one lane with 
 
 }  // namespace
 
+const PartSpec& lane_follower_part() {
+  static const PartSpec part{"tracker",
+                             "lane-pursuit",
+                             "pure pursuit along one lane, a curvature speed profile, backing off behind a kart",
+                             {{"lane", "grid lane", "lane id to follow"},
+                              {"grip_margin", "0.85", "fraction of the lateral limit the profile uses"},
+                              {"brake_margin", "0.6", "fraction of the braking limit the profile uses"},
+                              {"lookahead_base", "2.5", "pursuit point ahead at standstill, m"},
+                              {"lookahead_gain", "0.25", "pursuit point ahead per m/s, s"},
+                              {"speed_gain", "0.6", "throttle per m/s of speed error"},
+                              {"max_speed", "top speed", "speed cap, m/s"},
+                              {"follow_gap", "6", "back off behind a kart closer than this in the corridor, m"}}};
+  return part;
+}
+
 std::unique_ptr<Tracker> make_lane_follower(ControllerContext& ctx) { return std::make_unique<LaneFollower>(ctx); }
+
+std::unique_ptr<Tracker> make_lane_follower(const Track& track, const proto::RaceConfig& config, int kart_index,
+                                            const google::protobuf::Map<std::string, std::string>& params,
+                                            const std::string& owner) {
+  const Params p(params, owner, {&lane_follower_part()});
+  ControllerContext ctx{track, config, config.karts(kart_index), kart_index, p};
+  return make_lane_follower(ctx);
+}
 
 }  // namespace pitwall

@@ -33,18 +33,10 @@
 // the game from its pure-pursuit reference towards that wall (the separation
 // term pushing it out) is not applied.
 //
-// Racing line: param `raceline` (a .raceline file); default the file beside
-// the config's track (tracks/<name>.raceline); when there is none it is
-// optimised at start-up (common/raceline.h, about 30 ms).
-//
-// mcts-lqng's planner is the shared tactical planner of the hierarchical
-// controllers (agents/controllers/mcts_planner.h, parameters listed there).
-//
-// Tracker parameters (defaults): lookahead_base 2.5, lookahead_gain 0.25,
-// grip_margin 0.85, brake_margin 0.6, follow_gap 6, grip_reach 30, wall_guard 1,
-// plan_speed_bonus 4, solve_every 1, steps 3, dt 0.02, radius 8,
-// max_players 4, separation_scale 2, speed_gain 3, rho1..rho6, r_accel,
-// r_yaw (racing_lq.h Weights), raceline.
+// Parts: the racing line (sources.h), mcts-lqng's planner is the shared
+// tactical planner (mcts_planner.h), the others' targets come from the plan
+// reader (agents/parts/plan_reader.h); the tracker's parameters are
+// lqng_part() below (the game's own defaults from lq_game::Options).
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -54,8 +46,9 @@
 
 #include "agents/controller.h"
 #include "agents/lq_game/racing_lq.h"
+#include "agents/parts/plan_reader.h"
 #include "agents/controllers/mcts_planner.h"
-#include "agents/controllers/racing_line_param.h"
+#include "agents/controllers/sources.h"
 #include "common/raceline.h"
 
 namespace pitwall {
@@ -63,27 +56,61 @@ namespace {
 
 enum class Mode { Fixed, Planned };
 
+const PartSpec& lqng_part() {
+  const lq_game::Options o;
+  const lq_game::Weights& w = o.weights;
+  static const PartSpec part{
+      "tracker",
+      "lqng",
+      "the paper's LQ Nash game low level around the ego, on the racing line or the plan's waypoints",
+      {{"lookahead_base", "2.5", "waypoint ahead at standstill, m"},
+       {"lookahead_gain", "0.25", "waypoint ahead per m/s, s"},
+       {"grip_margin", "0.85", "fraction of the lateral limit the speed targets use"},
+       {"brake_margin", "0.6", "fraction of the braking limit the speed targets use"},
+       {"follow_gap", "6", "not faster than a kart closer than this in the corridor, m"},
+       {"grip_reach", "30", "planned lane: grip limit over this far ahead, m"},
+       {"plan_speed_bonus", "4", "planned speed + this, m/s (paper-facts)"},
+       {"wall_guard", "1", "no push towards a wall this close to the kart's side, m"},
+       {"solve_every", "1", "solve every this many state messages (hold between)"},
+       {"steps", num(o.steps), "game horizon, steps"},
+       {"dt", num(o.dt), "game step, s"},
+       {"radius", num(o.radius), "karts within this distance are in the game, m"},
+       {"max_players", num(o.max_players), "ego + the nearest others"},
+       {"separation_scale", num(o.separation_scale), "separation weight scale, m"},
+       {"speed_gain", num(o.speed_gain), "k_v of the reference acceleration, 1/s"},
+       {"rho1", num(w.rho1), "own waypoint distance"},
+       {"rho2", num(w.rho2), "own speed error"},
+       {"rho3", num(w.rho3), "own heading error"},
+       {"rho4", num(w.rho4), "teammates' waypoint distance (help)"},
+       {"rho5", num(w.rho5), "opponents' waypoint distance (hinder)"},
+       {"rho6", num(w.rho6), "separation from every other kart"},
+       {"r_accel", num(w.r_accel), "acceleration effort"},
+       {"r_yaw", num(w.r_yaw), "yaw-rate effort"}}};
+  return part;
+}
+
 lq_game::Options game_options(ControllerContext& ctx) {
   lq_game::Options o;
   const auto& ph = ctx.config.physics();
-  o.steps = static_cast<int>(ctx.params.integer("steps", o.steps));
-  o.dt = ctx.params.number("dt", o.dt);
-  o.radius = ctx.params.number("radius", o.radius);
-  o.max_players = static_cast<int>(ctx.params.integer("max_players", o.max_players));
-  o.separation_scale = ctx.params.number("separation_scale", o.separation_scale);
-  o.speed_gain = ctx.params.number("speed_gain", o.speed_gain);
+  const Params& p = ctx.params;
+  o.steps = static_cast<int>(p.integer("steps"));
+  o.dt = p.number("dt");
+  o.radius = p.number("radius");
+  o.max_players = static_cast<int>(p.integer("max_players"));
+  o.separation_scale = p.number("separation_scale");
+  o.speed_gain = p.number("speed_gain");
   o.max_accel = ph.max_accel();
   o.max_brake = ph.max_brake();
   o.min_turn_radius = ph.min_turn_radius();
   auto& w = o.weights;
-  w.rho1 = ctx.params.number("rho1", w.rho1);
-  w.rho2 = ctx.params.number("rho2", w.rho2);
-  w.rho3 = ctx.params.number("rho3", w.rho3);
-  w.rho4 = ctx.params.number("rho4", w.rho4);
-  w.rho5 = ctx.params.number("rho5", w.rho5);
-  w.rho6 = ctx.params.number("rho6", w.rho6);
-  w.r_accel = ctx.params.number("r_accel", w.r_accel);
-  w.r_yaw = ctx.params.number("r_yaw", w.r_yaw);
+  w.rho1 = p.number("rho1");
+  w.rho2 = p.number("rho2");
+  w.rho3 = p.number("rho3");
+  w.rho4 = p.number("rho4");
+  w.rho5 = p.number("rho5");
+  w.rho6 = p.number("rho6");
+  w.r_accel = p.number("r_accel");
+  w.r_yaw = p.number("r_yaw");
   if (o.steps < 1) throw ConfigError("lqng: steps must be at least 1");
   if (!(o.dt > 0.0)) throw ConfigError("lqng: dt must be positive");
   if (o.max_players < 1) throw ConfigError("lqng: max_players must be at least 1");
@@ -99,15 +126,16 @@ class LqngTracker : public Tracker {
         mode_(mode),
         game_(game_options(ctx)),
         line_(racing_line_for(ctx, "lqng")) {
-    lookahead_base_ = ctx.params.number("lookahead_base", 2.5);
-    lookahead_gain_ = ctx.params.number("lookahead_gain", 0.25);
-    grip_margin_ = ctx.params.number("grip_margin", 0.85);
-    brake_margin_ = ctx.params.number("brake_margin", 0.6);
-    follow_gap_ = ctx.params.number("follow_gap", 6.0);
-    grip_reach_ = ctx.params.number("grip_reach", 30.0);
-    plan_bonus_ = ctx.params.number("plan_speed_bonus", 4.0);
-    wall_guard_ = ctx.params.number("wall_guard", 1.0);
-    solve_every_ = static_cast<int>(ctx.params.integer("solve_every", 1));
+    const Params& p = ctx.params;
+    lookahead_base_ = p.number("lookahead_base");
+    lookahead_gain_ = p.number("lookahead_gain");
+    grip_margin_ = p.number("grip_margin");
+    brake_margin_ = p.number("brake_margin");
+    follow_gap_ = p.number("follow_gap");
+    grip_reach_ = p.number("grip_reach");
+    plan_bonus_ = p.number("plan_speed_bonus");
+    wall_guard_ = p.number("wall_guard");
+    solve_every_ = static_cast<int>(p.integer("solve_every"));
     if (solve_every_ < 1) throw ConfigError("lqng: solve_every must be at least 1");
     karts_.resize(static_cast<size_t>(ctx.config.karts_size()));
     for (int i = 0; i < ctx.config.karts_size(); ++i)
@@ -170,18 +198,8 @@ class LqngTracker : public Tracker {
  private:
   // Target of kart j from the plan (ego: plan.waypoints; others: plan.others).
   bool planned_target(const proto::KartState& ks, int j, const proto::Plan& plan, double look, lq_game::Kart& k) {
-    const proto::Waypoint* wp = nullptr;
-    auto next_of = [&](const google::protobuf::RepeatedPtrField<proto::Waypoint>& wps) {
-      for (const auto& w : wps)
-        if (w.passed() > ks.passed()) return &w;
-      return static_cast<const proto::Waypoint*>(nullptr);
-    };
-    if (j == index_) {
-      wp = next_of(plan.waypoints());
-    } else {
-      for (const auto& kp : plan.others())
-        if (kp.kart() == ks.kart()) wp = next_of(kp.waypoints());
-    }
+    const plan::Waypoints* wps = j == index_ ? &plan.waypoints() : plan::waypoints_of(plan, ks.kart());
+    const proto::Waypoint* wp = wps != nullptr ? plan::next_waypoint(*wps, ks.passed()) : nullptr;
     if (wp == nullptr || static_cast<int>(wp->lane()) >= track_.num_lanes()) return false;
     const double offset = track_.lane_offset(static_cast<int>(wp->lane()));
     const Eigen::Vector2d g = track_.point(ks.s() + look, offset);
@@ -259,14 +277,18 @@ class LqngTracker : public Tracker {
   std::vector<lq_game::Kart> karts_;
 };
 
-const RegisterController reg_fixed("fixed-lqng", "LQ Nash game low level on the precomputed racing line",
+const RegisterController reg_fixed({"fixed-lqng",
+                                    "LQ Nash game low level on the precomputed racing line",
+                                    {&lqng_part(), &racing_line_part()}},
                                    [](ControllerContext& ctx) {
                                      Controller c;
                                      c.tracker = std::make_unique<LqngTracker>(ctx, Mode::Fixed);
                                      return c;
                                    });
 
-const RegisterController reg_mcts("mcts-lqng", "MCTS tactical planner + LQ Nash game low level on its waypoints",
+const RegisterController reg_mcts({"mcts-lqng",
+                                   "MCTS tactical planner + LQ Nash game low level on its waypoints",
+                                   {&mcts_planner_part(), &lqng_part(), &racing_line_part()}},
                                   [](ControllerContext& ctx) {
                                     Controller c;
                                     c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-lqng");

@@ -25,21 +25,7 @@
 // on the last plan once its waypoints run out (last planned lane); before the
 // first plan it holds its grid lane (or `lane`) like a lane follower.
 //
-// Parameters (defaults):
-//   planner: iterations (20000), time_budget_s (0.9 / planner_hz, at most 0.9),
-//     seed (the race seed), zeta (0.75), horizon (8), band_width (1 m/s),
-//     band_min (6), band_max (15), collision_window_s (0.1),
-//     others_checkpoints (1), others_radius_m (0: off), exploration (0.7),
-//     time_scale_s (1), max_nodes (1048576), min_pv_visits (32),
-//     wear_straight (1e-5 per m), wear_curve (1e-5 per m per m/s^2),
-//     lane_change_reserve (1: plans use at most L - 1 changes per straight,
-//     so one change counted early or late by the referee, when the kart
-//     crosses a checkpoint mid-manoeuvre, stays legal), max_lane_step (1:
-//     one lane sideways per section, so the referee never reads an
-//     intermediate lane of a multi-lane jump as an extra change);
-//   tracker: lane (grid lane), blend_fraction (0.5), grip_margin (0.85),
-//     brake_margin (0.6), lookahead_base (2.5 m), lookahead_gain (0.25 s),
-//     speed_gain (0.6 per m/s), max_speed (top speed), follow_gap (6 m).
+// Parameters: mcts_planner_part() (mcts_planner.h) and waypoint_pursuit_part() below.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -47,6 +33,7 @@
 #include "agents/controller.h"
 #include "agents/controllers/pursuit.h"
 #include "agents/controllers/mcts_planner.h"
+#include "agents/parts/plan_reader.h"
 
 namespace pitwall {
 namespace {
@@ -55,16 +42,16 @@ class WaypointTracker : public Tracker {
  public:
   explicit WaypointTracker(ControllerContext& ctx)
       : track_(ctx.track), physics_(ctx.config.physics()), index_(ctx.kart_index) {
-    auto& p = ctx.params;
+    const Params& p = ctx.params;
     hold_lane_ = static_cast<int>(p.integer("lane", -1));
-    blend_ = p.number("blend_fraction", 0.5);
-    grip_margin_ = p.number("grip_margin", 0.85);
-    brake_margin_ = p.number("brake_margin", 0.6);
-    lookahead_base_ = p.number("lookahead_base", 2.5);
-    lookahead_gain_ = p.number("lookahead_gain", 0.25);
-    speed_gain_ = p.number("speed_gain", 0.6);
+    blend_ = p.number("blend_fraction");
+    grip_margin_ = p.number("grip_margin");
+    brake_margin_ = p.number("brake_margin");
+    lookahead_base_ = p.number("lookahead_base");
+    lookahead_gain_ = p.number("lookahead_gain");
+    speed_gain_ = p.number("speed_gain");
     max_speed_ = std::min(p.number("max_speed", physics_.top_speed()), physics_.top_speed());
-    follow_gap_ = p.number("follow_gap", 6.0);
+    follow_gap_ = p.number("follow_gap");
     if (hold_lane_ >= track_.num_lanes())
       throw ConfigError("mcts-pursuit: lane " + std::to_string(hold_lane_) + " does not exist");
     if (!(blend_ > 0.0 && blend_ <= 1.0)) throw ConfigError("mcts-pursuit: blend_fraction must be in (0, 1]");
@@ -73,9 +60,8 @@ class WaypointTracker : public Tracker {
   Controls control(const proto::WorldState& state, const proto::Plan* plan) override {
     const auto& me = state.karts(index_);
     if (hold_lane_ < 0) hold_lane_ = track_.lane_at(me.offset());
-    if (plan && plan->waypoints_size() > 0 && (!have_plan_ || plan->tick() != plan_tick_)) {
-      waypoints_.assign(plan->waypoints().begin(), plan->waypoints().end());
-      plan_tick_ = plan->tick();
+    if (plan && plan->waypoints_size() > 0 && (!have_plan_ || plan->tick() != plan_.tick())) {
+      plan_ = *plan;
       have_plan_ = true;
     }
     build_knots(me);
@@ -110,20 +96,19 @@ class WaypointTracker : public Tracker {
     const int cp = static_cast<int>(me.checkpoint());
     double start_offset = track_.lane_offset(static_cast<int>(me.lane()));
     if (!have_plan_) start_offset = track_.lane_offset(hold_lane_);
-    for (const auto& w : waypoints_)
-      if (w.passed() == me.passed()) start_offset = track_.lane_offset(static_cast<int>(w.lane()));
+    if (const proto::Waypoint* w = plan::waypoint_at(plan_.waypoints(), me.passed()))
+      start_offset = track_.lane_offset(static_cast<int>(w->lane()));
     knots_.push_back({-track_.forward_distance(track_.checkpoint(cp).s, me.s()), start_offset, -1.0});
     double x = 0.0;
     double prev_s = me.s();
-    uint32_t expect = me.passed() + 1;
-    for (const auto& w : waypoints_) {
-      if (w.passed() < expect) continue;
-      if (w.passed() != expect) break;  // a gap in the plan: stop there
-      const double s = track_.checkpoint(static_cast<int>(w.checkpoint())).s;
+    // The coming passages in order, up to the end of the plan or a gap in it.
+    for (uint32_t p = me.passed() + 1;; ++p) {
+      const proto::Waypoint* w = plan::waypoint_at(plan_.waypoints(), p);
+      if (w == nullptr) break;
+      const double s = track_.checkpoint(static_cast<int>(w->checkpoint())).s;
       x += track_.forward_distance(prev_s, s);
       prev_s = s;
-      knots_.push_back({x, track_.lane_offset(static_cast<int>(w.lane())), w.speed()});
-      ++expect;
+      knots_.push_back({x, track_.lane_offset(static_cast<int>(w->lane())), w->speed()});
     }
   }
 
@@ -145,14 +130,31 @@ class WaypointTracker : public Tracker {
   int index_;
   int hold_lane_;
   double blend_, grip_margin_, brake_margin_, lookahead_base_, lookahead_gain_, speed_gain_, max_speed_, follow_gap_;
-  std::vector<proto::Waypoint> waypoints_;
+  proto::Plan plan_;  // the last plan with waypoints
   std::vector<Knot> knots_;
-  uint64_t plan_tick_ = 0;
   bool have_plan_ = false;
 };
 
-const RegisterController reg("mcts-pursuit",
-                             "MCTS tactical planner (the paper's discrete racing game) + waypoint pure pursuit",
+const PartSpec& waypoint_pursuit_part() {
+  static const PartSpec part{
+      "tracker",
+      "waypoint-pursuit",
+      "pure pursuit toward the planned lanes, braking to the planned speeds and the grip limit",
+      {{"lane", "grid lane", "lane held before the first plan"},
+       {"blend_fraction", "0.5", "share of a section over which the offset moves to the next planned lane"},
+       {"grip_margin", "0.85", "fraction of the lateral limit used"},
+       {"brake_margin", "0.6", "fraction of the braking limit used"},
+       {"lookahead_base", "2.5", "pursuit point ahead at standstill, m"},
+       {"lookahead_gain", "0.25", "pursuit point ahead per m/s, s"},
+       {"speed_gain", "0.6", "throttle per m/s of speed error"},
+       {"max_speed", "top speed", "speed cap, m/s"},
+       {"follow_gap", "6", "back off behind a kart closer than this in the corridor, m"}}};
+  return part;
+}
+
+const RegisterController reg({"mcts-pursuit",
+                              "MCTS tactical planner (the paper's discrete racing game) + waypoint pure pursuit",
+                              {&mcts_planner_part(), &waypoint_pursuit_part()}},
                              [](ControllerContext& ctx) {
                                Controller c;
                                c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-pursuit");

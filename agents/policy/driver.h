@@ -9,36 +9,28 @@
 // and the three pedal logits. Racing takes the mean and the most likely
 // pedal; training samples (Gaussian steer, clipped; categorical pedal).
 //
-// Targets (the `next k waypoints` of the observation) come from one of:
-//   plan         the MCTS plan in force (mcts-rl): planned lane and speed at
-//                each coming checkpoint;
-//   racing line  the racing line's offset and speed at each checkpoint (fixed-rl);
-//   centres      the checkpoint centres at top speed (e2e: the track ahead only).
+// Targets (the `next k waypoints` of the observation) come from a target
+// source (agents/parts/targets.h).
 #pragma once
 
 #include <Eigen/Core>
 #include <string>
 #include <vector>
 
+#include "agents/policy/action.h"
 #include "agents/policy/observation.h"
-#include "common/raceline.h"
+#include "common/controls.h"
 #include "common/track.h"
 #include "proto/config.pb.h"
-#include "proto/plan.pb.h"
+#include "proto/policy.pb.h"
 #include "proto/world.pb.h"
 
 namespace pitwall::policy {
 
 constexpr int kOutputs = 4;  // steer mean, logits of brake, coast, throttle
 
-enum class Pedal { Brake = 0, Coast = 1, Throttle = 2 };
-
-struct Action {
-  double steer = 0.0;  // [-1, 1] once clipped
-  Pedal pedal = Pedal::Coast;
-};
-
 struct DriverSpec {
+  TargetKind targets = TargetKind::Plan;
   ObservationSpec observation{.targets = 5, .karts = 4};
   int frames = 8;          // stacked frames, newest first
   int decision_ticks = 4;  // physics ticks per decision (4 at 100 Hz: the paper's 2 at 50 Hz)
@@ -46,28 +38,16 @@ struct DriverSpec {
 };
 
 // throttle -1 / 0 / +1 for brake / coast / throttle; steer clipped to [-1, 1].
-void to_controls(const Action& a, double& throttle, double& steer);
+Controls to_controls(const Action& a);
+
+// The spec a policy file carries (Policy.driver); throws std::runtime_error
+// when it has none (a file from before specs: tools/train's
+// `pitwall-train --add-driver-spec` adds it from its provenance).
+DriverSpec driver_spec(const proto::Policy& policy);
+proto::DriverSpec to_proto(const DriverSpec& spec);
 
 // The racing action from the actor's outputs: steer mean, most likely pedal.
 Action greedy_action(const float* outputs);
-
-// Targets for the checkpoints after the kart's last one (spec.targets of them).
-std::vector<Target> plan_targets(const Track& track, const proto::Plan* plan, const proto::KartState& me, int count,
-                                 double fallback_speed);
-// The tightest radius of the lane at `offset` over the sections before and
-// after checkpoint c (0 when both are straight).
-double tightest_radius(const Track& track, int c, double offset);
-
-// A plan's targets made drivable (mcts-rl): a target in a corner whose lane
-// would turn tighter than `min_radius` (the sections before and after its
-// checkpoint) moves out to the nearest lane that does not, or the outermost;
-// its speed is capped at the grip limit sqrt(a_lat r) of the lane it ends
-// on. mcts-rl uses 12 m (docs/training.md says how it was chosen).
-void make_drivable(const Track& track, const proto::KartState& me, double a_lat, double min_radius,
-                   std::vector<Target>& targets);
-
-std::vector<Target> raceline_targets(const Track& track, const RacingLine& line, const proto::KartState& me, int count);
-std::vector<Target> centre_targets(int count, double top_speed);
 
 // One kart's stacked observation, frame by frame.
 class Observer {

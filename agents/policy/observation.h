@@ -21,6 +21,7 @@
 #include <array>
 #include <vector>
 
+#include "agents/parts/targets.h"
 #include "common/track.h"
 #include "proto/config.pb.h"
 #include "proto/world.pb.h"
@@ -36,12 +37,6 @@ struct ObservationSpec {
   // larger track than the training ovals put them out of distribution).
   double kart_range = 0.0;
   std::array<double, 9> ray_angles_deg{0, 30, -30, 45, -45, 60, -60, 90, -90};
-};
-
-// Where the kart should be at an upcoming checkpoint: lateral offset and speed.
-struct Target {
-  double offset = 0.0;
-  double speed = 0.0;
 };
 
 // Values in one frame for a race of `karts` karts (spec.karts, when set, wins).

@@ -67,20 +67,6 @@ TEST_CASE("a broken config file names the problem") {
         std::string::npos);  // unknown field
 }
 
-TEST_CASE("controller parameters: typed, and a misspelt key is an error") {
-  proto::KartConfig k;
-  (*k.mutable_params())["lane"] = "2";
-  (*k.mutable_params())["gain"] = "0.5";
-  (*k.mutable_params())["lnae"] = "1";
-  (*k.mutable_params())["bad"] = "fast";
-  Params p(k.params(), "karts[0]");
-  CHECK(p.integer("lane", -1) == 2);
-  CHECK(p.number("gain", 1.0) == 0.5);
-  CHECK(p.number("absent", 3.25) == 3.25);
-  CHECK_THROWS_WITH_AS(p.number("bad", 0), "karts[0]: params[\"bad\"]: 'fast' is not a number", ConfigError);
-  CHECK_THROWS_WITH_AS(p.check_all_used(), "karts[0]: unknown parameter(s): lnae", ConfigError);
-}
-
 TEST_CASE("external karts: marked, or driven by a human, and they need no registered controller") {
   proto::KartConfig k;
   k.set_id(1);

@@ -39,9 +39,19 @@ proto::RaceConfig race(const std::string& controller, const std::string& policy,
   return c;
 }
 
+// The driver spec the committed policies carry, for `targets`.
+void set_driver(proto::Policy& p, proto::DriverSpec::Targets targets) {
+  p.mutable_driver()->set_targets(targets);
+  p.mutable_driver()->set_target_count(5);
+  p.mutable_driver()->set_karts(4);
+  p.mutable_driver()->set_frames(8);
+  p.mutable_driver()->set_decision_ticks(4);
+  p.mutable_driver()->set_range(20.0);
+}
+
 // A one-layer policy of the right shape: steer = input 0 (own speed / v_max),
 // pedal logits favour throttle; trained "for" `targets`.
-std::string write_policy(const std::string& name, const std::string& targets, int inputs) {
+std::string write_policy(const std::string& name, proto::DriverSpec::Targets targets, int inputs) {
   proto::Policy p;
   p.set_name(name);
   auto* l = p.add_layers();
@@ -50,7 +60,7 @@ std::string write_policy(const std::string& name, const std::string& targets, in
   for (int o = 0; o < 4; ++o)
     for (int i = 0; i < inputs; ++i) l->add_weights(o == 0 && i == 0 ? 1.0f : 0.0f);
   for (float b : {0.0f, 0.0f, 0.0f, 1.0f}) l->add_bias(b);
-  p.mutable_provenance()->set_config_text("targets: " + targets + "\nframes: 8\ndecision_ticks: 4\n");
+  set_driver(p, targets);
   const auto path = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".policy");
   std::ofstream(path, std::ios::binary) << p.SerializeAsString();
   return path.string();
@@ -62,7 +72,7 @@ std::string write_policy(const std::string& name, const std::string& targets, in
 struct StandingKart {
   explicit StandingKart(const std::string& name, const std::map<std::string, std::string>& params = {})
       : track(Track::load(source("tracks/complex.track"))),
-        path(write_policy(name, "TARGETS_CENTRES", 624)),
+        path(write_policy(name, proto::DriverSpec::TARGETS_CENTRES, 624)),
         config(race("e2e", path)) {
     for (const auto& [k, v] : params) (*config.mutable_karts(0)->mutable_params())[k] = v;
     ctl = make_controller(track, config, 0);  // keeps references to track and config
@@ -88,10 +98,11 @@ struct StandingKart {
 
 TEST_CASE("a policy trained for other targets, of the wrong shape, or missing is refused with the reason") {
   const Track track = Track::load(source("tracks/complex.track"));
-  const std::string centres = write_policy("centres", "TARGETS_CENTRES", 624);
+  const std::string centres = write_policy("centres", proto::DriverSpec::TARGETS_CENTRES, 624);
   auto c = race("fixed-rl", centres);
-  CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("TARGETS_CENTRES"), ConfigError);
-  const std::string small = write_policy("small", "TARGETS_CENTRES", 78);
+  CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("trained with checkpoints targets"),
+                       ConfigError);
+  const std::string small = write_policy("small", proto::DriverSpec::TARGETS_CENTRES, 78);
   c = race("e2e", small);
   CHECK_THROWS_WITH_AS(make_controller(track, c, 0), doctest::Contains("78 inputs"), ConfigError);
   c = race("e2e", "/nonexistent/e2e.policy");
@@ -106,7 +117,7 @@ TEST_CASE("a policy trained for other targets, of the wrong shape, or missing is
 
 TEST_CASE("the command is decided every decision_ticks ticks and held in between") {
   const Track track = Track::load(source("tracks/complex.track"));
-  const std::string path = write_policy("hold", "TARGETS_CENTRES", 624);
+  const std::string path = write_policy("hold", proto::DriverSpec::TARGETS_CENTRES, 624);
   const auto c = race("e2e", path);
   Controller ctl = make_controller(track, c, 0);
   sim::RaceSim sim(track, c);
@@ -135,7 +146,7 @@ TEST_CASE("a kart stuck for stuck_s backs out for recover_s, rejoins for rejoin_
   k->set_offset(4.0);
   CHECK(at(0.0).throttle == 1.0);
   CHECK(at(0.98).throttle == 1.0);  // slow for less than 1 s: still the policy
-  const Controls back = at(1.02);    // slow for 1 s: reverse
+  const Controls back = at(1.02);   // slow for 1 s: reverse
   CHECK(back.throttle == -1.0);
   CHECK(std::abs(back.steer) == 1.0);
   CHECK(at(1.9).throttle == -1.0);  // for recover_s = 1 s
@@ -144,7 +155,7 @@ TEST_CASE("a kart stuck for stuck_s backs out for recover_s, rejoins for rejoin_
   const Controls rejoin = at(2.1);
   CHECK(rejoin.throttle == 1.0);
   CHECK(rejoin.steer < -0.3);
-  CHECK(at(3.9).steer < -0.3);     // for rejoin_s = 2 s
+  CHECK(at(3.9).steer < -0.3);      // for rejoin_s = 2 s
   const Controls policy = at(4.1);  // then the policy again, with a fresh stuck timer
   CHECK(policy.throttle == 1.0);
   CHECK(policy.steer == doctest::Approx(0.0));
@@ -202,7 +213,7 @@ TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corn
   for (int o = 0; o < 4; ++o)
     for (int i = 0; i < 624; ++i) l->add_weights(o == 0 && i == 60 ? 1.0f : 0.0f);
   for (float b : {0.0f, 0.0f, 0.0f, 1.0f}) l->add_bias(b);
-  p.mutable_provenance()->set_config_text("targets: TARGETS_RACING_LINE\nframes: 8\ndecision_ticks: 4\n");
+  set_driver(p, proto::DriverSpec::TARGETS_RACING_LINE);
   const auto path =
       (std::filesystem::temp_directory_path() / ("lateral-" + std::to_string(::getpid()) + ".policy")).string();
   std::ofstream(path, std::ios::binary) << p.SerializeAsString();

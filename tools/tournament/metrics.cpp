@@ -4,6 +4,7 @@
 #include <cmath>
 #include <set>
 
+#include "agents/parts/plan_reader.h"
 #include "common/replay.h"
 #include "common/textproto.h"
 #include "proto/config.pb.h"
@@ -19,9 +20,9 @@ struct Passage {
   double x, y, speed;
 };
 
+// The plan's waypoint for this passage, else its waypoint at this checkpoint.
 const proto::Waypoint* waypoint_for(const proto::Plan& plan, const Passage& p) {
-  for (const auto& w : plan.waypoints())
-    if (w.passed() == p.passed) return &w;
+  if (const proto::Waypoint* w = plan::waypoint_at(plan.waypoints(), p.passed)) return w;
   for (const auto& w : plan.waypoints())
     if (w.checkpoint() == p.checkpoint) return &w;
   return nullptr;

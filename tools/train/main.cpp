@@ -6,6 +6,7 @@
 //   pitwall-train --config ... --out runs/b --init-from runs/a     # a new run from run a's networks
 //   pitwall-train --plot runs/a/log.jsonl runs/b/log.jsonl --svg curves.svg
 //   pitwall-train --describe policies/*.policy                   # provenance table
+//   pitwall-train --add-driver-spec policies/old.policy          # a spec from its provenance
 //
 // The output folder holds checkpoint.pt (every checkpoint_every iterations
 // and at the end, or on SIGINT/SIGTERM after the current iteration),
@@ -82,6 +83,28 @@ int describe(const std::vector<std::string>& files) {
     std::printf("| %s (`%s`) | %s | %s | %llu | %s | %s |\n", p.name().c_str(), fs::path(f).filename().c_str(),
                 layers.c_str(), steps.c_str(), static_cast<unsigned long long>(v.seed()), revisions.c_str(),
                 v.trainer().c_str());
+  }
+  return 0;
+}
+
+// Adds the driver spec to policy files written before they carried one (from
+// the training config in their provenance); the rest of each file, weights
+// included, is kept byte for byte.
+int add_driver_specs(const std::vector<std::string>& files) {
+  for (const auto& f : files) {
+    const std::string bytes = pitwall::read_file(f);
+    proto::Policy p;
+    if (!p.ParseFromString(bytes)) throw std::runtime_error(f + ": not a policy file");
+    if (p.has_driver()) {
+      spdlog::info("{}: has a driver spec already", f);
+      continue;
+    }
+    train::add_driver_spec(p);
+    proto::Policy without = p;
+    without.clear_driver();
+    if (without.SerializeAsString() != bytes) throw std::runtime_error(f + ": does not re-serialise byte for byte");
+    write_atomic(f, p.SerializeAsString());
+    spdlog::info("{}: driver spec {}", f, p.driver().ShortDebugString());
   }
   return 0;
 }
@@ -164,6 +187,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> describe_files;
   app.add_option("--describe", describe_files, "only print the provenance of these policy files (markdown)")
       ->expected(1, -1);
+  std::vector<std::string> spec_files;
+  app.add_option("--add-driver-spec", spec_files,
+                 "only add the driver spec to these policy files, from their provenance")
+      ->expected(1, -1);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
   int bench = 0, bench_threads = 1;
   bool stock_malloc = false;
@@ -183,6 +210,7 @@ int main(int argc, char** argv) {
   try {
     if (!plot_logs.empty()) return plot(plot_logs, svg_path);
     if (!describe_files.empty()) return describe(describe_files);
+    if (!spec_files.empty()) return add_driver_specs(spec_files);
     if (config_path.empty() || out_dir.empty()) throw ConfigError("--config and --out are required (or --plot)");
     proto::TrainConfig config;
     parse_text_file(config_path, config);
@@ -248,6 +276,7 @@ int main(int argc, char** argv) {
       trainer.save(ckpt);
       proto::Policy policy = trainer.export_policy();
       policy.set_name(config.name());
+      *policy.mutable_driver() = policy::to_proto(train::driver_spec(config));
       auto* prov = policy.mutable_provenance();
       prov->set_config_text(config_text);
       prov->set_seed(config.seed());

@@ -6,10 +6,13 @@
 #include <cmath>
 #include <filesystem>
 #include <numeric>
+#include <optional>
 #include <thread>
 
 #include "agents/controllers/lane_follower.h"
 #include "common/config.h"
+#include "common/rules.h"
+#include "common/textproto.h"
 
 namespace pitwall::train {
 namespace {
@@ -38,11 +41,28 @@ std::vector<TrainingTrack> load_training_tracks(const proto::TrainConfig& config
 
 policy::DriverSpec driver_spec(const proto::TrainConfig& config) {
   policy::DriverSpec spec;
+  switch (config.targets()) {
+    case proto::TrainConfig::TARGETS_PLAN:
+      spec.targets = TargetKind::Plan;
+      break;
+    case proto::TrainConfig::TARGETS_RACING_LINE:
+      spec.targets = TargetKind::RacingLine;
+      break;
+    case proto::TrainConfig::TARGETS_CENTRES:
+      spec.targets = TargetKind::Checkpoints;
+      break;
+  }
   spec.frames = static_cast<int>(config.frames());
   spec.decision_ticks = static_cast<int>(config.decision_ticks());
   spec.observation.karts = kKarts;
   spec.observation.kart_range = config.kart_range();
   return spec;
+}
+
+void add_driver_spec(proto::Policy& policy) {
+  proto::TrainConfig config;
+  parse_text(policy.provenance().config_text(), policy.name() + " (provenance)", config, false);
+  *policy.mutable_driver() = policy::to_proto(driver_spec(config));
 }
 
 // One race copy and everything the rewards need to remember about it.
@@ -52,8 +72,9 @@ struct RacingEnv::Race {
   std::unique_ptr<sim::RaceSim> sim;
   proto::WorldState state;
   std::vector<policy::Observer> observers;
-  std::vector<std::vector<Target>> plan;  // per kart, by lap-aware checkpoint counter
-  std::vector<int> arrivals;              // karts that reached each counter value so far
+  std::vector<proto::Plan> plan;  // per kart: a waypoint per lap-aware checkpoint counter
+  std::optional<TargetSource> targets;
+  std::vector<int> arrivals;  // karts that reached each counter value so far
   struct Kart {
     bool done = false;  // finished, retired or the race ended
     double last_progress = 0.0;
@@ -93,87 +114,101 @@ RacingEnv::~RacingEnv() = default;
 const sim::RaceSim& RacingEnv::race(int e) const { return *races_.at(static_cast<size_t>(e))->sim; }
 const proto::WorldState& RacingEnv::state(int e) const { return races_.at(static_cast<size_t>(e))->state; }
 
+bool RacingEnv::draw_race(Race& r, uint64_t seed, std::vector<double>& wear) const {
+  r.track = &tracks_[std::uniform_int_distribution<size_t>(0, tracks_.size() - 1)(r.rng)];
+  r.config.Clear();
+  r.config.set_name("training");
+  r.config.set_track(r.track->path);
+  r.config.set_laps(config_.laps());
+  r.config.set_time_limit_s(config_.time_limit_s());
+  r.config.set_seed(seed);
+  *r.config.mutable_physics() = config_.physics();
+  *r.config.mutable_rules() = config_.rules();
+  // Traffic envs put the two lane followers on the front row: slower karts
+  // ahead to follow and pass. (No draw when traffic is off, so configs
+  // without it see the same episodes as before it existed.)
+  const auto& tr = config_.traffic();
+  const bool traffic = tr.ratio() > 0.0 && std::uniform_real_distribution<double>(0, 1)(r.rng) < tr.ratio();
+  std::array<uint32_t, kKarts> slots{0, 1, 2, 3};
+  if (traffic) {
+    slots = {2, 3, 0, 1};
+    std::shuffle(slots.begin(), slots.begin() + 2, r.rng);
+    std::shuffle(slots.begin() + 2, slots.end(), r.rng);
+  } else {
+    std::shuffle(slots.begin(), slots.end(), r.rng);
+  }
+  wear.assign(kKarts, 0.0);
+  std::uniform_real_distribution<double> wear_dist(config_.wear_min(), config_.wear_max());
+  for (int i = 0; i < kKarts; ++i) {
+    auto* k = r.config.add_karts();
+    k->set_id(static_cast<uint32_t>(i + 1));
+    k->set_team(i < 2 ? 1 : 2);
+    k->set_controller("training");
+    k->set_grid_slot(slots[static_cast<size_t>(i)]);
+    wear[static_cast<size_t>(i)] = wear_dist(r.rng);
+    if (traffic && i >= 2) {
+      k->set_controller("lane-follower");
+      const int lane = std::uniform_int_distribution<int>(0, r.track->track.num_lanes() - 1)(r.rng);
+      (*k->mutable_params())["lane"] = std::to_string(lane);
+      (*k->mutable_params())["max_speed"] =
+          std::to_string(std::uniform_real_distribution<double>(tr.min_speed(), tr.max_speed())(r.rng));
+    }
+  }
+  return traffic;
+}
+
+// Tactical plans for TARGETS_PLAN: what an MCTS plan looks like - a lane per
+// checkpoint (kept with probability 0.75), a speed band of 6..15 m/s capped
+// by the grip limit of that lane on the coming and the last section.
+void RacingEnv::draw_plans(Race& r, const std::vector<double>& wear, int counters) const {
+  const Track& track = r.track->track;
+  const double vmax = r.config.physics().top_speed();
+  r.plan.assign(kKarts, {});
+  if (config_.targets() != proto::TrainConfig::TARGETS_PLAN) return;
+  for (int i = 0; i < kKarts; ++i) {
+    const auto& ks = r.state.karts(i);
+    const double a_lat = lateral_limit_at(r.config.physics(), wear[static_cast<size_t>(i)]);
+    int lane = static_cast<int>(ks.lane());
+    auto& plan = r.plan[static_cast<size_t>(i)];
+    plan.set_kart(ks.kart());
+    for (int p = 0; p < counters; ++p) {
+      if (std::uniform_real_distribution<double>(0, 1)(r.rng) < 0.25)
+        lane = std::uniform_int_distribution<int>(0, track.num_lanes() - 1)(r.rng);
+      const double band = 6.0 + static_cast<double>(std::uniform_int_distribution<int>(0, 9)(r.rng));
+      const double radius = tightest_radius(track, p, track.lane_offset(lane));
+      proto::Waypoint& w = *plan.add_waypoints();
+      w.set_checkpoint(static_cast<uint32_t>(p % track.num_checkpoints()));
+      w.set_passed(static_cast<uint32_t>(p));
+      w.set_lane(static_cast<uint32_t>(lane));
+      w.set_speed(std::min({band, vmax, radius > 0.0 ? std::sqrt(a_lat * radius) : vmax}));
+    }
+  }
+}
+
 void RacingEnv::reset(uint64_t seed) {
   for (size_t e = 0; e < races_.size(); ++e) {
     Race& r = *races_[e];
     r.rng.seed(seed * 1000003ULL + e);
-    r.track = &tracks_[std::uniform_int_distribution<size_t>(0, tracks_.size() - 1)(r.rng)];
-    r.config.Clear();
-    r.config.set_name("training");
-    r.config.set_track(r.track->path);
-    r.config.set_laps(config_.laps());
-    r.config.set_time_limit_s(config_.time_limit_s());
-    r.config.set_seed(seed);
-    *r.config.mutable_physics() = config_.physics();
-    *r.config.mutable_rules() = config_.rules();
-    // Traffic envs put the two lane followers on the front row: slower karts
-    // ahead to follow and pass. (No draw when traffic is off, so configs
-    // without it see the same episodes as before it existed.)
-    const auto& tr = config_.traffic();
-    const bool traffic = tr.ratio() > 0.0 && std::uniform_real_distribution<double>(0, 1)(r.rng) < tr.ratio();
-    std::array<uint32_t, kKarts> slots{0, 1, 2, 3};
-    if (traffic) {
-      slots = {2, 3, 0, 1};
-      std::shuffle(slots.begin(), slots.begin() + 2, r.rng);
-      std::shuffle(slots.begin() + 2, slots.end(), r.rng);
-    } else {
-      std::shuffle(slots.begin(), slots.end(), r.rng);
-    }
-    std::vector<double> wear(kKarts);
-    std::uniform_real_distribution<double> wear_dist(config_.wear_min(), config_.wear_max());
-    for (int i = 0; i < kKarts; ++i) {
-      auto* k = r.config.add_karts();
-      k->set_id(static_cast<uint32_t>(i + 1));
-      k->set_team(i < 2 ? 1 : 2);
-      k->set_controller("training");
-      k->set_grid_slot(slots[static_cast<size_t>(i)]);
-      wear[static_cast<size_t>(i)] = wear_dist(r.rng);
-      if (traffic && i >= 2) {
-        k->set_controller("lane-follower");
-        const int lane = std::uniform_int_distribution<int>(0, r.track->track.num_lanes() - 1)(r.rng);
-        (*k->mutable_params())["lane"] = std::to_string(lane);
-        (*k->mutable_params())["max_speed"] =
-            std::to_string(std::uniform_real_distribution<double>(tr.min_speed(), tr.max_speed())(r.rng));
-      }
-    }
+    std::vector<double> wear;
+    const bool traffic = draw_race(r, seed, wear);
     r.sim = std::make_unique<sim::RaceSim>(r.track->track, r.config, wear);
     r.traffic.clear();
     if (traffic) {
       r.traffic.resize(kKarts);  // the learners' slots stay empty
-      for (int i = 2; i < kKarts; ++i) {
-        Params params(r.config.karts(i).params(), "traffic kart " + std::to_string(i + 1));
-        ControllerContext ctx{r.track->track, r.config, r.config.karts(i), i, params};
-        r.traffic[static_cast<size_t>(i)] = make_lane_follower(ctx);
-      }
+      for (int i = 2; i < kKarts; ++i)
+        r.traffic[static_cast<size_t>(i)] = make_lane_follower(r.track->track, r.config, i, r.config.karts(i).params(),
+                                                               "traffic kart " + std::to_string(i + 1));
     }
     r.sim->fill_state(r.state);
     const Track& track = r.track->track;
-    const int n = track.num_checkpoints();
-    const int counters = static_cast<int>(config_.laps()) * n + spec_.observation.targets + 2;
+    const int counters = static_cast<int>(config_.laps()) * track.num_checkpoints() + spec_.observation.targets + 2;
     r.arrivals.assign(static_cast<size_t>(counters), 0);
     r.karts.assign(kKarts, Race::Kart{});
+    for (int i = 0; i < kKarts; ++i)
+      r.karts[static_cast<size_t>(i)].section = track.checkpoint_at(r.state.karts(i).s());
     r.observers.assign(kKarts, policy::Observer(spec_));
-    // Tactical plans for TARGETS_PLAN: what an MCTS plan looks like - a lane
-    // per checkpoint (kept with probability 0.75), a speed band of 6..15 m/s
-    // capped by the grip limit of that lane on the coming and the last section.
-    r.plan.assign(kKarts, {});
-    const double vmax = r.config.physics().top_speed();
-    for (int i = 0; i < kKarts; ++i) {
-      const auto& ks = r.state.karts(i);
-      r.karts[static_cast<size_t>(i)].section = track.checkpoint_at(ks.s());
-      if (config_.targets() != proto::TrainConfig::TARGETS_PLAN) continue;
-      const double a_lat = lateral_limit_at(r.config.physics(), wear[static_cast<size_t>(i)]);
-      int lane = static_cast<int>(ks.lane());
-      auto& plan = r.plan[static_cast<size_t>(i)];
-      for (int p = 0; p < counters; ++p) {
-        if (std::uniform_real_distribution<double>(0, 1)(r.rng) < 0.25)
-          lane = std::uniform_int_distribution<int>(0, track.num_lanes() - 1)(r.rng);
-        const double band = 6.0 + static_cast<double>(std::uniform_int_distribution<int>(0, 9)(r.rng));
-        const double offset = track.lane_offset(lane);
-        const double r = policy::tightest_radius(track, p, offset);
-        plan.push_back(Target{offset, std::min({band, vmax, r > 0.0 ? std::sqrt(a_lat * r) : vmax})});
-      }
-    }
+    r.targets.emplace(spec_.targets, track, &r.track->line, r.config.physics().top_speed());
+    draw_plans(r, wear, counters);
     for (int i = 0; i < kKarts; ++i) r.observers[static_cast<size_t>(i)].reset();
     over[e] = 0;
   }
@@ -186,22 +221,8 @@ void RacingEnv::observe_one(int e) {
   const int D = obs_size();
   for (int i = 0; i < kKarts; ++i) {
     const auto& ks = r.state.karts(i);
-    std::vector<Target> targets;
-    switch (config_.targets()) {
-      case proto::TrainConfig::TARGETS_PLAN: {
-        const auto& plan = r.plan[static_cast<size_t>(i)];
-        for (int k = 0; k < spec_.observation.targets; ++k)
-          targets.push_back(
-              plan[std::min(plan.size() - 1, static_cast<size_t>(ks.passed() + 1 + static_cast<uint32_t>(k)))]);
-        break;
-      }
-      case proto::TrainConfig::TARGETS_RACING_LINE:
-        targets = policy::raceline_targets(track, r.track->line, ks, spec_.observation.targets);
-        break;
-      case proto::TrainConfig::TARGETS_CENTRES:
-        targets = policy::centre_targets(spec_.observation.targets, r.config.physics().top_speed());
-        break;
-    }
+    const std::vector<Target> targets =
+        r.targets->ahead(ks, &r.plan[static_cast<size_t>(i)], spec_.observation.targets);
     const Eigen::VectorXf& x = r.observers[static_cast<size_t>(i)].push(track, r.config, r.state, i, targets);
     const bool acting = !r.karts[static_cast<size_t>(i)].done && !over[static_cast<size_t>(e)];
     float* dst =
@@ -229,35 +250,86 @@ void RacingEnv::step(const std::vector<AgentAction>& learner_actions,
     });
 }
 
+void RacingEnv::apply_actions(int e, const std::vector<AgentAction>& learner_actions,
+                              const std::vector<AgentAction>& opponent_actions) {
+  Race& r = *races_[static_cast<size_t>(e)];
+  for (int i = 0; i < kKarts; ++i) {
+    Controls cmd{-1.0, 0.0};  // retired karts brake
+    if (!r.traffic.empty() && r.traffic[static_cast<size_t>(i)]) {
+      if (!r.karts[static_cast<size_t>(i)].done) cmd = r.traffic[static_cast<size_t>(i)]->control(r.state, nullptr);
+    } else if (!r.karts[static_cast<size_t>(i)].done) {
+      const AgentAction& a = i < 2 ? learner_actions[static_cast<size_t>(e * 2 + i)]
+                                   : opponent_actions[static_cast<size_t>(e * 2 + i - 2)];
+      cmd = policy::to_controls(policy::Action{a.steer, std::clamp(a.pedal, 0, 2)});
+    }
+    r.sim->set_control(i, cmd);
+  }
+}
+
+CheckpointTerms RacingEnv::passage_reward(Race& r, int i, const proto::Event& ev) const {
+  const Track& track = r.track->track;
+  proto::KartState ks;
+  r.sim->fill_kart(i, ks);
+  const uint32_t passed = ks.passed();
+  int& arrivals = r.arrivals[std::min(r.arrivals.size() - 1, static_cast<size_t>(passed))];
+  CheckpointInput in;
+  in.order = arrivals++;
+  in.time = ev.time();
+  in.time_limit = r.config.time_limit_s();
+  const Target target =
+      r.targets->at_passage(&r.plan[static_cast<size_t>(i)], passed, static_cast<int>(ev.checkpoint()));
+  const Eigen::Vector2d at = track.point(track.checkpoint(static_cast<int>(ev.checkpoint())).s, target.offset);
+  const TrackPoint tp = track.project(Eigen::Vector2d(ks.x(), ks.y()), ks.s());
+  in.lanes_apart = std::abs(tp.offset - target.offset) / track.lane_distance(0, 1);
+  in.target_distance = (Eigen::Vector2d(ks.x(), ks.y()) - at).norm();
+  in.speed = ks.speed();
+  in.target_speed = target.speed;
+  CheckpointTerms terms = checkpoint_reward(config_.rewards(), in);
+  if (config_.targets() == proto::TrainConfig::TARGETS_CENTRES) terms.target = 0.0;  // e2e has no targets
+  r.karts[static_cast<size_t>(i)].last_progress = ev.time();
+  ++r.karts[static_cast<size_t>(i)].checkpoints;
+  return terms;
+}
+
+double RacingEnv::decision_reward(int e, int i) const {
+  const Race& r = *races_[static_cast<size_t>(e)];
+  const Track& track = r.track->track;
+  const auto& w = config_.rewards();
+  const auto& ks = r.state.karts(i);
+  const int D = obs_size();
+  const int frame = frame_size(spec_.observation, kKarts);
+  StepInput in;
+  in.speed = ks.speed();
+  const double c = std::cos(ks.heading()), s = std::sin(ks.heading());
+  in.velocity = Eigen::Vector2d(c * ks.speed() - s * ks.lateral_speed(), s * ks.speed() + c * ks.lateral_speed());
+  in.position = Eigen::Vector2d(ks.x(), ks.y());
+  in.next_checkpoint = track.checkpoint(static_cast<int>(ks.checkpoint()) + 1).centre;
+  in.on_straight = ks.on_straight();
+  in.lane_changes = static_cast<int>(ks.lane_changes());
+  in.lane_change_limit = lane_change_limit(track, r.config);
+  // The rays are the newest frame's last 9 values.
+  const float* rays = &obs[static_cast<size_t>((e * 2 + i) * D + frame - 9)];
+  std::copy(rays, rays + 9, in.rays.begin());
+  in.forward = ray_forward_;
+  in.edge = ray_edge_;
+  in.range = spec_.observation.range;
+  in.top_speed = r.config.physics().top_speed();
+  return step_reward(w, in).total();
+}
+
 void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
                          const std::vector<AgentAction>& opponent_actions) {
   if (over[static_cast<size_t>(e)]) return;
   Race& r = *races_[static_cast<size_t>(e)];
   const Track& track = r.track->track;
   const auto& w = config_.rewards();
-  const double vmax = r.config.physics().top_speed();
-  for (int i = 0; i < kKarts; ++i) {
-    Controls cmd{-1.0, 0.0};  // retired karts brake
-    if (!r.traffic.empty() && r.traffic[static_cast<size_t>(i)]) {
-      if (!r.karts[static_cast<size_t>(i)].done) {
-        const Controls c = r.traffic[static_cast<size_t>(i)]->control(r.state, nullptr);
-        cmd = Controls{c.throttle, c.steer};
-      }
-    } else if (!r.karts[static_cast<size_t>(i)].done) {
-      const AgentAction& a = i < 2 ? learner_actions[static_cast<size_t>(e * 2 + i)]
-                                   : opponent_actions[static_cast<size_t>(e * 2 + i - 2)];
-      policy::to_controls(policy::Action{a.steer, static_cast<policy::Pedal>(std::clamp(a.pedal, 0, 2))}, cmd.throttle,
-                          cmd.steer);
-    }
-    r.sim->set_control(i, cmd);
-  }
-  // Checkpoint rewards as the referee raises them.
+  apply_actions(e, learner_actions, opponent_actions);
+  // Event rewards as the referee raises them.
   std::array<double, kKarts> rew{};
   double group = 0.0;
   std::array<bool, kKarts> finished{};
   for (int t = 0; t < spec_.decision_ticks && !r.sim->over(); ++t) {
-    const auto& events = r.sim->step();
-    for (const auto& ev : events) {
+    for (const auto& ev : r.sim->step()) {
       const int i = static_cast<int>(ev.kart()) - 1;
       if (i < 0 || i >= kKarts) continue;
       if (ev.kind() == proto::Event::FINISH) finished[static_cast<size_t>(i)] = true;
@@ -270,65 +342,19 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
         ++r.karts[static_cast<size_t>(i)].track_limits;
       }
       if (ev.kind() != proto::Event::CHECKPOINT) continue;
-      proto::KartState ks;
-      r.sim->fill_kart(i, ks);
-      const uint32_t passed = ks.passed();
-      int& arrivals = r.arrivals[std::min(r.arrivals.size() - 1, static_cast<size_t>(passed))];
-      CheckpointInput in;
-      in.order = arrivals++;
-      in.time = ev.time();
-      in.time_limit = r.config.time_limit_s();
-      Target target{0.0, vmax};
-      if (config_.targets() == proto::TrainConfig::TARGETS_PLAN) {
-        const auto& plan = r.plan[static_cast<size_t>(i)];
-        target = plan[std::min(plan.size() - 1, static_cast<size_t>(passed))];
-      } else if (config_.targets() == proto::TrainConfig::TARGETS_RACING_LINE) {
-        const double s = track.checkpoint(static_cast<int>(ev.checkpoint())).s;
-        target = Target{r.track->line.offset_at(s), r.track->line.speed_at(s)};
-      }
-      const Eigen::Vector2d at = track.point(track.checkpoint(static_cast<int>(ev.checkpoint())).s, target.offset);
-      const TrackPoint tp = track.project(Eigen::Vector2d(ks.x(), ks.y()), ks.s());
-      in.lanes_apart = std::abs(tp.offset - target.offset) / track.lane_distance(0, 1);
-      in.target_distance = (Eigen::Vector2d(ks.x(), ks.y()) - at).norm();
-      in.speed = ks.speed();
-      in.target_speed = target.speed;
-      CheckpointTerms terms = checkpoint_reward(w, in);
-      if (config_.targets() == proto::TrainConfig::TARGETS_CENTRES) terms.target = 0.0;  // e2e has no targets
+      const CheckpointTerms terms = passage_reward(r, i, ev);
       rew[static_cast<size_t>(i)] += terms.total();
       if (i < 2) group += terms.group;
-      r.karts[static_cast<size_t>(i)].last_progress = ev.time();
-      ++r.karts[static_cast<size_t>(i)].checkpoints;
     }
   }
   r.sim->fill_state(r.state);
   const bool race_over = r.sim->over();
-  // Per-decision rewards from the new state, read off the new observation
-  // (the rays are the frame's last 9 values).
-  observe_one(e);
-  const int D = obs_size();
-  const int frame = frame_size(spec_.observation, kKarts);
-  const int L = r.config.rules().has_lane_change_limit() ? static_cast<int>(r.config.rules().lane_change_limit())
-                                                         : track.lane_change_limit();
+  observe_one(e);  // per-decision rewards read the new observation
   for (int i = 0; i < 2; ++i) {
     auto& k = r.karts[static_cast<size_t>(i)];
     if (k.done) continue;
     const auto& ks = r.state.karts(i);
-    StepInput in;
-    in.speed = ks.speed();
-    const double c = std::cos(ks.heading()), s = std::sin(ks.heading());
-    in.velocity = Eigen::Vector2d(c * ks.speed() - s * ks.lateral_speed(), s * ks.speed() + c * ks.lateral_speed());
-    in.position = Eigen::Vector2d(ks.x(), ks.y());
-    in.next_checkpoint = track.checkpoint(static_cast<int>(ks.checkpoint()) + 1).centre;
-    in.on_straight = ks.on_straight();
-    in.lane_changes = static_cast<int>(ks.lane_changes());
-    in.lane_change_limit = L;
-    const float* rays = &obs[static_cast<size_t>((e * 2 + i) * D + frame - 9)];
-    std::copy(rays, rays + 9, in.rays.begin());
-    in.forward = ray_forward_;
-    in.edge = ray_edge_;
-    in.range = spec_.observation.range;
-    in.top_speed = vmax;
-    double total = rew[static_cast<size_t>(i)] + group + step_reward(w, in).total();
+    double total = rew[static_cast<size_t>(i)] + group + decision_reward(e, i);
     // Driving back over a checkpoint.
     const int section = track.checkpoint_at(ks.s());
     const int n = track.num_checkpoints();
@@ -341,6 +367,11 @@ void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
     if (finished[static_cast<size_t>(i)] || ks.finished()) k.finished = true;
     if (k.finished || ks.dnf() || stuck || race_over) k.done = true;
   }
+  end_step(e, race_over);
+}
+
+void RacingEnv::end_step(int e, bool race_over) {
+  Race& r = *races_[static_cast<size_t>(e)];
   for (int i = 2; i < kKarts; ++i) {
     auto& k = r.karts[static_cast<size_t>(i)];
     const auto& ks = r.state.karts(i);

@@ -26,6 +26,7 @@
 #include "agents/policy/driver.h"
 #include "common/raceline.h"
 #include "common/track.h"
+#include "proto/policy.pb.h"
 #include "proto/train.pb.h"
 #include "server/race_sim.h"
 #include "tools/train/rewards.h"
@@ -42,8 +43,14 @@ struct TrainingTrack {
 };
 std::vector<TrainingTrack> load_training_tracks(const proto::TrainConfig& config, const std::string& base_dir);
 
-// The driver spec (frames, decision ticks, 4 kart slots) a config trains.
+// The driver spec a config trains: its targets, frames, decision ticks and
+// kart sensing range, 4 kart slots (the trainer's one conversion from its
+// TrainConfig to the spec a policy file carries).
 policy::DriverSpec driver_spec(const proto::TrainConfig& config);
+
+// Sets a policy's driver spec from the training config in its provenance
+// (policy files written before they carried one).
+void add_driver_spec(proto::Policy& policy);
 
 class RacingEnv final : public VecEnv {
  public:
@@ -65,9 +72,21 @@ class RacingEnv final : public VecEnv {
 
  private:
   struct Race;
+  // A new episode's track, config and wear (one env's draws, in order);
+  // returns whether its opponents are scripted traffic.
+  bool draw_race(Race& r, uint64_t seed, std::vector<double>& wear) const;
+  void draw_plans(Race& r, const std::vector<double>& wear, int counters) const;
   void step_one(int e, const std::vector<AgentAction>& learner_actions,
                 const std::vector<AgentAction>& opponent_actions);
   void observe_one(int e);
+  void apply_actions(int e, const std::vector<AgentAction>& learner_actions,
+                     const std::vector<AgentAction>& opponent_actions);
+  // A learner's or opponent's reward terms for a checkpoint passage event.
+  CheckpointTerms passage_reward(Race& r, int i, const proto::Event& ev) const;
+  // Learner i's per-decision reward terms from the new state and observation.
+  double decision_reward(int e, int i) const;
+  // Opponents' episode ends, the env's end, the next acting flags.
+  void end_step(int e, bool race_over);
 
   proto::TrainConfig config_;
   const std::vector<TrainingTrack>& tracks_;

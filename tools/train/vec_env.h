@@ -15,12 +15,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "agents/policy/action.h"
+
 namespace pitwall::train {
 
-struct AgentAction {
-  float steer = 0.0f;  // the sampled (unclipped) continuous action
-  int pedal = 1;       // discrete action 0..2
-};
+// The policy's action (agents/policy/action.h): the sampled (unclipped)
+// steer and the pedal 0..2.
+using AgentAction = policy::Action;
 
 struct EpisodeStats {
   double return_sum = 0.0;  // summed over learners' episodes

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "agents/policy/driver.h"
+#include "common/textproto.h"
 #include "tools/train/racing_env.h"
 
 using namespace pitwall;
@@ -80,10 +81,12 @@ TEST_CASE("learners see exactly what an agent's observer sees") {
   for (const auto& t : tracks())
     if (&t.track == &sim.track()) tt = &t;
   REQUIRE(tt != nullptr);
+  // The racing agents' target source (agents/parts/targets.h), as fixed-rl builds it.
+  const TargetSource source(TargetKind::RacingLine, sim.track(), &tt->line, sim.config().physics().top_speed());
   for (int i = 0; i < 2; ++i) {
     policy::Observer obs(spec);
-    const auto& x = obs.push(sim.track(), sim.config(), state, i,
-                             policy::raceline_targets(sim.track(), tt->line, state.karts(i), spec.observation.targets));
+    const auto& x =
+        obs.push(sim.track(), sim.config(), state, i, source.ahead(state.karts(i), nullptr, spec.observation.targets));
     REQUIRE(x.size() == env.obs_size());
     const float* got = &env.obs[static_cast<size_t>(i * env.obs_size())];
     CHECK(std::equal(x.data(), x.data() + x.size(), got));
@@ -199,4 +202,26 @@ TEST_CASE("a wall contact the referee charges to a learner costs track_limit") {
   CHECK(with.track_limits >= with.episodes);  // every learner touched a wall
   CHECK(with.track_limits == without.track_limits);
   CHECK(b - a == doctest::Approx(-3.0 * with.track_limits).epsilon(1e-4));
+}
+
+TEST_CASE("the committed policies carry the driver spec their training config trains") {
+  const std::vector<std::pair<std::string, TargetKind>> policies = {
+      {"mcts-rl", TargetKind::Plan}, {"fixed-rl", TargetKind::RacingLine}, {"e2e", TargetKind::Checkpoints}};
+  for (const auto& [name, kind] : policies) {
+    CAPTURE(name);
+    proto::Policy p;
+    REQUIRE(p.ParseFromString(read_file(std::string(PITWALL_SOURCE_DIR) + "/policies/" + name + ".policy")));
+    REQUIRE(p.has_driver());
+    const policy::DriverSpec spec = policy::driver_spec(p);
+    CHECK(spec.targets == kind);
+    CHECK(spec.observation.targets == 5);
+    CHECK(spec.observation.karts == 4);
+    CHECK(spec.inputs() == static_cast<int>(p.layers(0).inputs()));
+    proto::Policy again = p;
+    again.clear_driver();
+    add_driver_spec(again);  // from the provenance's training config
+    CHECK(again.driver().SerializeAsString() == p.driver().SerializeAsString());
+  }
+  proto::Policy bare;
+  CHECK_THROWS_AS(policy::driver_spec(bare), std::runtime_error);
 }

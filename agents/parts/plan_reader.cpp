@@ -1,0 +1,19 @@
+#include "agents/parts/plan_reader.h"
+
+namespace pitwall::plan {
+
+const proto::Waypoint* waypoint_at(const Waypoints& waypoints, uint32_t passed) {
+  for (const auto& w : waypoints)
+    if (w.passed() == passed) return &w;
+  return nullptr;
+}
+
+const Waypoints* waypoints_of(const proto::Plan& plan, uint32_t kart) {
+  if (plan.kart() == kart) return &plan.waypoints();
+  const Waypoints* out = nullptr;
+  for (const auto& kp : plan.others())
+    if (kp.kart() == kart) out = &kp.waypoints();
+  return out;
+}
+
+}  // namespace pitwall::plan
