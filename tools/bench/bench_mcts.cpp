@@ -100,18 +100,9 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-int run(const Args& args) {
-  const Track track = Track::load(args.source_dir + "/tracks/complex.track");
-  proto::RaceConfig config;
-  config.set_track(track.name());
-  config.set_laps(3);
-  const auto cases = scenarios();
-  std::printf("mcts: %u hardware threads; one search thread; complex track, 4 players, horizon 8, %d actions\n",
-              std::thread::hardware_concurrency(),
-              make_game(world(track, cases[0].karts), track, config, 0).model().actions);
-
-  // 1. Throughput and latency.
-  const int64_t sim_iters = args.quick ? 40000 : 400000;
+// 1. Throughput and latency; returns the mean wall-clock simulation rate.
+double throughput(const Track& track, const proto::RaceConfig& config, const std::vector<Scenario>& cases, bool quick) {
+  const int64_t sim_iters = quick ? 40000 : 400000;
   // Wall-clock rates depend on what else runs on the machine; the CPU-time
   // rate (process CPU seconds, single-threaded) is the one-core figure.
   std::printf("\n%-14s %8s %12s %14s %10s %12s\n", "situation", "players", "sims/s wall", "sims/CPU-s", "nodes",
@@ -135,7 +126,7 @@ int run(const Args& args) {
     SearchParams lp;  // the lockstep default
     TacticalPlanner latency_planner(lp);
     std::vector<double> ms;
-    for (int r = 0; r < (args.quick ? 3 : 9); ++r) {
+    for (int r = 0; r < (quick ? 3 : 9); ++r) {
       const auto a = clock::now();
       const RacingGame game = make_game(state, track, config, 0);
       const TacticalPlan tp = latency_planner.plan(game, static_cast<uint64_t>(r + 1));
@@ -150,6 +141,60 @@ int run(const Args& args) {
   const double rate = total_rate / static_cast<double>(cases.size());
   std::printf("mean %.0f simulations/s wall, %.0f per CPU second (target >= 200000 on one core)\n", rate,
               total_cpu_rate / static_cast<double>(cases.size()));
+  return rate;
+}
+
+// One situation of the quality table: `seeds` searches of `iters` iterations
+// against a reference search of `factor` times as many.
+void quality_of(const Track& track, const proto::RaceConfig& config, const Scenario& sc, int64_t iters, int factor,
+                int seeds, double budget_s) {
+  const auto state = world(track, sc.karts);
+  const RacingGame g = make_game(state, track, config, 0);
+  SearchParams rp;
+  rp.iterations = iters * factor;
+  rp.max_nodes = size_t{4} << 20;
+  TacticalPlanner ref_planner(rp);
+  const TacticalPlan ref = ref_planner.plan(g, 999);
+  const Line ref_line = ego_line(ref);
+  // The reference's value of each first move (root player = the ego).
+  auto ref_score = [&](int32_t a) {
+    for (const auto& c : ref.search.root_children)
+      if (c.action == a) return c.mean;
+    return -1e9;
+  };
+  // Returns are -score / ((1 + zeta(|mu| - 1)) time_scale): back to seconds.
+  int team_size = 0;
+  for (int i = 0; i < g.num_players(); ++i) team_size += g.model().team[i] == g.model().team[0];
+  const double to_seconds = -(1.0 + g.model().params.zeta * (team_size - 1)) * g.model().params.time_scale_s;
+  double first = 0, three = 0, score = 0;
+  SearchParams sp;
+  sp.iterations = iters;
+  TacticalPlanner planner(sp);
+  for (int s = 0; s < seeds; ++s) {
+    const TacticalPlan p = planner.plan(g, static_cast<uint64_t>(s + 1));
+    const Line l = ego_line(p);
+    first += (!l.ego.empty() && !ref_line.ego.empty() && l.ego[0] == ref_line.ego[0]) ? 1 : 0;
+    int agree = 0;
+    for (size_t k = 0; k < 3 && k < l.ego.size() && k < ref_line.ego.size(); ++k) agree += l.ego[k] == ref_line.ego[k];
+    three += agree / 3.0;
+    score += ref_score(l.first_action) * to_seconds;
+  }
+  std::printf("%-14s %6.0fms %10lld %9.0f%% %11.0f%% %14.3f %14.3f\n", sc.name, budget_s * 1000,
+              static_cast<long long>(iters), 100.0 * first / seeds, 100.0 * three / seeds, score / seeds,
+              ref_score(ref_line.first_action) * to_seconds);
+  std::fflush(stdout);
+}
+
+int run(const Args& args) {
+  const Track track = Track::load(args.source_dir + "/tracks/complex.track");
+  proto::RaceConfig config;
+  config.set_track(track.name());
+  config.set_laps(3);
+  const auto cases = scenarios();
+  std::printf("mcts: %u hardware threads; one search thread; complex track, 4 players, horizon 8, %d actions\n",
+              std::thread::hardware_concurrency(),
+              make_game(world(track, cases[0].karts), track, config, 0).model().actions);
+  const double rate = throughput(track, config, cases, args.quick);
   std::printf("(budgets below use the wall rate: what a planner thread gets on this machine now)\n");
 
   // 2. Quality against budget.
@@ -160,44 +205,7 @@ int run(const Args& args) {
               "E[score] s", "ref best s");
   for (const double budget_s : {0.02, 0.9}) {
     const int64_t iters = std::max<int64_t>(100, static_cast<int64_t>(rate * budget_s));
-    for (const auto& sc : cases) {
-      const auto state = world(track, sc.karts);
-      const RacingGame g = make_game(state, track, config, 0);
-      SearchParams rp;
-      rp.iterations = iters * factor;
-      rp.max_nodes = size_t{4} << 20;
-      TacticalPlanner ref_planner(rp);
-      const TacticalPlan ref = ref_planner.plan(g, 999);
-      const Line ref_line = ego_line(ref);
-      // The reference's value of each first move (root player = the ego).
-      auto ref_score = [&](int32_t a) {
-        for (const auto& c : ref.search.root_children)
-          if (c.action == a) return c.mean;
-        return -1e9;
-      };
-      // Returns are -score / ((1 + zeta(|mu| - 1)) time_scale): back to seconds.
-      int team_size = 0;
-      for (int i = 0; i < g.num_players(); ++i) team_size += g.model().team[i] == g.model().team[0];
-      const double to_seconds = -(1.0 + g.model().params.zeta * (team_size - 1)) * g.model().params.time_scale_s;
-      double first = 0, three = 0, score = 0;
-      SearchParams sp;
-      sp.iterations = iters;
-      TacticalPlanner planner(sp);
-      for (int s = 0; s < seeds; ++s) {
-        const TacticalPlan p = planner.plan(g, static_cast<uint64_t>(s + 1));
-        const Line l = ego_line(p);
-        first += (!l.ego.empty() && !ref_line.ego.empty() && l.ego[0] == ref_line.ego[0]) ? 1 : 0;
-        int agree = 0;
-        for (size_t k = 0; k < 3 && k < l.ego.size() && k < ref_line.ego.size(); ++k)
-          agree += l.ego[k] == ref_line.ego[k];
-        three += agree / 3.0;
-        score += ref_score(l.first_action) * to_seconds;
-      }
-      std::printf("%-14s %6.0fms %10lld %9.0f%% %11.0f%% %14.3f %14.3f\n", sc.name, budget_s * 1000,
-                  static_cast<long long>(iters), 100.0 * first / seeds, 100.0 * three / seeds, score / seeds,
-                  ref_score(ref_line.first_action) * to_seconds);
-      std::fflush(stdout);
-    }
+    for (const auto& sc : cases) quality_of(track, config, sc, iters, factor, seeds, budget_s);
   }
   return 0;
 }
