@@ -142,82 +142,132 @@ void Trainer::act(Actor& actor, const Normalizer& norm, const float* obs, int ro
   }
 }
 
+Losses poca_loss(const LossInputs& in, const LossWeights& w) {
+  const auto& m = in.mask;
+  auto msum = m.sum().clamp_min(1.0);
+  auto mu = in.actor_out.select(-1, 0);
+  auto logits = in.actor_out.slice(-1, 1, 4);
+  auto z = (in.steer - mu) * torch::exp(-in.log_std);
+  auto logsm = torch::log_softmax(logits, -1);
+  auto lp = -0.5 * z * z - in.log_std - kHalfLog2Pi + logsm.gather(-1, in.pedal.unsqueeze(-1)).squeeze(-1);
+  auto ratio = torch::exp(lp - in.old_logp);
+  auto a = in.advantages;
+  auto a_mean = (a * m).sum() / msum;
+  auto a_std = torch::sqrt((((a - a_mean) * m).pow(2)).sum() / msum + 1e-8);
+  a = (a - a_mean) / a_std;
+  auto surr = torch::min(ratio * a, torch::clamp(ratio, 1.0 - w.epsilon, 1.0 + w.epsilon) * a);
+  Losses out;
+  out.policy = -(surr * m).sum() / msum;
+  auto ent_d = -(torch::exp(logsm) * logsm).sum(-1);
+  out.entropy = ((ent_d + 0.5 + kHalfLog2Pi + in.log_std) * m).sum() / msum;
+  auto target = (in.returns * m).sum(1) / m.sum(1).clamp_min(1.0);
+  out.value = (in.value - target).pow(2).mean();
+  out.baseline = ((in.baseline - in.returns).pow(2) * m).sum() / msum;
+  out.total = out.policy + w.value_coef * (out.value + out.baseline) - w.beta * out.entropy;
+  return out;
+}
+
 proto::TrainRecord Trainer::iterate() {
   const auto start = std::chrono::steady_clock::now();
-  const int E = env_.envs(), G = env_.learners(), O = env_.opponents(), D = obs_size_;
-  const auto& p = options_.poca;
-  env_.reset(options_.seed * 1000003ULL + iteration_);
+  Rollout ro = roll_out();
+  const auto rolled = std::chrono::steady_clock::now();
+  uint64_t new_steps = 0;
+  for (uint8_t a : ro.active) new_steps += a;
+  const LossSums sums = update(ro);
+  learn_normalizer(ro);
 
-  // Who drives each env's opponents: -1 the current actor, k the pool's k-th snapshot.
-  std::vector<int> opponent(static_cast<size_t>(E), -1);
+  steps_ += new_steps;
+  ++iteration_;
+  if (options_.self_play.snapshot_every() > 0 && iteration_ % options_.self_play.snapshot_every() == 0) snapshot();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  elapsed_ += secs;
+  proto::TrainRecord rec = record(sums);
+  rec.set_steps_per_s(secs > 0 ? static_cast<double>(new_steps) / secs : 0.0);
+  rec.set_rollout_s(std::chrono::duration<double>(rolled - start).count());
+  rec.set_update_s(secs - rec.rollout_s());
+  return rec;
+}
+
+std::vector<int> Trainer::choose_opponents() {
+  std::vector<int> opponent(static_cast<size_t>(env_.envs()), -1);
   std::uniform_real_distribution<double> unif(0.0, 1.0);
   for (auto& o : opponent)
     if (!pool_.empty() && unif(rng_) >= options_.self_play.latest_ratio())
       o = std::uniform_int_distribution<int>(0, static_cast<int>(pool_.size()) - 1)(rng_);
+  return opponent;
+}
 
-  // Rollout.
-  std::vector<float> obs, steer, logp, reward;
-  std::vector<int> pedal;
-  std::vector<uint8_t> active;
+void Trainer::act_opponents(const std::vector<int>& opponent, std::vector<AgentAction>& oa) {
+  const int E = env_.envs(), O = env_.opponents(), D = obs_size_;
+  for (int who = -1; who < static_cast<int>(pool_.size()); ++who) {
+    std::vector<int> envs;
+    for (int e = 0; e < E; ++e)
+      if (opponent[static_cast<size_t>(e)] == who && !env_.over[static_cast<size_t>(e)]) envs.push_back(e);
+    if (envs.empty()) continue;
+    rows_.resize(envs.size() * static_cast<size_t>(O * D));
+    for (size_t k = 0; k < envs.size(); ++k)
+      std::copy_n(&env_.opponent_obs[static_cast<size_t>(envs[k] * O * D)], O * D,
+                  &rows_[k * static_cast<size_t>(O * D)]);
+    const int count = static_cast<int>(envs.size()) * O;
+    if (who < 0)
+      act(actor_, *normalizer_, rows_.data(), count, sampled_opponents_);
+    else
+      act(pool_[static_cast<size_t>(who)].actor, *pool_[static_cast<size_t>(who)].normalizer, rows_.data(), count,
+          sampled_opponents_);
+    const Sampled& so = sampled_opponents_;
+    for (size_t k = 0; k < envs.size(); ++k)
+      for (int j = 0; j < O; ++j) {
+        const size_t src = k * static_cast<size_t>(O) + static_cast<size_t>(j);
+        oa[static_cast<size_t>(envs[k] * O + j)] = AgentAction{so.steer[src], so.pedal[src]};
+      }
+  }
+}
+
+Trainer::Rollout Trainer::roll_out() {
+  const int E = env_.envs(), G = env_.learners(), O = env_.opponents();
+  env_.reset(options_.seed * 1000003ULL + iteration_);
+  // Who drives each env's opponents: -1 the current actor, k the pool's k-th snapshot.
+  const std::vector<int> opponent = choose_opponents();
+  Rollout ro;
   std::vector<AgentAction> la(static_cast<size_t>(E * G)), oa(static_cast<size_t>(E * O));
-  Sampled s, so;
-  std::vector<float> rows;
-  int T = 0;
+  Sampled s;
   while (!env_.all_over()) {
-    obs.insert(obs.end(), env_.obs.begin(), env_.obs.end());
-    active.insert(active.end(), env_.active.begin(), env_.active.end());
+    ro.obs.insert(ro.obs.end(), env_.obs.begin(), env_.obs.end());
+    ro.active.insert(ro.active.end(), env_.active.begin(), env_.active.end());
     act(actor_, *normalizer_, env_.obs.data(), E * G, s);
     for (int k = 0; k < E * G; ++k)
       la[static_cast<size_t>(k)] = AgentAction{s.steer[static_cast<size_t>(k)], s.pedal[static_cast<size_t>(k)]};
-    steer.insert(steer.end(), s.steer.begin(), s.steer.end());
-    pedal.insert(pedal.end(), s.pedal.begin(), s.pedal.end());
-    logp.insert(logp.end(), s.logp.begin(), s.logp.end());
-    if (O > 0)
-      for (int who = -1; who < static_cast<int>(pool_.size()); ++who) {
-        std::vector<int> envs;
-        for (int e = 0; e < E; ++e)
-          if (opponent[static_cast<size_t>(e)] == who && !env_.over[static_cast<size_t>(e)]) envs.push_back(e);
-        if (envs.empty()) continue;
-        rows.resize(envs.size() * static_cast<size_t>(O * D));
-        for (size_t k = 0; k < envs.size(); ++k)
-          std::copy_n(&env_.opponent_obs[static_cast<size_t>(envs[k] * O * D)], O * D,
-                      &rows[k * static_cast<size_t>(O * D)]);
-        if (who < 0)
-          act(actor_, *normalizer_, rows.data(), static_cast<int>(envs.size()) * O, so);
-        else
-          act(pool_[static_cast<size_t>(who)].actor, *pool_[static_cast<size_t>(who)].normalizer, rows.data(),
-              static_cast<int>(envs.size()) * O, so);
-        for (size_t k = 0; k < envs.size(); ++k)
-          for (int j = 0; j < O; ++j) {
-            const size_t src = k * static_cast<size_t>(O) + static_cast<size_t>(j);
-            oa[static_cast<size_t>(envs[k] * O + j)] = AgentAction{so.steer[src], so.pedal[src]};
-          }
-      }
+    ro.steer.insert(ro.steer.end(), s.steer.begin(), s.steer.end());
+    ro.pedal.insert(ro.pedal.end(), s.pedal.begin(), s.pedal.end());
+    ro.logp.insert(ro.logp.end(), s.logp.begin(), s.logp.end());
+    if (O > 0) act_opponents(opponent, oa);
     env_.step(la, oa);
-    reward.insert(reward.end(), env_.reward.begin(), env_.reward.end());
-    if (++T > 1000000) throw std::runtime_error("an episode ran for a million steps: the environment never ends");
+    ro.reward.insert(ro.reward.end(), env_.reward.begin(), env_.reward.end());
+    if (++ro.T > 1000000) throw std::runtime_error("an episode ran for a million steps: the environment never ends");
   }
-  const auto rolled = std::chrono::steady_clock::now();
-  const int N = T * E;  // group-steps
-  uint64_t new_steps = 0;
-  for (uint8_t a : active) new_steps += a;
+  return ro;
+}
 
+Trainer::LossSums Trainer::update(Rollout& ro) {
+  const int E = env_.envs(), G = env_.learners(), D = obs_size_;
+  const int N = ro.T * E;  // group-steps
+  const auto& p = options_.poca;
   // Values, baselines, returns and advantages.
-  std::vector<float> mask_v(active.begin(), active.end());
-  auto obs_t = normalizer_->apply(blob(obs, {N, G, D})).contiguous();
+  std::vector<float> mask_v(ro.active.begin(), ro.active.end());
+  auto obs_t = normalizer_->apply(blob(ro.obs, {N, G, D})).contiguous();
   auto cobs_t = obs_t.slice(-1, 0, critic_size_).contiguous();  // what the critic sees
   auto mask_t = blob(mask_v, {N, G}).clone();
-  auto steer_t = blob(steer, {N, G}).clone();
-  auto pedal_t = torch::tensor(pedal, torch::kInt64).view({N, G});
-  auto logp_t = blob(logp, {N, G}).clone();
+  auto steer_t = blob(ro.steer, {N, G}).clone();
+  auto pedal_t = torch::tensor(ro.pedal, torch::kInt64).view({N, G});
+  auto logp_t = blob(ro.logp, {N, G}).clone();
   auto acts_t = action_features(steer_t, pedal_t);
-  Estimates est = estimate(*critic_, cobs_t, acts_t, mask_t, active, reward, T, E, p.gamma(), p.lambda());
+  Estimates est = estimate(*critic_, cobs_t, acts_t, mask_t, ro.active, ro.reward, ro.T, E, p.gamma(), p.lambda());
   auto ret_t = blob(est.returns, {N, G}).clone();
   auto adv_t = blob(est.advantages, {N, G}).clone();
   std::vector<int64_t> samples;
   for (int n = 0; n < N; ++n)
     for (int i = 0; i < G; ++i)
-      if (active[static_cast<size_t>(n * G + i)]) {
+      if (ro.active[static_cast<size_t>(n * G + i)]) {
         samples.push_back(n);
         break;
       }
@@ -227,8 +277,8 @@ proto::TrainRecord Trainer::iterate() {
       1e-10, p.learning_rate() * (1.0 - static_cast<double>(steps_) / static_cast<double>(options_.max_steps)));
   for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
   const int64_t mb = std::max<int64_t>(1, static_cast<int64_t>(p.batch_size()) / G);
-  double sum_pl = 0, sum_vl = 0, sum_bl = 0, sum_ent = 0;
-  int batches = 0;
+  const LossWeights weights{p.epsilon(), p.value_coef(), p.beta()};
+  LossSums sums;
   for (uint32_t epoch = 0; epoch < p.epochs(); ++epoch) {
     std::shuffle(samples.begin(), samples.end(), rng_);
     for (size_t b = 0; b < samples.size(); b += static_cast<size_t>(mb)) {
@@ -237,63 +287,55 @@ proto::TrainRecord Trainer::iterate() {
           std::vector<int64_t>(samples.begin() + static_cast<long>(b), samples.begin() + static_cast<long>(e)),
           torch::kInt64);
       const int64_t B = idx.size(0);
-      auto o = obs_t.index_select(0, idx);
       auto co = cobs_t.index_select(0, idx);
       auto m = mask_t.index_select(0, idx);
-      auto msum = m.sum().clamp_min(1.0);
-      auto out = actor_->forward(o.view({B * G, D})).view({B, G, 4});
-      auto mu = out.select(-1, 0);
-      auto logits = out.slice(-1, 1, 4);
-      auto log_std = actor_->log_std;
-      auto z = (steer_t.index_select(0, idx) - mu) * torch::exp(-log_std);
-      auto logsm = torch::log_softmax(logits, -1);
-      auto lp = -0.5 * z * z - log_std - kHalfLog2Pi +
-                logsm.gather(-1, pedal_t.index_select(0, idx).unsqueeze(-1)).squeeze(-1);
-      auto ratio = torch::exp(lp - logp_t.index_select(0, idx));
-      auto a = adv_t.index_select(0, idx);
-      auto a_mean = (a * m).sum() / msum;
-      auto a_std = torch::sqrt((((a - a_mean) * m).pow(2)).sum() / msum + 1e-8);
-      a = (a - a_mean) / a_std;
-      auto surr = torch::min(ratio * a, torch::clamp(ratio, 1.0 - p.epsilon(), 1.0 + p.epsilon()) * a);
-      auto policy_loss = -(surr * m).sum() / msum;
-      auto ent_d = -(torch::exp(logsm) * logsm).sum(-1);
-      auto entropy = ((ent_d + 0.5 + kHalfLog2Pi + log_std) * m).sum() / msum;
-      auto r = ret_t.index_select(0, idx);
-      auto target = (r * m).sum(1) / m.sum(1).clamp_min(1.0);
-      auto value_loss = (critic_->value(co, m) - target).pow(2).mean();
-      auto baseline_loss = ((critic_->baseline(co, acts_t.index_select(0, idx), m) - r).pow(2) * m).sum() / msum;
-      auto loss = policy_loss + p.value_coef() * (value_loss + baseline_loss) - p.beta() * entropy;
-      optimizer_->zero_grad();
-      loss.backward();
-      std::vector<torch::Tensor> params = actor_->parameters();
-      for (auto& t : critic_->parameters()) params.push_back(t);
-      torch::nn::utils::clip_grad_norm_(params, p.max_grad_norm());
-      optimizer_->step();
-      sum_pl += policy_loss.item<double>();
-      sum_vl += value_loss.item<double>();
-      sum_bl += baseline_loss.item<double>();
-      sum_ent += entropy.item<double>();
-      ++batches;
+      LossInputs in;
+      in.actor_out = actor_->forward(obs_t.index_select(0, idx).view({B * G, D})).view({B, G, 4});
+      in.log_std = actor_->log_std;
+      in.steer = steer_t.index_select(0, idx);
+      in.pedal = pedal_t.index_select(0, idx);
+      in.old_logp = logp_t.index_select(0, idx);
+      in.advantages = adv_t.index_select(0, idx);
+      in.returns = ret_t.index_select(0, idx);
+      in.mask = m;
+      in.value = critic_->value(co, m);
+      in.baseline = critic_->baseline(co, acts_t.index_select(0, idx), m);
+      step(poca_loss(in, weights), sums);
     }
   }
+  return sums;
+}
 
+void Trainer::step(const Losses& l, LossSums& sums) {
+  optimizer_->zero_grad();
+  l.total.backward();
+  std::vector<torch::Tensor> params = actor_->parameters();
+  for (auto& t : critic_->parameters()) params.push_back(t);
+  torch::nn::utils::clip_grad_norm_(params, options_.poca.max_grad_norm());
+  optimizer_->step();
+  sums.policy += l.policy.item<double>();
+  sums.value += l.value.item<double>();
+  sums.baseline += l.baseline.item<double>();
+  sums.entropy += l.entropy.item<double>();
+  ++sums.batches;
+}
+
+void Trainer::learn_normalizer(const Rollout& ro) {
   // The normaliser learns from this rollout after the update, so the
   // update saw the inputs exactly as the rollout did.
-  rows.clear();
+  const int G = env_.learners(), D = obs_size_, N = ro.T * env_.envs();
+  rows_.clear();
   for (int n = 0; n < N; ++n)
     for (int i = 0; i < G; ++i)
-      if (active[static_cast<size_t>(n * G + i)])
-        rows.insert(rows.end(), obs.begin() + static_cast<long>((n * G + i) * D),
-                    obs.begin() + static_cast<long>((n * G + i + 1) * D));
-  normalizer_->update(rows.data(), static_cast<int>(rows.size() / static_cast<size_t>(D)));
+      if (ro.active[static_cast<size_t>(n * G + i)])
+        rows_.insert(rows_.end(), ro.obs.begin() + static_cast<long>((n * G + i) * D),
+                     ro.obs.begin() + static_cast<long>((n * G + i + 1) * D));
+  normalizer_->update(rows_.data(), static_cast<int>(rows_.size() / static_cast<size_t>(D)));
+}
 
-  steps_ += new_steps;
-  ++iteration_;
-  if (options_.self_play.snapshot_every() > 0 && iteration_ % options_.self_play.snapshot_every() == 0) snapshot();
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  elapsed_ += secs;
-
+proto::TrainRecord Trainer::record(const LossSums& sums) const {
   const EpisodeStats st = env_.stats();
+  const int batches = sums.batches;
   proto::TrainRecord rec;
   rec.set_iteration(iteration_);
   rec.set_steps(steps_);
@@ -304,13 +346,10 @@ proto::TrainRecord Trainer::iterate() {
   rec.set_checkpoints(st.episodes ? st.checkpoints / st.episodes : 0.0);
   rec.set_collisions(st.episodes ? st.collisions / st.episodes : 0.0);
   rec.set_track_limits(st.episodes ? st.track_limits / st.episodes : 0.0);
-  rec.set_value_loss(batches ? sum_vl / batches : 0.0);
-  rec.set_baseline_loss(batches ? sum_bl / batches : 0.0);
-  rec.set_policy_loss(batches ? sum_pl / batches : 0.0);
-  rec.set_entropy(batches ? sum_ent / batches : 0.0);
-  rec.set_steps_per_s(secs > 0 ? static_cast<double>(new_steps) / secs : 0.0);
-  rec.set_rollout_s(std::chrono::duration<double>(rolled - start).count());
-  rec.set_update_s(secs - rec.rollout_s());
+  rec.set_value_loss(batches ? sums.value / batches : 0.0);
+  rec.set_baseline_loss(batches ? sums.baseline / batches : 0.0);
+  rec.set_policy_loss(batches ? sums.policy / batches : 0.0);
+  rec.set_entropy(batches ? sums.entropy / batches : 0.0);
   return rec;
 }
 

@@ -54,6 +54,36 @@ Estimates estimate(CriticImpl& critic, const torch::Tensor& critic_obs, const to
                    const torch::Tensor& mask, const std::vector<uint8_t>& active, const std::vector<float>& reward,
                    int T, int E, double gamma, double lambda);
 
+// POCA's loss on one minibatch of B group-steps of G agents. The actor's
+// outputs and the critic's estimates at the samples, and the rollout's data.
+struct LossInputs {
+  torch::Tensor actor_out;   // [B, G, 4]: steer mean, 3 pedal logits
+  torch::Tensor log_std;     // the steer's log standard deviation (scalar)
+  torch::Tensor steer;       // [B, G] the steer sampled in the rollout
+  torch::Tensor pedal;       // [B, G] int64, the pedal sampled
+  torch::Tensor old_logp;    // [B, G] the log probability of both under the rollout's actor
+  torch::Tensor advantages;  // [B, G] G^lambda - baseline
+  torch::Tensor returns;     // [B, G] G^lambda
+  torch::Tensor mask;        // [B, G] 1 = active agent
+  torch::Tensor value;       // [B] the critic's V
+  torch::Tensor baseline;    // [B, G] the critic's baselines
+};
+struct LossWeights {
+  double epsilon = 0.2;     // PPO's clip of the probability ratio
+  double value_coef = 0.5;  // weight of value and baseline regression
+  double beta = 0.0;        // entropy bonus
+};
+struct Losses {
+  torch::Tensor policy;    // -mean over active agents of min(ratio A, clip(ratio) A), A normalised
+  torch::Tensor value;     // mean over group-steps of (V - mean active G^lambda)^2
+  torch::Tensor baseline;  // mean over active agents of (b - G^lambda)^2
+  torch::Tensor entropy;   // mean over active agents of the Gaussian steer's plus the pedal's entropy
+  torch::Tensor total;     // policy + value_coef (value + baseline) - beta entropy
+};
+// The advantages are normalised over the minibatch's active agents
+// ((A - mean) / sqrt(var + 1e-8)); inactive slots count nowhere.
+Losses poca_loss(const LossInputs& in, const LossWeights& w);
+
 class Trainer {
  public:
   Trainer(VecEnv& env, const TrainerOptions& options);
@@ -87,6 +117,26 @@ class Trainer {
     std::vector<float> steer, logp;
     std::vector<int> pedal;
   };
+  // What one iteration collects: T steps of every env, in step-major order.
+  struct Rollout {
+    std::vector<float> obs, steer, logp, reward;
+    std::vector<int> pedal;
+    std::vector<uint8_t> active;
+    int T = 0;
+  };
+  struct LossSums {
+    double policy = 0, value = 0, baseline = 0, entropy = 0;
+    int batches = 0;
+  };
+  // The steps of iterate(): an episode in every env, the PPO epochs on it,
+  // the normaliser's update, the iteration's record.
+  Rollout roll_out();
+  std::vector<int> choose_opponents();  // per env: -1 the current actor, k the pool's k-th
+  void act_opponents(const std::vector<int>& opponent, std::vector<AgentAction>& oa);
+  LossSums update(Rollout& ro);
+  void step(const Losses& l, LossSums& sums);  // one optimiser step on a minibatch's loss
+  void learn_normalizer(const Rollout& ro);
+  proto::TrainRecord record(const LossSums& sums) const;
   // Samples actions of `rows` observations with `actor`.
   void act(Actor& actor, const Normalizer& norm, const float* obs, int rows, Sampled& out);
   void snapshot();
@@ -102,6 +152,8 @@ class Trainer {
   std::unique_ptr<torch::optim::Adam> optimizer_;
   std::vector<Snapshot> pool_;
   std::mt19937_64 rng_;
+  std::vector<float> rows_;    // workspace: observations gathered for one actor
+  Sampled sampled_opponents_;  // workspace: the opponents' actions
   uint64_t iteration_ = 0, steps_ = 0;
   double wall_before_ = 0.0;  // wall seconds of earlier runs (resume)
   mutable double elapsed_ = 0.0;
