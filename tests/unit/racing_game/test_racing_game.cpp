@@ -13,6 +13,7 @@
 #include <cmath>
 #include <vector>
 
+#include "agents/mcts/conformance.h"
 #include "agents/racing_game/from_state.h"
 #include "agents/racing_game/game.h"
 #include "agents/racing_game/planner.h"
@@ -505,4 +506,31 @@ TEST_CASE("random_action is uniform over the legal actions") {
     legal_total += count[static_cast<size_t>(buf[i])];
   }
   CHECK(legal_total == draws);
+}
+
+TEST_CASE("the racing game conforms to mcts::Game (random simulation, as any game must)") {
+  const Track oval = load("oval"), complex = load("complex");
+  const std::vector<std::pair<const Track*, std::vector<KartSpec>>> starts = {
+      {&oval, {{.checkpoint = 0, .lane = 1, .speed = 10.0}}},
+      {&oval,
+       {{.checkpoint = 2, .lane = 1, .lane_changes = 2, .speed = 12.0},
+        {.checkpoint = 2, .lane = 2, .speed = 11.0, .passage_time = 0.1, .team = 2}}},
+      {&complex,
+       {{.checkpoint = 9, .lane = 0, .speed = 14.0},
+        {.checkpoint = 9, .lane = 1, .speed = 13.0, .passage_time = 0.2},
+        {.checkpoint = 8, .lane = 2, .speed = 12.0, .passage_time = 0.1, .team = 2},
+        {.checkpoint = 9, .lane = 3, .speed = 6.0, .passage_time = 0.3, .team = 2}}},
+      {&complex, {{.checkpoint = 40, .lap = 2, .lane = 3, .speed = 15.0, .wear = 0.9}}},
+  };
+  uint64_t seed = 1;
+  for (const auto& [track, karts] : starts) {
+    for (int ego = 0; ego < static_cast<int>(karts.size()); ++ego) {
+      const RacingGame g = make_game(world(*track, karts), *track, config_for(*track), ego);
+      const auto violations = mcts::conformance_violations(g, 100, seed++);
+      CAPTURE(track->name());
+      CAPTURE(ego);
+      CHECK(violations.empty());
+      for (const auto& v : violations) MESSAGE(v);
+    }
+  }
 }
