@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <set>
 
+#include "common/limits.h"
 #include "common/textproto.h"
 
 namespace pitwall {
@@ -16,10 +17,11 @@ void require(bool ok, const std::string& what) {
 
 }  // namespace
 
+// Ranges of single fields are declared in the schema and checked by
+// range_violation; what is left here relates fields to each other.
 void validate(const proto::RaceConfig& c) {
   require(!c.track().empty(), "track: required");
-  require(c.laps() >= 1, "laps: must be at least 1");
-  require(c.time_limit_s() > 0 && std::isfinite(c.time_limit_s()), "time_limit_s: must be positive");
+  if (auto bad = range_violation(c)) throw ConfigError(*bad);
   require(c.karts_size() >= 1, "karts: at least one kart is required");
   std::set<uint32_t> ids, slots;
   for (int i = 0; i < c.karts_size(); ++i) {
@@ -33,28 +35,12 @@ void validate(const proto::RaceConfig& c) {
     require(slots.insert(slot).second, f + ".grid_slot: " + std::to_string(slot) + " is used twice");
   }
   const auto& t = c.timing();
-  require(t.physics_hz() > 0 && t.physics_hz() <= 10000, "timing.physics_hz: must be in (0, 10000]");
-  require(t.state_hz() > 0 && t.state_hz() <= t.physics_hz(), "timing.state_hz: must be in (0, physics_hz]");
+  require(t.state_hz() <= t.physics_hz(), "timing.state_hz: must be in (0, physics_hz]");
   const double ratio = t.physics_hz() / t.state_hz();
   require(std::abs(ratio - std::round(ratio)) < 1e-9, "timing.state_hz: must divide physics_hz");
-  require(t.join_timeout_s() > 0, "timing.join_timeout_s: must be positive");
-  require(t.control_timeout_s() > 0, "timing.control_timeout_s: must be positive");
-  require(t.stale_control_s() > 0, "timing.stale_control_s: must be positive");
-  require(t.planner_hz() > 0 && t.planner_hz() <= t.state_hz(), "timing.planner_hz: must be in (0, state_hz]");
-  require(c.transport().domain() <= 232, "transport.domain: must be in 0..232");
-  const auto& p = c.physics();
-  require(p.max_accel() > 0 && p.max_brake() > 0 && p.top_speed() > 0,
-          "physics: max_accel, max_brake and top_speed must be positive");
-  require(p.mass() > 0 && p.length() > 0 && p.width() > 0, "physics: mass, length and width must be positive");
-  require(p.min_g() > 0 && p.max_g() >= p.min_g(), "physics: need 0 < min_g <= max_g");
-  require(p.initial_wear() >= 0 && p.initial_wear() <= 1, "physics.initial_wear: must be in [0, 1]");
-  require(p.wear_yaw_scale() > 0, "physics.wear_yaw_scale: must be positive");
-  require(p.min_turn_radius() > 0, "physics.min_turn_radius: must be positive");
-  const auto& r = c.rules();
-  require(r.s0() >= 0 && r.s1() >= r.s0(), "rules: need 0 <= s0 <= s1");
-  require(r.behind_margin() >= 0, "rules.behind_margin: must not be negative");
-  require(r.collision_cooldown() >= 0 && r.wall_cooldown() >= 0, "rules: cooldowns must not be negative");
-  require(r.grid_row_spacing() > 0, "rules.grid_row_spacing: must be positive");
+  require(t.planner_hz() <= t.state_hz(), "timing.planner_hz: must be in (0, state_hz]");
+  require(c.physics().max_g() >= c.physics().min_g(), "physics: need 0 < min_g <= max_g");
+  require(c.rules().s1() >= c.rules().s0(), "rules: need 0 <= s0 <= s1");
 }
 
 proto::RaceConfig load_race_config(const std::string& path) {

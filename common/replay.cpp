@@ -42,7 +42,7 @@ void ReplayWriter::flush() {
 
 ReplayReader::ReplayReader(const std::string& path) {
   try {
-    data_ = read_file(path);
+    data_ = read_file(path, kMaxDataFileBytes);
   } catch (const TextProtoError& e) {
     throw std::runtime_error(e.what());
   }

@@ -3,6 +3,7 @@
 #include <google/protobuf/io/tokenizer.h>
 #include <google/protobuf/text_format.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -44,7 +45,13 @@ void parse_text(const std::string& text, const std::string& origin, google::prot
   }
 }
 
-std::string read_file(const std::string& path) {
+std::string read_file(const std::string& path, std::uintmax_t max_bytes) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw TextProtoError(path + ": cannot open file");
+  if (!std::filesystem::is_regular_file(status)) throw TextProtoError(path + ": not a regular file");
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > max_bytes) throw TextProtoError(path + ": larger than " + std::to_string(max_bytes >> 20) + " MiB");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw TextProtoError(path + ": cannot open file");
   std::ostringstream ss;

@@ -4,6 +4,7 @@
 
 #include <google/protobuf/message.h>
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +22,13 @@ void parse_text(const std::string& text, const std::string& origin, google::prot
                 bool require_all = true);
 void parse_text_file(const std::string& path, google::protobuf::Message& msg);
 std::string to_text(const google::protobuf::Message& msg);
-std::string read_file(const std::string& path);  // throws TextProtoError naming the path
+// Files are read whole, so their size is capped: text files people write
+// (configs, tracks, specs) are small; replays and policies may be larger.
+// /dev/zero or a directory is refused at once.
+constexpr std::uintmax_t kMaxTextFileBytes = std::uintmax_t{16} << 20;
+constexpr std::uintmax_t kMaxDataFileBytes = std::uintmax_t{4} << 30;
+// A regular file of at most `max_bytes`; throws TextProtoError naming the path
+// (missing, not a regular file, too large).
+std::string read_file(const std::string& path, std::uintmax_t max_bytes = kMaxTextFileBytes);
 
 }  // namespace pitwall

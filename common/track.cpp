@@ -2,6 +2,8 @@
 // from the protobuf description, and the geometric queries on it.
 #include "common/track.h"
 
+#include "common/limits.h"
+
 #include "common/textproto.h"
 
 #include <algorithm>
@@ -78,6 +80,7 @@ namespace {
 
 void validate_header(const proto::Track& spec) {
   if (!spec.has_name() || spec.name().empty()) fail("name: required");
+  if (auto bad = range_violation(spec)) fail(*bad);
   if (!finite(spec.width()) || spec.width() <= 0) fail("width: " + fmt(spec.width()) + " must be positive");
   if (!finite(spec.checkpoint_spacing()) || spec.checkpoint_spacing() <= 0)
     fail("checkpoint_spacing: " + fmt(spec.checkpoint_spacing()) + " must be positive");

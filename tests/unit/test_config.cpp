@@ -51,7 +51,7 @@ TEST_CASE("the shipped configs load, with the paper's defaults") {
 TEST_CASE("a broken config file names the problem") {
   CHECK(error_of("track: \"t\"\nlaps: three\n").find("bad.race:2:") != std::string::npos);  // syntax, with the line
   CHECK(error_of(kKart).find("missing required field(s): track") != std::string::npos);
-  CHECK(error_of(std::string("track: \"t\" laps: 0\n") + kKart).find("laps: must be at least 1") != std::string::npos);
+  CHECK(error_of(std::string("track: \"t\" laps: 0\n") + kKart).find("laps: 0 is outside [1, 1000]") != std::string::npos);
   CHECK(error_of("track: \"t\"\n").find("karts: at least one kart") != std::string::npos);
   CHECK(error_of(std::string("track: \"t\"\n") + kKart + kKart).find("karts[1].id: 1 is used twice") !=
         std::string::npos);

@@ -1,5 +1,7 @@
 #include "tools/tournament/schedule.h"
 
+#include "common/limits.h"
+
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -86,6 +88,7 @@ proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::stri
 proto::TournamentSpec load_spec(const std::string& path) {
   proto::TournamentSpec spec;
   parse_text_file(path, spec);
+  if (auto bad = range_violation(spec)) throw std::runtime_error(path + ": " + *bad);
   return normalise_spec(std::move(spec), fs::absolute(fs::path(path)).parent_path().string());
 }
 
