@@ -29,6 +29,9 @@ endif()
 
 # Warnings as errors on project code only (generated code is compiled without them).
 set(PITWALL_WARNINGS -Wall -Wextra -Werror)
+# Floating point exactly as written: no fused multiply-add contraction, so a
+# race replays byte for byte whatever instructions the compiler may use.
+add_compile_options(-ffp-contract=off)
 
 # Sanitizers on all project code, e.g. -DPITWALL_SANITIZE=address,undefined or
 # thread (tools/test.sh runs the tests once more in such builds). Any report
