@@ -15,6 +15,7 @@
 #include <cmath>
 
 #include "agents/controllers/lane_follower.h"
+#include "agents/controllers/pursuit.h"
 
 namespace pitwall {
 namespace {
@@ -127,17 +128,15 @@ const RegisterController reg({"lane-follower",
 }  // namespace
 
 const PartSpec& lane_follower_part() {
-  static const PartSpec part{"tracker",
-                             "lane-pursuit",
-                             "pure pursuit along one lane, a curvature speed profile, backing off behind a kart",
-                             {{"lane", "grid lane", "lane id to follow"},
-                              {"grip_margin", "0.85", "fraction of the lateral limit the profile uses"},
-                              {"brake_margin", "0.6", "fraction of the braking limit the profile uses"},
-                              {"lookahead_base", "2.5", "pursuit point ahead at standstill, m"},
-                              {"lookahead_gain", "0.25", "pursuit point ahead per m/s, s"},
-                              {"speed_gain", "0.6", "throttle per m/s of speed error"},
-                              {"max_speed", "top speed", "speed cap, m/s"},
-                              {"follow_gap", "6", "back off behind a kart closer than this in the corridor, m"}}};
+  static const PartSpec part = [] {
+    PartSpec p{"tracker",
+               "lane-pursuit",
+               "pure pursuit along one lane, a curvature speed profile, backing off behind a kart",
+               {{"lane", "grid lane", "lane id to follow"}}};
+    const auto& profile = pursuit::profile_params();
+    p.params.insert(p.params.end(), profile.begin(), profile.end());
+    return p;
+  }();
   return part;
 }
 

@@ -136,19 +136,16 @@ class WaypointTracker : public Tracker {
 };
 
 const PartSpec& waypoint_pursuit_part() {
-  static const PartSpec part{
-      "tracker",
-      "waypoint-pursuit",
-      "pure pursuit toward the planned lanes, braking to the planned speeds and the grip limit",
-      {{"lane", "grid lane", "lane held before the first plan"},
-       {"blend_fraction", "0.5", "share of a section over which the offset moves to the next planned lane"},
-       {"grip_margin", "0.85", "fraction of the lateral limit used"},
-       {"brake_margin", "0.6", "fraction of the braking limit used"},
-       {"lookahead_base", "2.5", "pursuit point ahead at standstill, m"},
-       {"lookahead_gain", "0.25", "pursuit point ahead per m/s, s"},
-       {"speed_gain", "0.6", "throttle per m/s of speed error"},
-       {"max_speed", "top speed", "speed cap, m/s"},
-       {"follow_gap", "6", "back off behind a kart closer than this in the corridor, m"}}};
+  static const PartSpec part = [] {
+    PartSpec p{"tracker",
+               "waypoint-pursuit",
+               "pure pursuit toward the planned lanes, braking to the planned speeds and the grip limit",
+               {{"lane", "grid lane", "lane held before the first plan"},
+                {"blend_fraction", "0.5", "share of a section over which the offset moves to the next planned lane"}}};
+    const auto& profile = pursuit::profile_params();
+    p.params.insert(p.params.end(), profile.begin(), profile.end());
+    return p;
+  }();
   return part;
 }
 

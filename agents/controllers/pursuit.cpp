@@ -68,4 +68,16 @@ double hold_beside(const Track& track, const proto::WorldState& state, int index
   return target_offset;
 }
 
+const std::vector<ParamSpec>& profile_params() {
+  static const std::vector<ParamSpec> params{
+      {"grip_margin", "0.85", "fraction of the lateral limit the speed profile uses"},
+      {"brake_margin", "0.6", "fraction of the braking limit the speed profile uses"},
+      {"lookahead_base", "2.5", "pursuit point ahead at standstill, m"},
+      {"lookahead_gain", "0.25", "pursuit point ahead per m/s, s"},
+      {"speed_gain", "0.6", "throttle per m/s of speed error"},
+      {"max_speed", "top speed", "speed cap, m/s"},
+      {"follow_gap", "6", "back off behind a kart closer than this in the corridor, m"}};
+  return params;
+}
+
 }  // namespace pitwall::pursuit

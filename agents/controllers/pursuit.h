@@ -7,11 +7,18 @@
 #include <functional>
 #include <limits>
 
+#include "agents/parts/params.h"
 #include "common/track.h"
 #include "proto/config.pb.h"
 #include "proto/world.pb.h"
 
 namespace pitwall::pursuit {
+
+// The parameters of the pursuit speed profile and following, shared by the
+// trackers that use it (lane-pursuit, waypoint-pursuit): grip_margin,
+// brake_margin, lookahead_base, lookahead_gain, speed_gain, max_speed,
+// follow_gap.
+const std::vector<ParamSpec>& profile_params();
 
 // Pure pursuit to `target`: curvature 2 sin(alpha) / distance (distance at
 // least 0.5 m), steer = curvature * min_turn_radius clamped to [-1, 1].

@@ -106,6 +106,15 @@ std::string external_karts_notice(const proto::RaceConfig& config, uint32_t doma
          " s); start their agents now, e.g. the example agent of examples/c-agent:" + lines;
 }
 
+namespace {
+
+// "<name> failed (<status>); its log ends:" and the log's last lines.
+std::string child_failure(const std::string& name, const ExitStatus& status, const ChildProcess& child) {
+  return name + " failed (" + status.describe() + "); its log ends:\n" + tail_file(child.log_path(), 15);
+}
+
+}  // namespace
+
 LaunchResult launch_race(const LaunchOptions& opt) {
   using clock = std::chrono::steady_clock;
   LaunchResult result;
@@ -145,8 +154,7 @@ LaunchResult launch_race(const LaunchOptions& opt) {
     server_status = server.poll();
     for (size_t i = 0; i < agents.size() && !server_status; ++i) {
       if (auto st = agents[i].poll(); st && !st->ok()) {
-        result.error =
-            names[i] + " failed (" + st->describe() + "); its log ends:\n" + tail_file(agents[i].log_path(), 15);
+        result.error = child_failure(names[i], *st, agents[i]);
         return result;  // destructors stop the rest
       }
     }
@@ -167,8 +175,7 @@ LaunchResult launch_race(const LaunchOptions& opt) {
       agents[i].terminate();
       if (result.error.empty()) result.error = names[i] + " did not exit after the race";
     } else if (!st->ok() && result.error.empty()) {
-      result.error =
-          names[i] + " failed (" + st->describe() + "); its log ends:\n" + tail_file(agents[i].log_path(), 15);
+      result.error = child_failure(names[i], *st, agents[i]);
     }
   }
   const std::string results_path = opt.out_dir + "/results.json";
