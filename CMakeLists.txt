@@ -20,6 +20,8 @@ find_package(spdlog REQUIRED)
 find_package(doctest REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# SHA-256 of replays and records (common/integrity.h).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 # Optional: libtorch (Debian libtorch-dev) for the trainer, tools/train/.
 # Found here so its imported targets are visible to the tests too. Not in
 # sanitizer builds: libtorch is not instrumented (docs/testing.md).

@@ -122,7 +122,7 @@ void Recorder::close(proto::Results& results, double wall_time_s) {
     proto::ReplayRecord rec;
     *rec.mutable_results() = results;
     replay_->write(rec);
-    replay_->flush();
+    replay_->finish();
   }
   results.set_wall_time(wall_time_s);
   write_latency(results);
@@ -143,12 +143,14 @@ void Recorder::write_latency(proto::Results& results) {
 }
 
 void Recorder::write_results_json(const proto::Results& results) const {
+  proto::Results sealed = results;
+  seal(sealed);
   std::string json;
   google::protobuf::util::JsonPrintOptions opts;
   opts.add_whitespace = true;
   opts.always_print_primitive_fields = true;
   opts.preserve_proto_field_names = true;
-  if (!google::protobuf::util::MessageToJsonString(results, &json, opts).ok())
+  if (!google::protobuf::util::MessageToJsonString(sealed, &json, opts).ok())
     throw std::runtime_error("cannot encode results");
   std::filesystem::create_directories(options_.out_dir);
   const std::string path = options_.out_dir + "/results.json";

@@ -46,10 +46,10 @@ class Recorder {
   void published(uint64_t tick, time_point now);
   void answered(uint64_t tick, time_point now);
 
-  // The end: every plan held, the results into the replay (deterministic
-  // fields only), then wall time and latency statistics into `results`.
+  // The end: every plan held, the results and the trailer into the replay
+  // (deterministic fields only), then wall time and latency statistics into `results`.
   void close(proto::Results& results, double wall_time_s);
-  // OUT/results.json, written atomically.
+  // OUT/results.json with its digest (common/integrity.h), written atomically.
   void write_results_json(const proto::Results& results) const;
 
  private:

@@ -1,9 +1,11 @@
-// pitwall-render --replay F --out F.svg: draws a race replay.
+// pitwall-render --replay F --out F.svg: draws a race replay. A damaged
+// replay is refused (exit 3) unless --accept-damaged.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include <fstream>
 
+#include "common/integrity.h"
 #include "common/log.h"
 #include "tools/lib/render.h"
 
@@ -16,6 +18,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", out, "SVG file to write")->required();
   app.add_option("--width", opt.width_px, "width in pixels");
   app.add_flag("--no-plans", no_plans, "do not draw planned waypoints");
+  app.add_flag(pitwall::kAcceptDamagedFlag, opt.accept_damaged, pitwall::kAcceptDamagedHelp);
   CLI11_PARSE(app, argc, argv);
   opt.plans = !no_plans;
   pitwall::init_logging("render");
@@ -26,6 +29,9 @@ int main(int argc, char** argv) {
     if (!f) throw std::runtime_error(out + ": cannot write");
     spdlog::info("wrote {}", out);
     return 0;
+  } catch (const pitwall::DamagedFile& e) {
+    spdlog::error("{}", e.what());
+    return 3;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -11,6 +11,7 @@
 
 #include "agents/controller.h"
 #include "common/config.h"
+#include "common/integrity.h"
 #include "common/log.h"
 #include "tools/lib/process.h"
 #include "tools/tournament/log.h"
@@ -53,7 +54,7 @@ int main(int argc, char** argv) {
   int workers = 0;
   int64_t run_task = -1;
   int batch = 0;
-  bool aggregate = false, plan_only = false, recompute = false;
+  bool aggregate = false, plan_only = false, recompute = false, accept_damaged = false;
   RunOptions opt;
   double poll_s = 2.0, slurm_timeout_s = 0;
   app.add_option("--spec", spec_path, "tournament spec (text format, proto/tournament.proto TournamentSpec)");
@@ -67,6 +68,7 @@ int main(int argc, char** argv) {
   app.add_flag("--aggregate", aggregate, "build the table and charts from the records under --out");
   app.add_flag("--recompute-metrics", recompute,
                "with --aggregate: recompute each race's metrics from its replay first");
+  app.add_flag(kAcceptDamagedFlag, accept_damaged, kAcceptDamagedHelp);
   app.add_flag("--plan-only", plan_only, "write OUT/schedule.json, print the number of array tasks, run nothing");
   app.add_option("--bin-dir", opt.bin_dir, "folder of pitwall-server and pitwall-agent (default: beside this program)");
   app.add_option("--poll", poll_s, "seconds between squeue polls (slurm backend)");
@@ -100,7 +102,7 @@ int main(int argc, char** argv) {
     }
     if (aggregate) {
       const auto schedule = spec_path.empty() ? load_schedule(out) : schedule_from_spec();
-      const auto report = aggregate_dir(schedule, out, recompute);
+      const auto report = aggregate_dir(schedule, out, recompute, accept_damaged);
       std::fputs(markdown_table(report.overall()).c_str(), stdout);
       std::printf("%s; wrote %s/report.{md,csv,json} and charts\n", report_line(report).c_str(), out.c_str());
       return exit_code(report.failed(), report.missing(), false);
@@ -126,7 +128,7 @@ int main(int argc, char** argv) {
       opt.bin_dir = snap;
       const auto s = run_local(schedule, opt);
       if (!s.interrupted) {
-        const auto report = aggregate_dir(schedule, out);
+        const auto report = aggregate_dir(schedule, out, false, accept_damaged);
         std::fputs(markdown_table(report.overall()).c_str(), stdout);
       }
       tlog().info("{}", s.line());
@@ -148,10 +150,13 @@ int main(int argc, char** argv) {
     } else {
       tlog().info("every race is done already; aggregating");
     }
-    const auto report = aggregate_dir(schedule, out);
+    const auto report = aggregate_dir(schedule, out, false, accept_damaged);
     std::fputs(markdown_table(report.overall()).c_str(), stdout);
     std::printf("%s\n", report_line(report).c_str());
     return exit_code(report.failed(), report.missing(), false);
+  } catch (const DamagedFile& e) {
+    tlog().error("{}", e.what());
+    return 3;
   } catch (const std::exception& e) {
     tlog().error("{}", e.what());
     return 1;

@@ -16,6 +16,7 @@ PACKAGES=(
   libcpp-httplib-dev  # pitwall-view's HTTP server (tools/view/)
   chromium nodejs     # the browser test of the page (tests/browser/)
   libprotobuf-c-dev protobuf-c-compiler  # the C example agent (examples/c-agent/)
+  libssl-dev          # SHA-256 of replays and records (common/integrity.h)
   ${EXTRA_PACKAGES:-}
 )
 

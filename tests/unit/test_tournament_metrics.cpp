@@ -217,6 +217,7 @@ TEST_CASE("plan tracking: the plan in force, the 1.3 m dead zone, |v - planned v
     h.mutable_header()->set_format("pitwall-replay-1");
     w.write(h);
     for (const auto& rec : recs) w.write(rec);
+    w.finish();
   }
   const auto f = plan_tracking_file(path);
   CHECK(f.at(1).samples == 3);

@@ -13,6 +13,7 @@
 
 #include "common/config.h"
 #include "common/dds.h"
+#include "common/integrity.h"
 #include "common/textproto.h"
 #include "tools/lib/process.h"
 #include "tools/lib/render.h"
@@ -22,7 +23,9 @@ namespace pitwall {
 proto::Results load_results_json(const std::string& path) {
   proto::Results r;
   const auto status = google::protobuf::util::JsonStringToMessage(read_file(path), &r);
-  if (!status.ok()) throw std::runtime_error(path + ": " + std::string(status.message()));
+  if (!status.ok()) throw DamagedFile(path + ": " + std::string(status.message()));
+  if (const auto problem = seal_problem(r); !problem.empty()) throw DamagedFile(path + ": " + problem);
+  r.clear_digest();  // the file's, not the results'
   return r;
 }
 

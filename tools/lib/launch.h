@@ -37,7 +37,8 @@ LaunchResult launch_race(const LaunchOptions& options);
 std::string external_karts_notice(const proto::RaceConfig& config, uint32_t domain, const std::string& bin_dir);
 
 // Results files (protobuf JSON mapping).
-proto::Results load_results_json(const std::string& path);  // throws
+// Throws DamagedFile when it does not parse or its digest does not match.
+proto::Results load_results_json(const std::string& path);
 // The finishing order, team points and violations as a terminal table.
 std::string format_results(const proto::Results& results);
 

@@ -76,6 +76,7 @@ Race read_race(const std::string& replay_path, const RenderOptions& opt) {
       race.have_results = true;
     }
   }
+  if (reader.damaged()) on_damage(replay_path, reader.damage(), opt.accept_damaged);
   return race;
 }
 

@@ -7,12 +7,14 @@
 namespace pitwall {
 
 struct RenderOptions {
-  double width_px = 1200;    // drawing width; height follows the track
-  int trajectory_every = 5;  // ticks between trajectory points
-  bool plans = true;         // draw the planned waypoints
+  double width_px = 1200;       // drawing width; height follows the track
+  int trajectory_every = 5;     // ticks between trajectory points
+  bool plans = true;            // draw the planned waypoints
+  bool accept_damaged = false;  // draw what a truncated or corrupt replay holds (warned)
 };
 
-// Throws std::runtime_error on an unreadable replay.
+// Throws std::runtime_error on an unreadable replay, DamagedFile on a
+// damaged one unless options.accept_damaged.
 std::string render_replay_svg(const std::string& replay_path, const RenderOptions& options);
 
 }  // namespace pitwall

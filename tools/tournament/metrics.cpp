@@ -94,7 +94,8 @@ std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRe
   return out;
 }
 
-std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, double dead_zone) {
+std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, bool accept_damaged,
+                                                    double dead_zone) {
   ReplayReader reader(replay_path);
   std::vector<proto::ReplayRecord> records;
   proto::ReplayRecord rec;
@@ -116,6 +117,7 @@ std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_pa
       if (any) records.push_back(rec);
     }
   }
+  if (reader.damaged()) on_damage(replay_path, reader.damage(), accept_damaged);
   return plan_tracking(records, dead_zone, lockstep);
 }
 

@@ -34,8 +34,10 @@ struct PlanTracking {
 // the passage counts as unmatched instead of being held against a stale plan.
 std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRecord>& records,
                                                double dead_zone = kLaneDeadZone, bool lockstep = false);
-// From a replay file; lockstep when its header's config says so.
-std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, double dead_zone = kLaneDeadZone);
+// From a replay file; lockstep when its header's config says so. A damaged
+// replay throws DamagedFile unless `accept_damaged` (then what it holds counts).
+std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, bool accept_damaged = false,
+                                                    double dead_zone = kLaneDeadZone);
 
 struct TeamInfo {
   std::string name;

@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "common/config.h"
+#include "common/integrity.h"
 #include "common/textproto.h"
 #include "tools/lib/launch.h"
 #include "tools/lib/process.h"
@@ -39,6 +40,12 @@ std::string to_json(const google::protobuf::Message& m) {
   const auto status = google::protobuf::util::MessageToJsonString(m, &out, opt);
   if (!status.ok()) throw std::runtime_error("to JSON: " + std::string(status.message()));
   return out;
+}
+
+// A record as written: with its digest.
+std::string sealed_json(proto::RaceRecord rec) {
+  seal(rec);
+  return to_json(rec);
 }
 
 template <class M>
@@ -286,16 +293,29 @@ std::string race_dir(const std::string& out_dir, const proto::ScheduledRace& rac
   return out_dir + "/races/" + race.id();
 }
 
-std::optional<proto::RaceRecord> load_record(const std::string& out_dir, const proto::ScheduledRace& race) {
-  const std::string path = race_dir(out_dir, race) + "/result.json";
+ReadRecord read_record(const std::string& out_dir, const proto::ScheduledRace& race) {
+  ReadRecord out;
+  out.path = race_dir(out_dir, race) + "/result.json";
   std::error_code ec;
-  if (!fs::exists(path, ec)) return std::nullopt;
+  if (!fs::exists(out.path, ec)) return out;
   proto::RaceRecord r;
-  if (!from_json(read_file(path), r) || r.race().id() != race.id()) {
-    tlog().warn("{}: unreadable record, the race will run again", path);
-    return std::nullopt;
+  if (!from_json(read_file(out.path), r)) {
+    out.damage = "corrupt record: not a race record in JSON";
+    return out;
   }
-  return r;
+  if (r.race().id() != race.id())
+    out.damage = "the record of race " + r.race().id() + ", not " + race.id();
+  else if (const auto problem = seal_problem(r); !problem.empty())
+    out.damage = "record " + problem;
+  out.record = std::move(r);
+  return out;
+}
+
+std::optional<proto::RaceRecord> load_record(const std::string& out_dir, const proto::ScheduledRace& race) {
+  auto r = read_record(out_dir, race);
+  if (r.damage.empty()) return std::move(r.record);
+  tlog().warn("{}: {}; the race will run again", r.path, r.damage);
+  return std::nullopt;
 }
 
 bool is_done(const proto::Schedule& schedule, const std::string& out_dir, const proto::ScheduledRace& race) {
@@ -309,10 +329,14 @@ bool is_done(const proto::Schedule& schedule, const std::string& out_dir, const 
   return true;
 }
 
-std::vector<proto::RaceRecord> load_records(const proto::Schedule& schedule, const std::string& out_dir) {
+std::vector<proto::RaceRecord> load_records(const proto::Schedule& schedule, const std::string& out_dir,
+                                            bool accept_damaged) {
   std::vector<proto::RaceRecord> out;
-  for (const auto& race : schedule.races())
-    if (auto r = load_record(out_dir, race)) out.push_back(std::move(*r));
+  for (const auto& race : schedule.races()) {
+    auto r = read_record(out_dir, race);
+    if (!r.damage.empty()) on_damage(r.path, r.damage, accept_damaged);
+    if (r.record && r.record->race().id() == race.id()) out.push_back(std::move(*r.record));
+  }
   return out;
 }
 
@@ -347,8 +371,10 @@ proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::Schedul
     lo.timeout_s = spec.race_timeout_s();
     lo.render = false;
     LaunchResult lr;
+    std::map<uint32_t, PlanTracking> tracking;
     try {
       lr = launch_race(lo);
+      if (lr.ok && fs::exists(dir + "/race.replay")) tracking = plan_tracking_file(dir + "/race.replay");
     } catch (const std::exception& e) {
       lr.ok = false;
       lr.error = e.what();
@@ -356,8 +382,6 @@ proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::Schedul
     if (lr.ok) {
       rec.set_status("finished");
       *rec.mutable_results() = lr.results;
-      std::map<uint32_t, PlanTracking> tracking;
-      if (fs::exists(dir + "/race.replay")) tracking = plan_tracking_file(dir + "/race.replay");
       for (const auto& m : race_metrics(lr.results, team_info(config, race), tracking)) *rec.add_teams() = m;
       break;
     }
@@ -375,7 +399,7 @@ proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::Schedul
     if (lr.results.karts_size() > 0) *rec.mutable_results() = lr.results;
   }
   rec.set_wall_time_s(std::chrono::duration<double>(Clock::now() - start).count());
-  if (!stop) write_atomically(dir + "/result.json", to_json(rec));
+  if (!stop) write_atomically(dir + "/result.json", sealed_json(rec));
   return rec;
 }
 
@@ -470,24 +494,33 @@ RunSummary run_task(const proto::Schedule& schedule, uint32_t task, const RunOpt
   return s;
 }
 
-proto::TournamentReport aggregate_dir(const proto::Schedule& schedule, const std::string& out_dir, bool recompute) {
-  if (recompute) {
-    uint32_t n = 0;
-    for (const auto& race : schedule.races()) {
-      auto rec = load_record(out_dir, race);
-      if (!rec || rec->status() != "finished") continue;
-      const std::string dir = race_dir(out_dir, race);
-      const proto::RaceConfig config = load_race_config(dir + "/race.race");
-      std::map<uint32_t, PlanTracking> tracking;
-      if (fs::exists(dir + "/race.replay")) tracking = plan_tracking_file(dir + "/race.replay");
-      rec->clear_teams();
-      for (const auto& m : race_metrics(rec->results(), team_info(config, race), tracking)) *rec->add_teams() = m;
-      write_atomically(dir + "/result.json", to_json(*rec));
-      ++n;
-    }
-    tlog().info("recomputed the metrics of {} races", n);
+namespace {
+
+// Every finished record's team metrics again from its race.race and replay.
+void recompute_metrics(const proto::Schedule& schedule, const std::string& out_dir, bool accept_damaged) {
+  uint32_t n = 0;
+  for (const auto& race : schedule.races()) {
+    auto [path, rec, damage] = read_record(out_dir, race);
+    if (!damage.empty()) on_damage(path, damage, accept_damaged);
+    if (!rec || rec->race().id() != race.id() || rec->status() != "finished") continue;
+    const std::string dir = race_dir(out_dir, race);
+    const proto::RaceConfig config = load_race_config(dir + "/race.race");
+    std::map<uint32_t, PlanTracking> tracking;
+    if (fs::exists(dir + "/race.replay")) tracking = plan_tracking_file(dir + "/race.replay", accept_damaged);
+    rec->clear_teams();
+    for (const auto& m : race_metrics(rec->results(), team_info(config, race), tracking)) *rec->add_teams() = m;
+    write_atomically(path, sealed_json(*rec));
+    ++n;
   }
-  const auto report = build_report(schedule, load_records(schedule, out_dir));
+  tlog().info("recomputed the metrics of {} races", n);
+}
+
+}  // namespace
+
+proto::TournamentReport aggregate_dir(const proto::Schedule& schedule, const std::string& out_dir, bool recompute,
+                                      bool accept_damaged) {
+  if (recompute) recompute_metrics(schedule, out_dir, accept_damaged);
+  const auto report = build_report(schedule, load_records(schedule, out_dir, accept_damaged));
   write_report(report, out_dir);
   return report;
 }

@@ -39,12 +39,24 @@ proto::Schedule prepare_schedule(const proto::TournamentSpec& spec, const std::s
 proto::Schedule load_schedule(const std::string& out_dir);  // throws when absent
 
 std::string race_dir(const std::string& out_dir, const proto::ScheduledRace& race);
-// The race's record when it exists and parses.
+// A record read back: absent, whole, or damaged (`damage` says how; `record`
+// holds what parsed, if anything).
+struct ReadRecord {
+  std::string path;
+  std::optional<proto::RaceRecord> record;
+  std::string damage;
+};
+ReadRecord read_record(const std::string& out_dir, const proto::ScheduledRace& race);
+// The race's record when it exists and is whole; a damaged one is warned
+// about and counts as absent (the runner races it again).
 std::optional<proto::RaceRecord> load_record(const std::string& out_dir, const proto::ScheduledRace& race);
 // True when a finished record exists for this race with the config it would get now.
 bool is_done(const proto::Schedule& schedule, const std::string& out_dir, const proto::ScheduledRace& race);
-// Every record of the schedule's races (finished and failed).
-std::vector<proto::RaceRecord> load_records(const proto::Schedule& schedule, const std::string& out_dir);
+// Every record of the schedule's races (finished and failed). A damaged
+// one throws DamagedFile, unless `accept_damaged`: then it is warned about
+// and what parsed is used.
+std::vector<proto::RaceRecord> load_records(const proto::Schedule& schedule, const std::string& out_dir,
+                                            bool accept_damaged = false);
 
 // Runs one race (two attempts at most) on `domain` and writes its record.
 proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::ScheduledRace& race, uint32_t domain,
@@ -59,7 +71,8 @@ RunSummary run_task(const proto::Schedule& schedule, uint32_t task, const RunOpt
 // The report from the records under OUT (report.md/.csv/.json, charts).
 // `recompute`: first recompute every finished record's team metrics from its
 // race.race and race.replay (after a change of the metric) and rewrite it.
+// Damaged records and replays throw DamagedFile unless `accept_damaged`.
 proto::TournamentReport aggregate_dir(const proto::Schedule& schedule, const std::string& out_dir,
-                                      bool recompute = false);
+                                      bool recompute = false, bool accept_damaged = false);
 
 }  // namespace pitwall::tournament

@@ -1,7 +1,7 @@
 // pitwall-view: watch a race live (or a replay) in a web browser, and drive
 // human karts from the page.
 //   pitwall-view --config F [--drive K ... | --drive-humans] [--port P]
-//   pitwall-view --replay F [--port P]
+//   pitwall-view --replay F [--port P] [--accept-damaged]
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "common/config.h"
+#include "common/integrity.h"
 #include "common/log.h"
 #include "tools/view/http.h"
 #include "tools/view/live.h"
@@ -44,12 +45,13 @@ int main(int argc, char** argv) {
   CLI::App app{"pitwall live view: a spectator (and human driver) web page for a race or a replay"};
   std::string config_path, replay_path, level = "info";
   std::vector<uint32_t> drive;
-  bool drive_humans = false;
+  bool drive_humans = false, accept_damaged = false;
   int domain = -1;
   double linger_s = -1.0;
   pitwall::view::HttpOptions http;
   auto* cfg = app.add_option("--config", config_path, "race config to watch (live)");
   auto* rep = app.add_option("--replay", replay_path, "replay file to play instead")->excludes(cfg);
+  app.add_flag(pitwall::kAcceptDamagedFlag, accept_damaged, pitwall::kAcceptDamagedHelp)->needs(rep);
   app.add_option("--drive", drive, "kart id driven from the page (repeatable; real-time races)")->needs(cfg);
   app.add_flag("--drive-humans", drive_humans, "drive every kart whose controller is 'human'")->needs(cfg);
   app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
@@ -69,8 +71,7 @@ int main(int argc, char** argv) {
     std::optional<pitwall::view::LiveView> live;
     std::string replay;
     if (*rep) {
-      const auto frames = pitwall::view::load_replay_frames(replay_path);
-      if (frames.truncated) spdlog::warn("{}: the replay ends inside a record (a crash?)", replay_path);
+      const auto frames = pitwall::view::load_replay_frames(replay_path, accept_damaged);
       spdlog::info("{}: {} states, {} plans", replay_path, frames.states.size(), frames.plans.size());
       replay = pitwall::view::replay_json(frames);
     } else {
@@ -102,6 +103,9 @@ int main(int argc, char** argv) {
     }
     if (live) spdlog::info("{} controls sent, {} inputs rejected", live->controls_sent(), server.bad_inputs());
     return 0;
+  } catch (const pitwall::DamagedFile& e) {
+    spdlog::error("{}", e.what());
+    return 3;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

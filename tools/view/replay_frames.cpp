@@ -79,14 +79,13 @@ ReplayFrames FrameBuilder::finish() {
   return std::move(frames_);
 }
 
-ReplayFrames load_replay_frames(const std::string& path) {
+ReplayFrames load_replay_frames(const std::string& path, bool accept_damaged) {
   ReplayReader reader(path);
   FrameBuilder builder;
   proto::ReplayRecord record;
   while (reader.next(record)) builder.add(record);
-  auto frames = builder.finish();
-  frames.truncated = reader.truncated();
-  return frames;
+  if (reader.damaged()) on_damage(path, reader.damage(), accept_damaged);
+  return builder.finish();
 }
 
 std::string replay_json(const ReplayFrames& frames) {

@@ -24,7 +24,6 @@ struct ReplayFrames {
   std::vector<proto::WorldState> states;
   std::vector<proto::Plan> plans;
   std::optional<proto::Results> results;
-  bool truncated = false;  // the file ended inside a record (a crash)
 };
 
 // Builds frames record by record; the header must come first.
@@ -44,7 +43,9 @@ class FrameBuilder {
   bool has_pending_ = false;
 };
 
-ReplayFrames load_replay_frames(const std::string& path);  // throws std::runtime_error
+// Throws std::runtime_error on an unreadable replay, DamagedFile on a
+// truncated or corrupt one unless `accept_damaged` (then warned).
+ReplayFrames load_replay_frames(const std::string& path, bool accept_damaged = false);
 
 // {"race": race_json, "track": ..., "states": [...], "plans": [...], "results": ... or null}.
 std::string replay_json(const ReplayFrames& frames);
