@@ -13,7 +13,7 @@
 //  mcts-lqng   the ego's waypoint is the point `lookahead` ahead at the
 //              lateral offset of the planned lane of its next planned
 //              checkpoint, speed = min(planned speed + plan_speed_bonus (4),
-//              top speed) (paper-facts); the others' come from their
+//              top speed) (the authors' value); the others' come from their
 //              predicted moves in the plan (Plan.others), or the racing line
 //              when the plan has none for them. Without a plan in force (the
 //              first planner period) it drives like fixed-lqng.
@@ -48,6 +48,7 @@
 #include "agents/lq_game/racing_lq.h"
 #include "agents/parts/plan_reader.h"
 #include "agents/controllers/mcts_planner.h"
+#include "agents/controllers/pursuit.h"
 #include "agents/controllers/sources.h"
 #include "common/raceline.h"
 
@@ -63,13 +64,13 @@ const PartSpec& lqng_part() {
       "tracker",
       "lqng",
       "the paper's LQ Nash game low level around the ego, on the racing line or the plan's waypoints",
-      {{"lookahead_base", "2.5", "waypoint ahead at standstill, m"},
-       {"lookahead_gain", "0.25", "waypoint ahead per m/s, s"},
-       {"grip_margin", "0.85", "fraction of the lateral limit the speed targets use"},
-       {"brake_margin", "0.6", "fraction of the braking limit the speed targets use"},
-       {"follow_gap", "6", "not faster than a kart closer than this in the corridor, m"},
+      {pursuit::profile_param("lookahead_base"),
+       pursuit::profile_param("lookahead_gain"),
+       pursuit::profile_param("grip_margin"),
+       pursuit::profile_param("brake_margin"),
+       pursuit::profile_param("follow_gap"),
        {"grip_reach", "30", "planned lane: grip limit over this far ahead, m"},
-       {"plan_speed_bonus", "4", "planned speed + this, m/s (paper-facts)"},
+       {"plan_speed_bonus", "4", "planned speed + this, m/s (the authors' value)"},
        {"wall_guard", "1", "no push towards a wall this close to the kart's side, m"},
        {"solve_every", "1", "solve every this many state messages (hold between)"},
        {"steps", num(o.steps), "game horizon, steps"},

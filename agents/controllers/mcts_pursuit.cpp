@@ -41,17 +41,12 @@ namespace {
 class WaypointTracker : public Tracker {
  public:
   explicit WaypointTracker(ControllerContext& ctx)
-      : track_(ctx.track), physics_(ctx.config.physics()), index_(ctx.kart_index) {
-    const Params& p = ctx.params;
-    hold_lane_ = static_cast<int>(p.integer("lane", -1));
-    blend_ = p.number("blend_fraction");
-    grip_margin_ = p.number("grip_margin");
-    brake_margin_ = p.number("brake_margin");
-    lookahead_base_ = p.number("lookahead_base");
-    lookahead_gain_ = p.number("lookahead_gain");
-    speed_gain_ = p.number("speed_gain");
-    max_speed_ = std::min(p.number("max_speed", physics_.top_speed()), physics_.top_speed());
-    follow_gap_ = p.number("follow_gap");
+      : track_(ctx.track),
+        physics_(ctx.config.physics()),
+        index_(ctx.kart_index),
+        hold_lane_(static_cast<int>(ctx.params.integer("lane", -1))),
+        blend_(ctx.params.number("blend_fraction")),
+        profile_(pursuit::Profile::read(ctx.params, physics_)) {
     if (hold_lane_ >= track_.num_lanes())
       throw ConfigError("mcts-pursuit: lane " + std::to_string(hold_lane_) + " does not exist");
     if (!(blend_ > 0.0 && blend_ <= 1.0)) throw ConfigError("mcts-pursuit: blend_fraction must be in (0, 1]");
@@ -67,20 +62,20 @@ class WaypointTracker : public Tracker {
     build_knots(me);
 
     const double v = me.speed();
-    const double brake = brake_margin_ * physics_.max_brake();
+    const double brake = profile_.brake(physics_);
     Controls cmd;
-    const double lookahead = lookahead_base_ + lookahead_gain_ * std::max(v, 0.0);
+    const double lookahead = profile_.lookahead(v);
     const double aim = pursuit::hold_beside(track_, state, index_, physics_, offset_at(lookahead));
     cmd.steer = pursuit::steer_to(me, track_.point(me.s() + lookahead, aim), physics_.min_turn_radius());
 
     const double reach = std::max(v, 0.0) * std::max(v, 0.0) / (2.0 * brake) + 6.0;
     double target = pursuit::grip_limited_speed(
-        track_, me.s(), [this](double x) { return offset_at(x); }, grip_margin_ * me.lateral_limit(), brake, max_speed_,
-        reach);
+        track_, me.s(), [this](double x) { return offset_at(x); }, profile_.grip_margin * me.lateral_limit(), brake,
+        profile_.max_speed, reach);
     for (const Knot& k : knots_)
       if (k.x > 0.0 && k.speed >= 0.0) target = std::min(target, std::sqrt(k.speed * k.speed + 2.0 * brake * k.x));
-    target = pursuit::follow_limit(track_, state, index_, physics_, follow_gap_, target, aim);
-    cmd.throttle = pursuit::throttle_to(v, target, speed_gain_);
+    target = pursuit::follow_limit(track_, state, index_, physics_, profile_.follow_gap, target, aim);
+    cmd.throttle = pursuit::throttle_to(v, target, profile_.speed_gain);
     return cmd;
   }
 
@@ -129,7 +124,8 @@ class WaypointTracker : public Tracker {
   proto::Physics physics_;
   int index_;
   int hold_lane_;
-  double blend_, grip_margin_, brake_margin_, lookahead_base_, lookahead_gain_, speed_gain_, max_speed_, follow_gap_;
+  double blend_;
+  pursuit::Profile profile_;
   proto::Plan plan_;  // the last plan with waypoints
   std::vector<Knot> knots_;
   bool have_plan_ = false;

@@ -39,10 +39,10 @@ const PartSpec& stanley_part() {
                               {"soft_speed", "1", "speed added under the error term, m/s"},
                               {"steer_angle", "1", "heading correction of a full steer, rad"},
                               {"grip_margin", "0.8", "fraction of the lateral limit used"},
-                              {"brake_margin", "0.6", "fraction of the braking limit used"},
-                              {"speed_gain", "0.6", "throttle per m/s of speed error"},
-                              {"max_speed", "top speed", "speed cap, m/s"},
-                              {"follow_gap", "6", "back off behind a kart closer than this, m"}}};
+                              pursuit::profile_param("brake_margin"),
+                              pursuit::profile_param("speed_gain"),
+                              pursuit::profile_param("max_speed"),
+                              pursuit::profile_param("follow_gap")}};
   return part;
 }
 

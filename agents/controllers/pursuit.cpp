@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace pitwall::pursuit {
 
@@ -79,5 +81,22 @@ const std::vector<ParamSpec>& profile_params() {
       {"follow_gap", "6", "back off behind a kart closer than this in the corridor, m"}};
   return params;
 }
+
+const ParamSpec& profile_param(std::string_view name) {
+  for (const auto& p : profile_params())
+    if (p.name == name) return p;
+  throw std::logic_error("no profile parameter " + std::string(name));
+}
+
+Profile Profile::read(const Params& p, const proto::Physics& physics) {
+  return Profile{p.number("grip_margin"),    p.number("brake_margin"),
+                 p.number("lookahead_base"), p.number("lookahead_gain"),
+                 p.number("speed_gain"),     std::min(p.number("max_speed", physics.top_speed()), physics.top_speed()),
+                 p.number("follow_gap")};
+}
+
+double Profile::lookahead(double v) const { return lookahead_base + lookahead_gain * std::max(v, 0.0); }
+
+double Profile::brake(const proto::Physics& physics) const { return brake_margin * physics.max_brake(); }
 
 }  // namespace pitwall::pursuit

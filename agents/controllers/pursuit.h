@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <limits>
+#include <string_view>
 
 #include "agents/parts/params.h"
 #include "common/track.h"
@@ -19,6 +20,20 @@ namespace pitwall::pursuit {
 // brake_margin, lookahead_base, lookahead_gain, speed_gain, max_speed,
 // follow_gap.
 const std::vector<ParamSpec>& profile_params();
+// The profile parameter `name`, for a part that declares only some of them.
+const ParamSpec& profile_param(std::string_view name);
+
+// Those parameters' values, read once from a tracker's Params.
+struct Profile {
+  double grip_margin, brake_margin, lookahead_base, lookahead_gain, speed_gain, max_speed, follow_gap;
+
+  // Reads every profile parameter; max_speed defaults to and is capped at the top speed.
+  static Profile read(const Params& params, const proto::Physics& physics);
+  // The pursuit point's distance ahead at speed v (standstill when reversing).
+  double lookahead(double v) const;
+  // The braking deceleration the speed targets use, m/s^2.
+  double brake(const proto::Physics& physics) const;
+};
 
 // Pure pursuit to `target`: curvature 2 sin(alpha) / distance (distance at
 // least 0.5 m), steer = curvature * min_turn_radius clamped to [-1, 1].
