@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/cli.h"
 #include "agents/agent.h"
 #include "agents/controller.h"
 #include "common/config.h"
@@ -16,9 +17,9 @@ int main(int argc, char** argv) {
   pitwall::AgentOptions options;
   app.add_option("--config", config_path, "race config (text format)");
   app.add_option("--kart", kart, "kart id to drive");
-  app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
+  pitwall::cli::add_domain(app, domain);
   app.add_option("--server-timeout", options.server_timeout_s, "seconds without state before giving up");
-  app.add_option("--log-level", level, "trace, debug, info, warn, error");
+  pitwall::cli::add_log_level(app, level);
   app.add_flag("--list-controllers", list, "print the registered controllers, their parts and parameters, and exit");
   CLI11_PARSE(app, argc, argv);
   if (list) {

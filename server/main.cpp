@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/cli.h"
 #include "common/config.h"
 #include "common/log.h"
 #include "server/race_server.h"
@@ -14,9 +15,9 @@ int main(int argc, char** argv) {
   bool no_replay = false;
   app.add_option("--config", config_path, "race config (text format)")->required();
   app.add_option("--out", options.out_dir, "folder for results.json and race.replay");
-  app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
+  pitwall::cli::add_domain(app, domain);
   app.add_flag("--no-replay", no_replay, "do not write race.replay");
-  app.add_option("--log-level", level, "trace, debug, info, warn, error");
+  pitwall::cli::add_log_level(app, level);
   CLI11_PARSE(app, argc, argv);
   options.write_replay = !no_replay;
   pitwall::proto::RaceConfig config;

@@ -10,6 +10,7 @@
 #include <limits>
 #include <thread>
 
+#include "common/cli.h"
 #include "common/dds.h"
 #include "common/log.h"
 #include "proto/control.pb.h"
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
   uint32_t kart = 1;
   bool reliable_state = true;
   double wait_s = 60;
-  app.add_option("--domain", domain, "DDS domain of the race")->check(CLI::Range(0, 232));
+  pitwall::cli::add_domain(app, domain, "DDS domain of the race");
   app.add_option("--kart", kart, "kart id whose key carries the bad controls");
   app.add_option("--rounds", rounds, "how many times to send each kind");
   app.add_option("--wait", wait_s, "seconds to wait for the race to start");

@@ -7,6 +7,7 @@
 
 #include <cstdio>
 
+#include "common/cli.h"
 #include "agents/controller.h"
 #include "common/config.h"
 #include "common/log.h"
@@ -17,10 +18,10 @@ int main(int argc, char** argv) {
   pitwall::LaunchOptions opt;
   app.add_option("--config", opt.config_path, "race config (text format)")->required();
   app.add_option("--out", opt.out_dir, "output folder (results.json, race.replay, race.svg, logs/)");
-  app.add_option("--domain", opt.domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
+  pitwall::cli::add_domain(app, opt.domain);
   app.add_option("--bin-dir", opt.bin_dir, "folder of pitwall-server and pitwall-agent (default: beside this program)");
   app.add_option("--timeout", opt.timeout_s, "wall-clock limit for the whole race, seconds");
-  app.add_option("--log-level", opt.log_level, "log level of the children");
+  pitwall::cli::add_log_level(app, opt.log_level, "log level of the children");
   CLI11_PARSE(app, argc, argv);
   pitwall::init_logging("race");
   try {

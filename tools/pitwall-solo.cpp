@@ -17,6 +17,7 @@
 #include <random>
 #include <sstream>
 
+#include "common/cli.h"
 #include "common/log.h"
 #include "proto/config.pb.h"
 #include "tools/lib/launch.h"
@@ -39,9 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--first-seed", first_seed, "first seed");
   app.add_option("--wear-min", wear_min, "initial tyre wear range, low");
   app.add_option("--wear-max", wear_max, "initial tyre wear range, high");
-  app.add_option("--domain", domain, "DDS domain id of the races")->check(CLI::Range(0, 232));
+  pitwall::cli::add_domain(app, domain, "DDS domain id of the races");
   app.add_option("--out", out, "output folder");
-  app.add_option("--log-level", log_level, "log level of the children");
+  pitwall::cli::add_log_level(app, log_level, "log level of the children");
   CLI11_PARSE(app, argc, argv);
   init_logging("solo", "info");
   fs::create_directories(out);

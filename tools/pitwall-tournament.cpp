@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "common/cli.h"
 #include "agents/controller.h"
 #include "common/config.h"
 #include "common/integrity.h"
@@ -74,7 +75,7 @@ int main(int argc, char** argv) {
   app.add_option("--poll", poll_s, "seconds between squeue polls (slurm backend)");
   app.add_option("--slurm-timeout", slurm_timeout_s,
                  "give up waiting for the Slurm job after this many seconds (0: never)");
-  app.add_option("--log-level", log_level, "log level of this program");
+  pitwall::cli::add_log_level(app, log_level, "log level of this program");
   CLI11_PARSE(app, argc, argv);
   init_logging("tournament", log_level);
   // Progress through the tournament logger; the per-race launcher lines only at debug.
