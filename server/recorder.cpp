@@ -1,6 +1,5 @@
 #include "server/recorder.h"
 
-#include <google/protobuf/util/json_util.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "common/json.h"
 #include "common/config.h"
 #include "common/textproto.h"
 
@@ -145,13 +145,7 @@ void Recorder::write_latency(proto::Results& results) {
 void Recorder::write_results_json(const proto::Results& results) const {
   proto::Results sealed = results;
   seal(sealed);
-  std::string json;
-  google::protobuf::util::JsonPrintOptions opts;
-  opts.add_whitespace = true;
-  opts.always_print_primitive_fields = true;
-  opts.preserve_proto_field_names = true;
-  if (!google::protobuf::util::MessageToJsonString(sealed, &json, opts).ok())
-    throw std::runtime_error("cannot encode results");
+  const std::string json = to_json(sealed, {.pretty = true, .defaults = true});
   std::filesystem::create_directories(options_.out_dir);
   const std::string path = options_.out_dir + "/results.json";
   const std::string tmp = path + ".tmp";

@@ -71,3 +71,13 @@ TEST_CASE("the README shows the loopback configuration that loopback_config() bu
   const auto end = readme.find("\n```", begin + 7);
   CHECK(readme.substr(begin + 7, end - begin - 7) == dds::loopback_config());
 }
+
+TEST_CASE("the results line counts every kind of rejected message, each by its name") {
+  proto::Results r;
+  CHECK(format_results(r).find("rejected messages: 0\n") != std::string::npos);
+  r.mutable_rejected()->set_non_finite(2);
+  r.mutable_rejected()->set_stale(3);
+  r.mutable_rejected()->set_malformed_plan(1);
+  const std::string text = format_results(r);
+  CHECK(text.find("rejected messages: 6 (non_finite 2, stale 3, malformed_plan 1)") != std::string::npos);
+}

@@ -1,6 +1,5 @@
 #include "tools/lib/launch.h"
 
-#include <google/protobuf/util/json_util.h>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -11,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/json.h"
 #include "common/config.h"
 #include "common/dds.h"
 #include "common/integrity.h"
@@ -22,12 +22,38 @@ namespace pitwall {
 
 proto::Results load_results_json(const std::string& path) {
   proto::Results r;
-  const auto status = google::protobuf::util::JsonStringToMessage(read_file(path), &r);
-  if (!status.ok()) throw DamagedFile(path + ": " + std::string(status.message()));
+  const std::string text = read_file(path);
+  try {
+    parse_json(text, r, path);
+  } catch (const std::runtime_error& e) {
+    throw DamagedFile(e.what());
+  }
   if (const auto problem = seal_problem(r); !problem.empty()) throw DamagedFile(path + ": " + problem);
   r.clear_digest();  // the file's, not the results'
   return r;
 }
+
+namespace {
+
+// "rejected messages: N" and, when N > 0, every non-zero counter by its
+// field name: counters added to proto::Rejections show up without a change here.
+std::string rejections_text(const proto::Rejections& rej) {
+  const auto* d = rej.GetDescriptor();
+  const auto* refl = rej.GetReflection();
+  uint64_t total = 0;
+  std::string parts;
+  for (int i = 0; i < d->field_count(); ++i) {
+    const auto* f = d->field(i);
+    if (f->cpp_type() != google::protobuf::FieldDescriptor::CPPTYPE_UINT64) continue;
+    const uint64_t n = refl->GetUInt64(rej, f);
+    if (n == 0) continue;
+    total += n;
+    parts += (parts.empty() ? "" : ", ") + f->name() + " " + std::to_string(n);
+  }
+  return "rejected messages: " + std::to_string(total) + (parts.empty() ? "" : " (" + parts + ")");
+}
+
+}  // namespace
 
 std::string format_results(const proto::Results& r) {
   std::ostringstream out;
@@ -52,18 +78,8 @@ std::string format_results(const proto::Results& r) {
     out << line;
   }
   out << "\n";
-  const auto& rej = r.rejected();
-  const uint64_t bad = rej.malformed() + rej.non_finite() + rej.out_of_range() + rej.unknown_kart();
-  std::snprintf(line, sizeof line, "  %.1f s race time in %.2f s wall time; rejected messages: %lu", r.race_time(),
-                r.wall_time(), static_cast<unsigned long>(bad));
-  out << line;
-  if (bad) {
-    std::snprintf(line, sizeof line, " (malformed %lu, non-finite %lu, out of range %lu, unknown kart %lu)",
-                  static_cast<unsigned long>(rej.malformed()), static_cast<unsigned long>(rej.non_finite()),
-                  static_cast<unsigned long>(rej.out_of_range()), static_cast<unsigned long>(rej.unknown_kart()));
-    out << line;
-  }
-  out << "\n";
+  std::snprintf(line, sizeof line, "  %.1f s race time in %.2f s wall time; ", r.race_time(), r.wall_time());
+  out << line << rejections_text(r.rejected()) << "\n";
   return out.str();
 }
 

@@ -1,6 +1,6 @@
+#include "common/json.h"
 #include "tools/tournament/report.h"
 
-#include <google/protobuf/util/json_util.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -89,20 +89,11 @@ std::string report_csv(const proto::TournamentReport& report) {
   return o.str();
 }
 
-std::string report_json(const proto::TournamentReport& report) {
-  google::protobuf::util::JsonPrintOptions opt;
-  opt.add_whitespace = true;
-  opt.preserve_proto_field_names = true;
-  std::string out;
-  const auto status = google::protobuf::util::MessageToJsonString(report, &out, opt);
-  if (!status.ok()) throw std::runtime_error("report to JSON: " + std::string(status.message()));
-  return out;
-}
+std::string report_json(const proto::TournamentReport& report) { return to_json(report, {.pretty = true}); }
 
 proto::TournamentReport parse_report_json(const std::string& json) {
   proto::TournamentReport r;
-  const auto status = google::protobuf::util::JsonStringToMessage(json, &r);
-  if (!status.ok()) throw std::runtime_error("report JSON: " + std::string(status.message()));
+  parse_json(json, r, "report JSON");
   return r;
 }
 

@@ -1,7 +1,6 @@
 #include "tools/tournament/runner.h"
 
 #include <fcntl.h>
-#include <google/protobuf/util/json_util.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 #include <sys/file.h>
@@ -16,6 +15,7 @@
 #include <mutex>
 #include <thread>
 
+#include "common/json.h"
 #include "common/config.h"
 #include "common/integrity.h"
 #include "common/textproto.h"
@@ -32,15 +32,7 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-std::string to_json(const google::protobuf::Message& m) {
-  google::protobuf::util::JsonPrintOptions opt;
-  opt.add_whitespace = true;
-  opt.preserve_proto_field_names = true;
-  std::string out;
-  const auto status = google::protobuf::util::MessageToJsonString(m, &out, opt);
-  if (!status.ok()) throw std::runtime_error("to JSON: " + std::string(status.message()));
-  return out;
-}
+std::string to_json(const google::protobuf::Message& m) { return pitwall::to_json(m, {.pretty = true}); }
 
 // A record as written: with its digest.
 std::string sealed_json(proto::RaceRecord rec) {
@@ -48,9 +40,14 @@ std::string sealed_json(proto::RaceRecord rec) {
   return to_json(rec);
 }
 
-template <class M>
-bool from_json(const std::string& text, M& m) {
-  return google::protobuf::util::JsonStringToMessage(text, &m).ok();
+// Why the file at `path` is not that message's JSON; empty when it is (m filled).
+std::string parse_problem(const std::string& path, google::protobuf::Message& m) {
+  try {
+    parse_json(read_file(path), m, path);
+    return {};
+  } catch (const std::exception& e) {
+    return e.what();
+  }
 }
 
 std::string hostname() {
@@ -285,7 +282,8 @@ proto::Schedule load_schedule(const std::string& out_dir) {
   const std::string path = out_dir + "/schedule.json";
   proto::Schedule s;
   if (!fs::exists(path)) throw std::runtime_error(path + " does not exist (run with --spec first)");
-  if (!from_json(read_file(path), s)) throw std::runtime_error(path + ": not a tournament schedule");
+  if (const auto problem = parse_problem(path, s); !problem.empty())
+    throw std::runtime_error("not a tournament schedule: " + problem);
   return s;
 }
 
@@ -299,8 +297,8 @@ ReadRecord read_record(const std::string& out_dir, const proto::ScheduledRace& r
   std::error_code ec;
   if (!fs::exists(out.path, ec)) return out;
   proto::RaceRecord r;
-  if (!from_json(read_file(out.path), r)) {
-    out.damage = "corrupt record: not a race record in JSON";
+  if (const auto problem = parse_problem(out.path, r); !problem.empty()) {
+    out.damage = "corrupt record: not a race record in JSON (" + problem + ")";
     return out;
   }
   if (r.race().id() != race.id())

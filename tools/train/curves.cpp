@@ -1,6 +1,5 @@
+#include "common/json.h"
 #include "tools/train/curves.h"
-
-#include <google/protobuf/util/json_util.h>
 
 #include <algorithm>
 #include <cmath>
@@ -21,8 +20,7 @@ std::vector<proto::TrainRecord> read_log(const std::string& path) {
   for (int n = 1; std::getline(in, line); ++n) {
     if (line.empty()) continue;
     proto::TrainRecord r;
-    if (!google::protobuf::util::JsonStringToMessage(line, &r).ok())
-      throw std::runtime_error(path + ":" + std::to_string(n) + ": not a training record");
+    parse_json(line, r, path + ":" + std::to_string(n) + ": not a training record");
     out.push_back(r);
   }
   return out;

@@ -12,7 +12,6 @@
 // and at the end, or on SIGINT/SIGTERM after the current iteration),
 // log.jsonl (one proto::TrainRecord per iteration), <name>.policy (the
 // exported actor with its provenance) and curves.svg.
-#include <google/protobuf/util/json_util.h>
 #include <malloc.h>
 #include <spdlog/spdlog.h>
 
@@ -27,6 +26,8 @@
 #include <optional>
 #include <sstream>
 
+#include "common/json.h"
+#include "common/cli.h"
 #include "common/config.h"
 #include "common/log.h"
 #include "common/textproto.h"
@@ -191,7 +192,7 @@ int main(int argc, char** argv) {
   app.add_option("--add-driver-spec", spec_files,
                  "only add the driver spec to these policy files, from their provenance")
       ->expected(1, -1);
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error");
+  pitwall::cli::add_log_level(app, log_level);
   int bench = 0, bench_threads = 1;
   bool stock_malloc = false;
   app.add_option("--bench-update", bench, "only time this many minibatch updates on random data");
@@ -236,9 +237,7 @@ int main(int argc, char** argv) {
       if (fs::exists(log_path))
         for (const auto& r : train::read_log(log_path))
           if (r.iteration() <= trainer.iteration()) {
-            std::string line;
-            (void)google::protobuf::util::MessageToJsonString(r, &line);
-            kept += line + "\n";
+            kept += pitwall::to_json(r) + "\n";
           }
       write_atomic(log_path, kept);
       spdlog::info("resumed {} at iteration {}, {} steps", ckpt, trainer.iteration(), trainer.steps());
@@ -291,9 +290,7 @@ int main(int argc, char** argv) {
     while (!trainer.finished() && (iterations < 0 || done < iterations) && !stop_requested) {
       const proto::TrainRecord rec = trainer.iterate();
       ++done;
-      std::string line;
-      (void)google::protobuf::util::MessageToJsonString(rec, &line);
-      std::ofstream(log_path, std::ios::app) << line << "\n";
+      std::ofstream(log_path, std::ios::app) << pitwall::to_json(rec) << "\n";
       const double rate = rec.steps_per_s();
       const double eta =
           rate > 0 ? static_cast<double>(config.max_steps() - std::min(config.max_steps(), rec.steps())) / rate : 0;

@@ -1,22 +1,11 @@
 #include "tools/view/page_data.h"
 
-#include <google/protobuf/util/json_util.h>
-
 #include <stdexcept>
 
 #include "common/config.h"
 #include "server/referee.h"
 
 namespace pitwall::view {
-
-std::string to_json(const google::protobuf::Message& msg) {
-  std::string json;
-  google::protobuf::util::JsonPrintOptions opts;
-  opts.preserve_proto_field_names = true;
-  if (!google::protobuf::util::MessageToJsonString(msg, &json, opts).ok())
-    throw std::runtime_error("cannot encode " + msg.GetTypeName() + " as JSON");
-  return json;
-}
 
 std::string race_json(const proto::RaceConfig& config, const std::string& source, const std::vector<uint32_t>& drive) {
   proto::RaceConfig filled = config;

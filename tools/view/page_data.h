@@ -7,13 +7,12 @@
 #include <string>
 #include <vector>
 
-#include <google/protobuf/message.h>
-
+#include "common/json.h"
 #include "proto/config.pb.h"
 
 namespace pitwall::view {
 
-std::string to_json(const google::protobuf::Message& msg);
+using pitwall::to_json;  // compact, the .proto field names
 
 // {"source": "live"|"replay", "drive": [kart ids driven from the page],
 //  "config": the race config with names and rules.points filled in}.
