@@ -282,69 +282,113 @@ std::vector<double> RacingLine::curvatures() const {
 
 // ---------------------------------------------------------------------------
 
+namespace {
+
+// The centre line sampled every ds metres: its points and left normals.
+struct CentreSamples {
+  double ds = 0.0;
+  std::vector<Eigen::Vector2d> c, nor;
+  size_t size() const { return c.size(); }
+  Eigen::Vector2d at(size_t i, const Eigen::VectorXd& n) const {
+    return c[i] + n(static_cast<Eigen::Index>(i)) * nor[i];
+  }
+};
+
+CentreSamples sample_centre(const Track& track, double spacing) {
+  const size_t N = static_cast<size_t>(std::max(8L, std::lround(track.length() / spacing)));
+  CentreSamples cs;
+  cs.ds = track.length() / static_cast<double>(N);
+  cs.c.resize(N);
+  cs.nor.resize(N);
+  for (size_t i = 0; i < N; ++i) {
+    const double s = static_cast<double>(i) * cs.ds;
+    cs.c[i] = track.centre(s);
+    const double h = track.heading(s);
+    cs.nor[i] = Eigen::Vector2d(-std::sin(h), std::cos(h));
+  }
+  return cs;
+}
+
+// The curvature objective linearised at segment lengths `seg`:
+// f = sum_i w_i |e_i + sum_k v_k n_k|^2 over k in {i-1, i, i+1}, w_i = 1 / seg_i^3;
+// H its Hessian (halved), g its gradient (halved).
+void curvature_qp(const CentreSamples& cs, const std::vector<double>& seg, Eigen::SparseMatrix<double>& H,
+                  Eigen::VectorXd& g) {
+  const size_t N = cs.size();
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(9 * N);
+  g = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(N));
+  for (size_t i = 0; i < N; ++i) {
+    const size_t idx[3] = {wrap_index(static_cast<long>(i) - 1, N), i, (i + 1) % N};
+    const Eigen::Vector2d v[3] = {cs.nor[idx[0]], -2.0 * cs.nor[i], cs.nor[idx[2]]};
+    const Eigen::Vector2d e = cs.c[idx[0]] - 2.0 * cs.c[i] + cs.c[idx[2]];
+    const double w = 1.0 / std::pow(seg[i], 3);
+    for (int a = 0; a < 3; ++a) {
+      g(static_cast<Eigen::Index>(idx[a])) += w * v[a].dot(e);
+      for (int b = 0; b < 3; ++b)
+        trip.emplace_back(static_cast<Eigen::Index>(idx[a]), static_cast<Eigen::Index>(idx[b]), w * v[a].dot(v[b]));
+    }
+  }
+  H = Eigen::SparseMatrix<double>(static_cast<Eigen::Index>(N), static_cast<Eigen::Index>(N));
+  H.setFromTriplets(trip.begin(), trip.end());  // duplicates are summed
+}
+
+// Mean adjacent segment length at every station of the line at offsets n.
+void segment_lengths(const CentreSamples& cs, const Eigen::VectorXd& n, std::vector<double>& seg) {
+  const size_t N = cs.size();
+  std::vector<Eigen::Vector2d> p(N);
+  for (size_t i = 0; i < N; ++i) p[i] = cs.at(i, n);
+  for (size_t i = 0; i < N; ++i) {
+    const double a = (p[i] - p[wrap_index(static_cast<long>(i) - 1, N)]).norm();
+    const double b = (p[(i + 1) % N] - p[i]).norm();
+    seg[i] = std::max(0.5 * (a + b), 1e-3);
+  }
+}
+
+// The minimum-curvature offsets within +-bound: box QPs re-linearised at the
+// new line's segment lengths until the offsets move less than 0.1 mm.
+// `used` is set to the outer iterations run.
+Eigen::VectorXd min_curvature_offsets(const CentreSamples& cs, double bound, int iterations, int& used) {
+  const size_t N = cs.size();
+  Eigen::VectorXd n = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(N));
+  std::vector<int> status(N, 0);
+  std::vector<double> seg(N, cs.ds);  // l_i, mean adjacent segment length
+  used = 0;
+  Eigen::SparseMatrix<double> H;
+  Eigen::VectorXd g;
+  for (int outer = 0; outer < std::max(1, iterations); ++outer) {
+    ++used;
+    curvature_qp(cs, seg, H, g);
+    const Eigen::VectorXd before = n;
+    box_qp(H, g, bound, n, status);
+    segment_lengths(cs, n, seg);
+    if (outer > 0 && (n - before).cwiseAbs().maxCoeff() < 1e-4) break;
+  }
+  return n;
+}
+
+}  // namespace
+
 RacingLine optimise_racing_line(const Track& track, const RacingLineOptions& o) {
   const double bound = track.width() / 2.0 - o.kart_width / 2.0 - o.margin;
   if (!(bound > 0.0))
     throw std::invalid_argument("racing line: bound width/2 - kart_width/2 - margin must be positive");
   if (!(o.spacing > 0.0)) throw std::invalid_argument("racing line: spacing must be positive");
-  const size_t N = static_cast<size_t>(std::max(8L, std::lround(track.length() / o.spacing)));
-  const double ds = track.length() / static_cast<double>(N);
-  std::vector<Eigen::Vector2d> c(N), nor(N);
-  for (size_t i = 0; i < N; ++i) {
-    const double s = static_cast<double>(i) * ds;
-    c[i] = track.centre(s);
-    const double h = track.heading(s);
-    nor[i] = Eigen::Vector2d(-std::sin(h), std::cos(h));
-  }
-
-  Eigen::VectorXd n = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(N));
-  std::vector<int> status(N, 0);
-  std::vector<double> seg(N, ds);  // l_i, mean adjacent segment length
+  const CentreSamples cs = sample_centre(track, o.spacing);
+  const size_t N = cs.size();
+  const double ds = cs.ds;
   int used = 0;
-  for (int outer = 0; outer < std::max(1, o.iterations); ++outer) {
-    ++used;
-    // f = sum_i w_i |e_i + sum_k v_k n_k|^2 over k in {i-1, i, i+1}.
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(9 * N);
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(N));
-    for (size_t i = 0; i < N; ++i) {
-      const size_t idx[3] = {wrap_index(static_cast<long>(i) - 1, N), i, (i + 1) % N};
-      const Eigen::Vector2d v[3] = {nor[idx[0]], -2.0 * nor[i], nor[idx[2]]};
-      const Eigen::Vector2d e = c[idx[0]] - 2.0 * c[i] + c[idx[2]];
-      const double w = 1.0 / std::pow(seg[i], 3);
-      for (int a = 0; a < 3; ++a) {
-        g(static_cast<Eigen::Index>(idx[a])) += w * v[a].dot(e);
-        for (int b = 0; b < 3; ++b)
-          trip.emplace_back(static_cast<Eigen::Index>(idx[a]), static_cast<Eigen::Index>(idx[b]), w * v[a].dot(v[b]));
-      }
-    }
-    Eigen::SparseMatrix<double> H(static_cast<Eigen::Index>(N), static_cast<Eigen::Index>(N));
-    H.setFromTriplets(trip.begin(), trip.end());  // duplicates are summed
-    const Eigen::VectorXd before = n;
-    box_qp(H, g, bound, n, status);
-    // Re-linearise: segment lengths of the new line.
-    std::vector<Eigen::Vector2d> p(N);
-    for (size_t i = 0; i < N; ++i) p[i] = c[i] + n(static_cast<Eigen::Index>(i)) * nor[i];
-    for (size_t i = 0; i < N; ++i) {
-      const double a = (p[i] - p[wrap_index(static_cast<long>(i) - 1, N)]).norm();
-      const double b = (p[(i + 1) % N] - p[i]).norm();
-      seg[i] = std::max(0.5 * (a + b), 1e-3);
-    }
-    if (outer > 0 && (n - before).cwiseAbs().maxCoeff() < 1e-4) break;
-  }
+  const Eigen::VectorXd n = min_curvature_offsets(cs, bound, o.iterations, used);
 
-  std::vector<Eigen::Vector2d> p(N), pc(N);
-  for (size_t i = 0; i < N; ++i) {
-    p[i] = c[i] + n(static_cast<Eigen::Index>(i)) * nor[i];
-    pc[i] = c[i];
-  }
+  std::vector<Eigen::Vector2d> p(N);
+  for (size_t i = 0; i < N; ++i) p[i] = cs.at(i, n);
   std::vector<double> dist, head, curv;
   loop_geometry(p, dist, head, curv);
   const double a_lat = lateral_limit_at(o.physics, o.wear);
   const auto& ph = o.physics;
   const std::vector<double> v = speed_profile(curv, dist, a_lat, ph.max_accel(), ph.max_brake(), ph.top_speed());
   std::vector<double> cdist, chead, ccurv;
-  loop_geometry(pc, cdist, chead, ccurv);
+  loop_geometry(cs.c, cdist, chead, ccurv);
   const std::vector<double> cv = speed_profile(ccurv, cdist, a_lat, ph.max_accel(), ph.max_brake(), ph.top_speed());
 
   RacingLine line;
