@@ -1,5 +1,5 @@
 // A policy's action, one type for the racing agents and the trainer
-// (paper-facts, MARL): a continuous steer and a discrete pedal. In training
+// (the authors' MARL set-up): a continuous steer and a discrete pedal. In training
 // the steer is the sampled (unclipped) Gaussian action; racing takes the
 // actor's mean. No dependencies: the trainer's environment interface
 // (tools/train/vec_env.h) includes it.

@@ -3,7 +3,7 @@
 // agents' RL trackers and the training environment both use this, so a
 // policy races exactly as it was trained.
 //
-// Actions (paper-facts, MARL): a continuous steer in [-1, 1] and a discrete
+// Actions (the authors' MARL set-up): a continuous steer in [-1, 1] and a discrete
 // pedal {brake, coast, throttle}, decided every `decision_ticks` physics
 // ticks and held in between. The actor has kOutputs outputs: the steer mean
 // and the three pedal logits. Racing takes the mean and the most likely

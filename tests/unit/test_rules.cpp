@@ -116,7 +116,7 @@ TEST_CASE("at_fault: eq. gen_coll_avoid, the follower responsible") {
 TEST_CASE("lane_change_limit: the race's rule, else the track's") {
   const Track oval = Track::load(std::string(PITWALL_SOURCE_DIR) + "/tracks/oval.track");
   proto::RaceConfig c;
-  CHECK(lane_change_limit(oval, c) == 3);  // paper-facts: L = 3 on the oval
+  CHECK(lane_change_limit(oval, c) == 3);  // the authors' L = 3 on the oval
   c.mutable_rules()->set_lane_change_limit(1);
   CHECK(lane_change_limit(oval, c) == 1);
   c.mutable_rules()->set_lane_change_limit(0);  // set to 0 is a limit of 0, not "unset"
