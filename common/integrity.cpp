@@ -1,8 +1,9 @@
 #include "common/integrity.h"
 
-#include <google/protobuf/util/json_util.h>
 #include <openssl/evp.h>
 #include <spdlog/spdlog.h>
+
+#include "common/json.h"
 
 namespace pitwall {
 namespace {
@@ -54,13 +55,8 @@ std::string content_digest(const google::protobuf::Message& record) {
   std::unique_ptr<google::protobuf::Message> copy(record.New());
   copy->CopyFrom(record);
   copy->GetReflection()->ClearField(copy.get(), &digest_field(*copy));
-  google::protobuf::util::JsonPrintOptions opt;
-  opt.preserve_proto_field_names = true;
-  std::string json;
-  if (!google::protobuf::util::MessageToJsonString(*copy, &json, opt).ok())
-    throw std::runtime_error(record.GetTypeName() + ": cannot encode for its digest");
   Sha256 sha;
-  sha.update(json);
+  sha.update(to_json(*copy));  // compact, .proto names: the digest's one encoding
   return "sha256:" + hex(sha.digest());
 }
 
