@@ -1,10 +1,15 @@
-// Benchmark of pitwall-view: a real-time race of N karts (default 16) at
-// the config's 50 Hz state rate, raced without and then with a viewer whose
-// page is open in headless chromium; prints the page's frame rate (measured
-// in the browser with requestAnimationFrame) and the server's control
-// latency p50 / p99 (Results.control_latency) of three races: without a
-// viewer, with pitwall-view alone (no page open) and with the page open.
-//   node view.bench.mjs --bin build/bin --out DIR --domain D --karts 16 --rounds 1
+// Benchmark of pitwall-view: real-time races of N karts (default 16) at the
+// config's 50 Hz state rate, raced without and then with a viewer; prints the
+// page's frame rate (measured in the browser with requestAnimationFrame) and
+// the server's control latency p50 / p99 (Results.control_latency). Each
+// round races these conditions one after the other on the same machine:
+//   noview         no viewer
+//   viewer         pitwall-view alone, at its default priority (nice 19)
+//   viewer-normal  pitwall-view alone, --priority normal
+//   page           the viewer and its page open in headless chromium
+//   page-low       the same, chromium at nice 19: a stand-in for the usual
+//                  case of a browser on the spectator's own machine
+//   node view.bench.mjs --bin build/bin --out DIR --domain D --karts 16 --rounds 1 [--conditions a,b]
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -14,7 +19,8 @@ import * as t from './lib.mjs';
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
 const opt = t.args({ bin: path.join(root, 'build/bin'), out: path.join(root, 'out/bench-view'), domain: '152',
-  karts: '16', rounds: '1', limit: '40' });
+  karts: '16', rounds: '1', limit: '40',
+  conditions: 'noview,viewer,viewer-normal,page,page-low' });
 const N = Number(opt.karts);
 
 function config() {
@@ -39,9 +45,9 @@ function latency(out) {
   return { p50_us: Number(l.p50_us ?? 0), p99_us: Number(l.p99_us ?? 0), samples: Number(l.samples ?? 0) };
 }
 
-async function viewerOnly(cfg, out) {
+async function viewerOnly(cfg, out, viewArgs) {
   fs.mkdirSync(out, { recursive: true });
-  const { view } = await t.startView(opt.bin, ['--config', cfg], path.join(out, 'view.log'));
+  const { view } = await t.startView(opt.bin, ['--config', cfg, ...viewArgs], path.join(out, 'view.log'));
   const code = await (await race(cfg, out)).exited;
   if (code !== 0) throw new Error(`race with viewer failed (${code}); see ${out}`);
   view.kill('SIGTERM');
@@ -80,35 +86,73 @@ async function withPage(browser, cfg, out) {
   return fps;
 }
 
+// chromium started through nice: its processes and threads inherit nice 19.
+function niceChromium(chromium) {
+  const wrapper = path.join(opt.out, 'chromium-nice19.sh');
+  fs.writeFileSync(wrapper, `#!/bin/sh\nexec nice -n 19 '${chromium}' "$@"\n`, { mode: 0o755 });
+  return wrapper;
+}
+
+async function runCondition(what, cfg, out, browsers) {
+  if (what === 'noview') {
+    const r = await race(cfg, out);
+    if ((await r.exited) !== 0) throw new Error(`race without viewer failed; see ${out}`);
+  } else if (what === 'viewer' || what === 'viewer-normal') {
+    await viewerOnly(cfg, out, what === 'viewer' ? [] : ['--priority', 'normal']);
+  } else if (what === 'page' || what === 'page-low') {
+    return withPage(await browsers[what](), cfg, out);
+  } else {
+    throw new Error(`unknown condition ${what}`);
+  }
+  return null;
+}
+
 async function main() {
   const chromium = t.findChromium();
   if (!chromium) { console.log('SKIP: chromium is not installed'); process.exit(t.SKIP); }
   fs.mkdirSync(opt.out, { recursive: true });
   const cfg = config();
-  const browser = await t.launchBrowser(chromium);
+  const conditions = opt.conditions.split(',');
+  const open = {};
+  const browsers = {
+    page: async () => (open.page ??= await t.launchBrowser(chromium)),
+    'page-low': async () => (open.low ??= await t.launchBrowser(niceChromium(chromium))),
+  };
   const rounds = [];
   try {
     for (let i = 0; i < Number(opt.rounds); i++) {
-      const dir = (what) => path.join(opt.out, `round${i}-${what}`);
-      const r = await race(cfg, dir('noview'));
-      if ((await r.exited) !== 0) throw new Error(`race without viewer failed; see ${dir('noview')}`);
-      await viewerOnly(cfg, dir('viewer'));
-      const fps = await withPage(browser, cfg, dir('page'));
-      rounds.push({ without: latency(dir('noview')), viewer: latency(dir('viewer')), page: latency(dir('page')), fps });
+      const round = { latency: {}, fps: {} };
+      for (const what of conditions) {
+        const out = path.join(opt.out, `round${i}-${what}`);
+        const fps = await runCondition(what, cfg, out, browsers);
+        round.latency[what] = latency(out);
+        if (fps) round.fps[what] = fps;
+        console.log(`round ${i + 1} ${what}: p50 ${round.latency[what].p50_us.toFixed(0)} us, p99 ${round.latency[what].p99_us.toFixed(0)} us` +
+          (fps ? `, page ${fps.mean.toFixed(1)} fps (slowest 1 s ${fps.min_1s.toFixed(1)})` : ''));
+      }
+      rounds.push(round);
     }
   } finally {
-    await browser.close();
+    for (const b of Object.values(open)) await b.close();
   }
   const report = { karts: N, machine: `${os.cpus().length} x ${os.cpus()[0].model}, load ${os.loadavg()[0].toFixed(1)}`,
     commit: t.gitDescribe(root), rounds };
   fs.writeFileSync(path.join(opt.out, 'bench.json'), JSON.stringify(report, null, 2));
   console.log(`pitwall-view benchmark, ${N} karts, 50 Hz state; ${report.machine}; commit ${report.commit}`);
-  const us = (l) => `${(l.p50_us / 1000).toFixed(2)} / ${(l.p99_us / 1000).toFixed(2)}`;
-  console.log('| round | page fps mean | page fps min (1 s) | states/s on page | p50 / p99 ms, no viewer | ' +
-    'viewer, no page | viewer + page |');
-  console.log('|---|---|---|---|---|---|---|');
-  rounds.forEach((r, i) => console.log(`| ${i + 1} | ${r.fps.mean.toFixed(1)} | ${r.fps.min_1s.toFixed(1)} | ` +
-    `${r.fps.states_per_s.toFixed(1)} | ${us(r.without)} | ${us(r.viewer)} | ${us(r.page)} |`));
+  const base = (r) => r.latency.noview;
+  const cell = (r, what) => {
+    const l = r.latency[what], b = base(r);
+    const rel = (v, w) => (b && what !== 'noview' ? ` (${v >= w ? '+' : ''}${(100 * (v / w - 1)).toFixed(0)} %)` : '');
+    return `${(l.p50_us / 1000).toFixed(2)}${rel(l.p50_us, b?.p50_us)} / ${(l.p99_us / 1000).toFixed(2)}` +
+      `${rel(l.p99_us, b?.p99_us)}`;
+  };
+  console.log('control latency p50 / p99 (ms), change against noview in the same round:');
+  console.log(`| round | ${conditions.join(' | ')} |`);
+  console.log(`|---|${conditions.map(() => '---').join('|')}|`);
+  rounds.forEach((r, i) => console.log(`| ${i + 1} | ${conditions.map((c) => cell(r, c)).join(' | ')} |`));
+  console.log('page frame rate: mean, slowest 1 s, states/s received:');
+  rounds.forEach((r, i) => Object.entries(r.fps).forEach(([c, f]) => console.log(
+    `round ${i + 1} ${c}: ${f.mean.toFixed(1)} fps, ${f.min_1s.toFixed(1)}, ${f.states_per_s.toFixed(1)} states/s`)));
 }
 
 main().then(() => process.exit(0), (e) => { console.error(e.stack ?? String(e)); t.stopAll(); process.exit(1); });

@@ -124,30 +124,33 @@ void LiveView::drive(const proto::WorldState& state) {
   }
 }
 
-void LiveView::on_events(dds::Reader& reader) {
+template <class Msg, class Use>
+void LiveView::take_parsed(dds::Reader& reader, const char* what, Use&& use) {
   reader.take([&](const dds::Sample& s) {
-    proto::Event e;
-    if (s.parse(e))
-      hub_.log("event", to_json(e));
+    Msg m;
+    if (s.parse(m))
+      use(m, s);
     else if (bad_log_.allow())
-      spdlog::warn("malformed event sample");
+      spdlog::warn("malformed {} sample (key {})", what, s.kart);
   });
 }
 
+void LiveView::on_events(dds::Reader& reader) {
+  take_parsed<proto::Event>(reader, "event",
+                            [&](const proto::Event& e, const dds::Sample&) { hub_.log("event", to_json(e)); });
+}
+
 void LiveView::on_plans(dds::Reader& reader) {
-  reader.take([&](const dds::Sample& s) {
-    proto::Plan p;
-    if (s.parse(p) && p.kart() == s.kart)
+  take_parsed<proto::Plan>(reader, "plan", [&](const proto::Plan& p, const dds::Sample& s) {
+    if (p.kart() == s.kart)
       hub_.plan(p.kart(), to_json(p));
     else if (bad_log_.allow())
-      spdlog::warn("malformed plan sample (key {})", s.kart);
+      spdlog::warn("plan for kart {} under key {}: dropped", p.kart(), s.kart);
   });
 }
 
 void LiveView::on_results(dds::Reader& reader) {
-  reader.take([&](const dds::Sample& s) {
-    proto::Results r;
-    if (!s.parse(r)) return;
+  take_parsed<proto::Results>(reader, "results", [&](const proto::Results& r, const dds::Sample&) {
     hub_.log("results", to_json(r));
     results_seen_ = true;
     spdlog::info("results received");
@@ -155,9 +158,7 @@ void LiveView::on_results(dds::Reader& reader) {
 }
 
 void LiveView::on_track(dds::Reader& reader) {
-  reader.take([&](const dds::Sample& s) {
-    proto::TrackInfo t;
-    if (!s.parse(t)) return;
+  take_parsed<proto::TrackInfo>(reader, "track", [&](const proto::TrackInfo& t, const dds::Sample&) {
     hub_.log("track", to_json(t));
     track_seen_ = true;
   });

@@ -49,6 +49,10 @@ class LiveView {
   void on_plans(dds::Reader& r);
   void on_results(dds::Reader& r);
   void on_track(dds::Reader& r);
+  // Takes every sample of `r`, parsed as a Msg, into use(msg, sample); a
+  // sample that does not parse is dropped with a (rate-limited) warning.
+  template <class Msg, class Use>
+  void take_parsed(dds::Reader& r, const char* what, Use&& use);
   double now_s() const;
 
   proto::RaceConfig config_;

@@ -4,16 +4,20 @@
 //   pitwall-view --replay F [--port P] [--accept-damaged]
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <thread>
 
+#include "common/cli.h"
 #include "common/config.h"
 #include "common/integrity.h"
 #include "common/log.h"
@@ -32,10 +36,20 @@ std::string find_web_dir(const std::string& given) {
   return (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "web").string();
 }
 
+// A spectator yields the CPU to the race: the lowest priority (nice 19) for this
+// thread, inherited by every thread created after it (DDS, HTTP). Linux keeps
+// nice per thread, so this runs before any thread is started.
+void yield_to_race() {
+  if (setpriority(PRIO_PROCESS, 0, 19) != 0)
+    spdlog::warn("could not lower the view's priority: {}", std::strerror(errno));
+  else
+    spdlog::debug("running at nice 19 (a spectator yields to the race)");
+}
+
 std::vector<uint32_t> human_karts(const pitwall::proto::RaceConfig& config) {
   std::vector<uint32_t> ids;
   for (const auto& k : config.karts())
-    if (k.controller() == "human") ids.push_back(k.id());
+    if (k.controller() == pitwall::kHumanController) ids.push_back(k.id());
   return ids;
 }
 
@@ -48,18 +62,22 @@ int main(int argc, char** argv) {
   bool drive_humans = false, accept_damaged = false;
   int domain = -1;
   double linger_s = -1.0;
+  std::string priority;
   pitwall::view::HttpOptions http;
   auto* cfg = app.add_option("--config", config_path, "race config to watch (live)");
   auto* rep = app.add_option("--replay", replay_path, "replay file to play instead")->excludes(cfg);
   app.add_flag(pitwall::kAcceptDamagedFlag, accept_damaged, pitwall::kAcceptDamagedHelp)->needs(rep);
   app.add_option("--drive", drive, "kart id driven from the page (repeatable; real-time races)")->needs(cfg);
   app.add_flag("--drive-humans", drive_humans, "drive every kart whose controller is 'human'")->needs(cfg);
-  app.add_option("--domain", domain, "DDS domain id (overrides the config)")->check(CLI::Range(0, 232));
+  pitwall::cli::add_domain(app, domain);
   app.add_option("--host", http.host, "address to listen on (default 127.0.0.1)");
   app.add_option("--port", http.port, "HTTP port (0: any free one)")->check(CLI::Range(0, 65535));
   app.add_option("--web", http.web_dir, "folder of the page (default: web/ beside this program)");
   app.add_option("--linger", linger_s, "live: exit this many seconds after the results (default: never)");
-  app.add_option("--log-level", level, "trace, debug, info, warn, error");
+  app.add_option("--priority", priority,
+                 "low: nice 19, a spectator never takes CPU from the race; normal (default when driving)")
+      ->check(CLI::IsMember({"low", "normal"}));
+  pitwall::cli::add_log_level(app, level);
   CLI11_PARSE(app, argc, argv);
   pitwall::init_logging("view", level);
   std::signal(SIGINT, on_signal);
@@ -67,6 +85,8 @@ int main(int argc, char** argv) {
   try {
     if (!*cfg && !*rep) throw pitwall::ConfigError("--config (live) or --replay is required");
     http.web_dir = find_web_dir(http.web_dir);
+    const bool driving = drive_humans || !drive.empty();
+    if (priority == "low" || (priority.empty() && !driving)) yield_to_race();
     pitwall::view::SseHub hub;
     std::optional<pitwall::view::LiveView> live;
     std::string replay;
