@@ -58,6 +58,8 @@ proto::RaceConfig load_race_config(const std::string& path) {
   std::filesystem::path track(config.track());
   if (track.is_relative()) track = std::filesystem::absolute(std::filesystem::path(path).parent_path() / track);
   config.set_track(track.lexically_normal().string());
+  // A device or a directory is refused here, before any process reads it.
+  if (auto bad = unreadable(config.track())) throw ConfigError(path + ": track: " + *bad);
   return config;
 }
 

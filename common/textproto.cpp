@@ -4,6 +4,7 @@
 #include <google/protobuf/text_format.h>
 
 #include <filesystem>
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -45,18 +46,35 @@ void parse_text(const std::string& text, const std::string& origin, google::prot
   }
 }
 
-std::string read_file(const std::string& path, std::uintmax_t max_bytes) {
+std::optional<std::string> unreadable(const std::string& path, std::uintmax_t max_bytes) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw TextProtoError(path + ": cannot open file");
-  if (!std::filesystem::is_regular_file(status)) throw TextProtoError(path + ": not a regular file");
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec || size > max_bytes) throw TextProtoError(path + ": larger than " + std::to_string(max_bytes >> 20) + " MiB");
+  const auto status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) return path + ": cannot open file";
+  if (fs::is_directory(status)) return path + ": is a directory, not a file";
+  if (!fs::is_regular_file(status)) return path + ": not a regular file (a device, pipe or socket)";
+  const auto size = fs::file_size(path, ec);
+  if (ec || size > max_bytes) return path + ": larger than " + std::to_string(max_bytes >> 20) + " MiB";
+  return std::nullopt;
+}
+
+std::string read_file(const std::string& path, std::uintmax_t max_bytes) {
+  if (auto bad = unreadable(path, max_bytes)) throw TextProtoError(*bad);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw TextProtoError(path + ": cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  // Read at most one byte more than allowed: a file that grew since it was
+  // looked at is refused, not read whole.
+  std::string text;
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);  // checked <= max_bytes above
+  if (!ec) text.reserve(static_cast<size_t>(size));
+  char buf[65536];
+  while (in && text.size() <= max_bytes) {
+    in.read(buf, static_cast<std::streamsize>(std::min<std::uintmax_t>(sizeof buf, max_bytes + 1 - text.size())));
+    text.append(buf, static_cast<size_t>(in.gcount()));
+  }
+  if (text.size() > max_bytes) throw TextProtoError(path + ": larger than " + std::to_string(max_bytes >> 20) + " MiB");
+  return text;
 }
 
 void parse_text_file(const std::string& path, google::protobuf::Message& msg) {

@@ -5,6 +5,7 @@
 #include <google/protobuf/message.h>
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -27,8 +28,11 @@ std::string to_text(const google::protobuf::Message& msg);
 // /dev/zero or a directory is refused at once.
 constexpr std::uintmax_t kMaxTextFileBytes = std::uintmax_t{16} << 20;
 constexpr std::uintmax_t kMaxDataFileBytes = std::uintmax_t{4} << 30;
-// A regular file of at most `max_bytes`; throws TextProtoError naming the path
-// (missing, not a regular file, too large).
+// Why `path` cannot be read whole ("PATH: is a directory, not a file", missing,
+// not a regular file, larger than `max_bytes`); nullopt when it can.
+std::optional<std::string> unreadable(const std::string& path, std::uintmax_t max_bytes = kMaxTextFileBytes);
+// A regular file of at most `max_bytes`; throws TextProtoError with
+// unreadable()'s reason.
 std::string read_file(const std::string& path, std::uintmax_t max_bytes = kMaxTextFileBytes);
 
 }  // namespace pitwall

@@ -3,7 +3,7 @@
 #include "common/track.h"
 
 #include "common/limits.h"
-
+#include "common/polyline_contact.h"
 #include "common/textproto.h"
 
 #include <algorithm>
@@ -39,33 +39,6 @@ double wrap_2pi(double a) {
 
 // Angle wrapped into [-pi, pi].
 double wrap_pi(double a) { return std::remainder(a, kTwoPi); }
-
-double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-// Proper intersection of segments [a, b] and [c, d] (touching at a shared
-// end point does not count; collinear overlap does).
-bool segments_cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
-                    const Eigen::Vector2d& d) {
-  const Eigen::Vector2d r = b - a, q = d - c;
-  const double denom = cross(r, q);
-  const Eigen::Vector2d ac = c - a;
-  constexpr double eps = 1e-12;
-  if (std::abs(denom) < eps) {
-    if (std::abs(cross(ac, r)) > 1e-9) return false;  // parallel, not collinear
-    const double rr = r.squaredNorm();
-    if (rr < eps) return false;
-    const double t0 = ac.dot(r) / rr, t1 = (d - a).dot(r) / rr;
-    return std::max(std::min(t0, t1), 0.0) < std::min(std::max(t0, t1), 1.0) - 1e-9;
-  }
-  const double t = cross(ac, q) / denom, u = cross(ac, r) / denom;
-  constexpr double tol = 1e-9;
-  return t > tol && t < 1.0 - tol && u > tol && u < 1.0 - tol;
-}
-
-struct WallSample {
-  std::vector<Eigen::Vector2d> pts;
-  std::vector<double> s;
-};
 
 [[noreturn]] void fail(const std::string& msg) { throw TrackError(msg); }
 
@@ -155,26 +128,23 @@ int sections_of(const proto::Segment& seg, double spacing) {
   return std::max(1, static_cast<int>(std::ceil(std::abs(arc.angle_deg()) / 45.0 - 1e-9)));
 }
 
-// Every wall segment that crosses another one (a and b the same wall: same).
-void check_no_crossing(const WallSample& a, const WallSample& b, bool same, const char* what) {
-  const size_t na = a.pts.size(), nb = b.pts.size();
-  for (size_t i = 0; i < na; ++i) {
-    const Eigen::Vector2d& a0 = a.pts[i];
-    const Eigen::Vector2d& a1 = a.pts[(i + 1) % na];
-    const double minx = std::min(a0.x(), a1.x()), maxx = std::max(a0.x(), a1.x());
-    const double miny = std::min(a0.y(), a1.y()), maxy = std::max(a0.y(), a1.y());
-    for (size_t j = same ? i + 2 : 0; j < nb; ++j) {
-      if (same && i == 0 && j == nb - 1) continue;  // closing neighbours
-      const Eigen::Vector2d& b0 = b.pts[j];
-      const Eigen::Vector2d& b1 = b.pts[(j + 1) % nb];
-      if (std::max(b0.x(), b1.x()) < minx || std::min(b0.x(), b1.x()) > maxx || std::max(b0.y(), b1.y()) < miny ||
-          std::min(b0.y(), b1.y()) > maxy)
-        continue;
-      if (segments_cross(a0, a1, b0, b1))
-        fail(std::string("segments: ") + what + " near s = " + fmt(a.s[i]) + " and s = " + fmt(b.s[j]) +
-             " (the track overlaps itself)");
-    }
+// The sizes the track would produce, checked before anything is built: the
+// centre-line length (the walls get a sample every kWallSpacing metres of it,
+// so at most 2 * kMaxTrackLength / kWallSpacing + segments points each) and
+// the checkpoints.
+void validate_sizes(const proto::Track& spec) {
+  double length = 0.0;
+  uint64_t checkpoints = 0;
+  for (const proto::Segment& seg : spec.segments()) {
+    length += seg.has_straight() ? seg.straight().length()
+                                 : seg.arc().radius() * std::abs(seg.arc().angle_deg()) * kPi / 180.0;
+    checkpoints += static_cast<uint64_t>(sections_of(seg, spec.checkpoint_spacing()));
   }
+  if (length > kMaxTrackLength)
+    fail("segments: the centre line is " + fmt(length) + " m long, at most " + fmt(kMaxTrackLength) + " m allowed");
+  if (checkpoints > static_cast<uint64_t>(kMaxCheckpoints))
+    fail("segments: " + std::to_string(checkpoints) + " checkpoints in all, at most " +
+         std::to_string(kMaxCheckpoints) + " allowed (segments[].checkpoints, checkpoint_spacing)");
 }
 
 }  // namespace
@@ -183,6 +153,7 @@ Track Track::from_proto(const proto::Track& spec) {
   validate_header(spec);
   validate_lanes(spec);
   validate_segments(spec);
+  validate_sizes(spec);
   Track t;
   t.spec_ = spec;
   if (spec.lane_offsets_size() == 0)
@@ -268,22 +239,26 @@ void Track::check_closure(const Pose& end) const {
          " deg");
 }
 
+// The walls as Box2D gets them (polyline(+-width / 2, kWallSpacing)) must not
+// touch or cross anywhere: an exact segment test, through vertices too.
 void Track::check_walls() const {
-  auto sample = [&](double offset) {
-    WallSample w;
-    w.pts = polyline(offset, 0.5);
-    // s of each sample point, in the order polyline produces them.
-    for (const Piece& pc : pieces_) {
-      const int m = std::max(1, static_cast<int>(std::ceil(pc.length / 0.5)));
-      for (int k = 0; k < m; ++k) w.s.push_back(pc.s0 + pc.length * k / m);
-    }
-    return w;
-  };
   const double half = width() / 2.0;
-  const WallSample wl = sample(half), wr = sample(-half);
-  check_no_crossing(wl, wl, true, "left wall crosses itself");
-  check_no_crossing(wr, wr, true, "right wall crosses itself");
-  check_no_crossing(wl, wr, false, "left wall crosses the right wall");
+  const std::vector<std::vector<Eigen::Vector2d>> walls{polyline(half, kWallSpacing), polyline(-half, kWallSpacing)};
+  const auto contact = first_contact(walls);
+  if (!contact) return;
+  // s of each sample point, in the order polyline produces them.
+  std::vector<double> s;
+  s.reserve(walls[0].size());
+  for (const Piece& pc : pieces_) {
+    const int m = std::max(1, static_cast<int>(std::ceil(pc.length / kWallSpacing)));
+    for (int k = 0; k < m; ++k) s.push_back(pc.s0 + pc.length * k / m);
+  }
+  const char* wall[] = {"left wall", "right wall"};
+  const std::string what = contact->a.line == contact->b.line
+                               ? std::string(wall[contact->a.line]) + " crosses itself"
+                               : std::string(wall[contact->a.line]) + " crosses the " + wall[contact->b.line];
+  fail("segments: " + what + " near s = " + fmt(s[contact->a.index]) + " and s = " + fmt(s[contact->b.index]) +
+       " (the track overlaps itself)");
 }
 
 Track Track::load(const std::string& path) {

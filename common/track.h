@@ -22,6 +22,12 @@ class TrackError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Sizes a track may produce, checked before it is built.
+inline constexpr double kMaxTrackLength = 50'000.0;  // centre line, metres
+inline constexpr int kMaxCheckpoints = 10'000;
+// The walls' sample spacing along the centre line (Box2D's wall chains).
+inline constexpr double kWallSpacing = 0.5;
+
 enum class SectionType { Straight, Curve };
 
 // The paper's checkpoint c_k and the section from it to c_{k+1}.
@@ -94,7 +100,7 @@ class Track {
 
   // Closed polyline at lateral offset `offset` sampled about every `ds` metres
   // (walls: offset = +-width/2). First point is not repeated at the end.
-  std::vector<Eigen::Vector2d> polyline(double offset, double ds = 0.5) const;
+  std::vector<Eigen::Vector2d> polyline(double offset, double ds = kWallSpacing) const;
 
  private:
   struct Piece {  // one segment of the centre line
@@ -113,7 +119,7 @@ class Track {
   // Construction from a validated spec_ and lane_offsets_: pieces and checkpoints.
   Pose build_centre_line();
   void add_checkpoints(const Piece& piece, int n, double angle, double radius);
-  // Validation of the geometry built: the centre line closes, the walls do not cross.
+  // Validation of the geometry built: the centre line closes, the walls do not touch.
   void check_closure(const Pose& end) const;
   void check_walls() const;
 

@@ -3,6 +3,7 @@
 include(doctest)
 # Tests of lower layers link only those layers, so each builds on its own.
 set(LIBS_test_track pitwall_common)
+set(LIBS_test_polyline_contact pitwall_common)
 set(LIBS_test_rules pitwall_common)
 set(LIBS_test_physics pitwall_physics)
 set(LIBS_test_referee pitwall_sim)

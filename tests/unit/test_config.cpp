@@ -51,7 +51,8 @@ TEST_CASE("the shipped configs load, with the paper's defaults") {
 TEST_CASE("a broken config file names the problem") {
   CHECK(error_of("track: \"t\"\nlaps: three\n").find("bad.race:2:") != std::string::npos);  // syntax, with the line
   CHECK(error_of(kKart).find("missing required field(s): track") != std::string::npos);
-  CHECK(error_of(std::string("track: \"t\" laps: 0\n") + kKart).find("laps: 0 is outside [1, 1000]") != std::string::npos);
+  CHECK(error_of(std::string("track: \"t\" laps: 0\n") + kKart).find("laps: 0 is outside [1, 1000]") !=
+        std::string::npos);
   CHECK(error_of("track: \"t\"\n").find("karts: at least one kart") != std::string::npos);
   CHECK(error_of(std::string("track: \"t\"\n") + kKart + kKart).find("karts[1].id: 1 is used twice") !=
         std::string::npos);
@@ -79,11 +80,11 @@ TEST_CASE("external karts: marked, or driven by a human, and they need no regist
   k.set_controller(kHumanController);
   CHECK(is_external(k));
 
-  const auto c =
-      load_race_config(write_temp("external.race", std::string("track: \"t.track\"\n") + kKart +
-                                                       "karts { id: 2 team: 2 controller: \"my own C agent\" "
-                                                       "external: true }\n"
-                                                       "karts { id: 3 team: 2 controller: \"human\" }\n"));
+  const auto c = load_race_config(
+      write_temp("external.race", std::string("track: \"" PITWALL_SOURCE_DIR "/tracks/oval.track\"\n") + kKart +
+                                      "karts { id: 2 team: 2 controller: \"my own C agent\" "
+                                      "external: true }\n"
+                                      "karts { id: 3 team: 2 controller: \"human\" }\n"));
   const std::vector<std::string> registered{"lane-follower", "mcts-lqng"};
   CHECK_NOTHROW(check_controllers(c, registered));
   auto typo = c;

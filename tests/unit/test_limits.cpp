@@ -97,6 +97,74 @@ TEST_CASE("hostile race config values are refused with the field named") {
   }
 }
 
+// Text of `n` copies of `segment`.
+std::string repeat(const std::string& segment, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += segment + "\n";
+  return out;
+}
+
+// A 200 x 200 box (corners of radius 10) whose top edge dips in a 40 m wide
+// notch down to y = -60, across the bottom straight: the notch's two legs
+// (x = 80 and x = 120) cross the bottom straight (y = 0). Every wall sample
+// sits on a multiple of 0.5 m from its piece's start, so each wall crossing
+// (x = 75, 85, 115, 125; y = +-5) falls on a sample point of both walls.
+const char* kCrossingOnSamples = R"(name: "notch-through"
+start_x: 10
+segments { straight { length: 180 } }
+segments { arc { radius: 10 angle_deg: 90 } }
+segments { straight { length: 180 } }
+segments { arc { radius: 10 angle_deg: 90 } }
+segments { straight { length: 60 } }
+segments { arc { radius: 10 angle_deg: 90 } }
+segments { straight { length: 240 } }
+segments { arc { radius: 10 angle_deg: -90 } }
+segments { straight { length: 20 } }
+segments { arc { radius: 10 angle_deg: -90 } }
+segments { straight { length: 240 } }
+segments { arc { radius: 10 angle_deg: 90 } }
+segments { straight { length: 60 } }
+segments { arc { radius: 10 angle_deg: 90 } }
+segments { straight { length: 180 } }
+segments { arc { radius: 10 angle_deg: 90 } }
+)";
+
+TEST_CASE("hostile track files are refused with the field named") {
+  // The issue's 360-byte track with 10 km sides.
+  const std::string square =
+      repeat("segments { straight { length: 10000 } }\nsegments { arc { radius: 10 angle_deg: 90 } }", 4);
+  CHECK(square.size() < 360);
+  const Case cases[] = {
+      {square.c_str(), "segments[0].straight.length: 10000 is outside [0.01, 2000]"},
+      // In range one by one, too long together (checked before anything is built).
+      {"segments { straight { length: 2000 } }\n"
+       "segments { arc { radius: 2000 angle_deg: 360 } }\n"
+       "segments { arc { radius: 2000 angle_deg: -360 } }\n"
+       "segments { arc { radius: 2000 angle_deg: 360 } }\n"
+       "segments { arc { radius: 2000 angle_deg: 360 } }",
+       "segments: the centre line is 52265.5 m long, at most 50000 m allowed"},
+      {"segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1000 } }\n"
+       "segments { straight { length: 10 checkpoints: 1 } }",
+       "segments: 10001 checkpoints in all, at most 10000 allowed"},
+  };
+  for (const auto& c : cases) {
+    CAPTURE(c.value);
+    CHECK(track_error(c.value).find(c.field) != std::string::npos);
+  }
+  const std::string crossing = error_of([&] { Track::load(write_temp("crossing.track", kCrossingOnSamples)); });
+  CHECK(crossing.find("segments: ") != std::string::npos);
+  CHECK(crossing.find("crosses") != std::string::npos);
+}
+
 TEST_CASE("hostile track values are refused with the field named") {
   const std::string loop =
       "segments { straight { length: 60 } } segments { arc { radius: 20 angle_deg: 180 } } "
@@ -120,15 +188,36 @@ TEST_CASE("hostile track values are refused with the field named") {
 TEST_CASE("a track that is not a small regular file is refused before it is read") {
   const auto load = [](const std::string& path) { return error_of([&] { Track::load(path); }); };
   CHECK(load("/dev/zero").find("/dev/zero: not a regular file") != std::string::npos);
-  CHECK(load(temp_dir().string()).find("not a regular file") != std::string::npos);
+  CHECK(load(temp_dir().string()).find(temp_dir().string() + ": is a directory, not a file") != std::string::npos);
   const auto big = temp_dir() / "big.track";
   std::filesystem::resize_file(write_temp("big.track", ""), (std::uintmax_t{16} << 20) + 1);
   CHECK(load(big.string()).find("larger than 16 MiB") != std::string::npos);
   CHECK(load((temp_dir() / "absent.track").string()).find("cannot open") != std::string::npos);
 }
 
+TEST_CASE("a race config's track is refused at load when it cannot be read") {
+  const auto error = [](const std::string& track) {
+    const std::string text = "track: \"" + track + "\"\n" + kKart;
+    return error_of([&] { load_race_config(write_temp("bad-track.race", text)); });
+  };
+  CHECK(error("/dev/zero").find("track: /dev/zero: not a regular file") != std::string::npos);
+  CHECK(error(temp_dir().string()).find("track: " + temp_dir().string() + ": is a directory") != std::string::npos);
+  CHECK(error(kOval) == "");
+}
+
 TEST_CASE("hostile tournament spec values are refused with the field named") {
+  const std::string dir_track = "tracks { track: \"" + temp_dir().string() + "\" name: \"dir\" }";
+  const std::string many_teams =
+      "teams { name: \"c\" controller: \"x\" } teams { name: \"d\" controller: \"x\" } "
+      "teams { name: \"e\" controller: \"x\" } teams { name: \"f\" controller: \"x\" } "
+      "races_per_pairing: 10000";
+  CHECK(spec_error(dir_track).find("tracks[1].track: " + temp_dir().string() + ": is a directory") !=
+        std::string::npos);
+  CHECK(spec_error(many_teams).find("races_per_pairing: 10000 races per pairing and track make 150000 races") !=
+        std::string::npos);
   const Case cases[] = {
+      {"timing { control_timeout_s: inf }", "timing.control_timeout_s: inf"},
+      {"tracks { track: \"/dev/zero\" name: \"zero\" }", "tracks[1].track: /dev/zero: not a regular file"},
       {"races_per_pairing: 100000000", "races_per_pairing: 1e+08 is outside [1, 10000]"},
       {"race_timeout_s: nan", "race_timeout_s: nan"},
       {"workers: 0", "workers: 0"},

@@ -63,7 +63,7 @@ proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::stri
     fs::path p(t->track());
     if (p.is_relative()) p = fs::path(base_dir) / p;
     p = p.lexically_normal();
-    if (!fs::exists(p)) fail("tracks[" + std::to_string(i) + "].track: " + p.string() + " does not exist");
+    if (auto bad = unreadable(p.string())) fail("tracks[" + std::to_string(i) + "].track: " + *bad);
     t->set_track(fs::absolute(p).string());
     if (!t->has_name()) t->set_name(p.stem().string());
     if (!track_names.insert(slug(t->name())).second)
@@ -77,6 +77,11 @@ proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::stri
   if (!spec.has_races_per_pairing())
     spec.set_races_per_pairing(static_cast<uint32_t>(2 * factorial(static_cast<int>(2 * per_team))));
   if (spec.races_per_pairing() < 1) fail("races_per_pairing: must be at least 1");
+  const uint64_t teams = static_cast<uint64_t>(spec.teams_size());
+  const uint64_t races = teams * (teams - 1) / 2 * static_cast<uint64_t>(spec.tracks_size()) * spec.races_per_pairing();
+  if (races > kMaxScheduledRaces)
+    fail("races_per_pairing: " + std::to_string(spec.races_per_pairing()) + " races per pairing and track make " +
+         std::to_string(races) + " races, at most " + std::to_string(kMaxScheduledRaces) + " allowed");
   if (spec.workers() < 1) fail("workers: must be at least 1");
   if (spec.batch() < 1) fail("batch: must be at least 1");
   if (spec.domain_span() < 1 || spec.domain_base() + spec.domain_span() > 233)

@@ -12,6 +12,10 @@
 
 namespace pitwall::tournament {
 
+// The races a schedule may hold (pairings x tracks x races_per_pairing),
+// checked before the schedule is built.
+inline constexpr uint64_t kMaxScheduledRaces = 100'000;
+
 // Loads a spec (text format): fills defaults (track names, laps, time limits,
 // races per pairing) and makes track paths absolute. Throws ConfigError.
 proto::TournamentSpec load_spec(const std::string& path);
