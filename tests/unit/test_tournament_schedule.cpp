@@ -3,6 +3,7 @@
 // distinct deterministic seeds, race configs, DDS domains unique among
 // races running at once, array-task ranges.
 #include <doctest/doctest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -170,8 +171,7 @@ TEST_CASE("array tasks: batches cover every race exactly once") {
 
 TEST_CASE("DDS domains: unique among leases held at once, preferred slot first, freed on release") {
   const auto dir = (std::filesystem::temp_directory_path() / "pitwall-test-domains").string();
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  std::filesystem::remove_all(dir);  // the first lease creates it, mode 0700
   {
     // Four workers of one runner ask for base + slot; a fifth finds what is left.
     std::vector<DomainLease> held;
@@ -184,6 +184,50 @@ TEST_CASE("DDS domains: unique among leases held at once, preferred slot first, 
   }
   DomainLease again(200, 5, 202, dir);  // released when they went away
   CHECK(again.domain() == 202);
+}
+
+TEST_CASE("DDS domain locks live in a folder no other user can enter") {
+  namespace fs = std::filesystem;
+  const auto base = fs::temp_directory_path() / "pitwall-test-lockdirs";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const auto error_of = [](const std::string& dir) {
+    try {
+      DomainLease lease(200, 2, 200, dir);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string fresh = (base / "fresh").string();
+  CHECK(error_of(fresh) == "");
+  CHECK((fs::status(fresh).permissions() & fs::perms::all) == fs::perms::owner_all);
+  CHECK((fs::status(fresh + "/pitwall-dds-domain-200.lock").permissions() & fs::perms::all) ==
+        (fs::perms::owner_read | fs::perms::owner_write));
+  const std::string open = (base / "open").string();
+  fs::create_directories(open);
+  fs::permissions(open, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                            fs::perms::others_exec);
+  CHECK(error_of(open).find("other users can enter it (mode 755, want 700)") != std::string::npos);
+  const std::string link = (base / "link").string();
+  fs::create_directory_symlink(fresh, link);
+  CHECK(error_of(link).find("symbolic link") != std::string::npos);
+  if (::geteuid() == 0) {  // root can make a folder of another user's
+    const std::string theirs = (base / "theirs").string();
+    fs::create_directories(theirs);
+    fs::permissions(theirs, fs::perms::owner_all);
+    REQUIRE(::chown(theirs.c_str(), 65534, 65534) == 0);
+    CHECK(error_of(theirs).find("belongs to uid 65534") != std::string::npos);
+  }
+  // The default: the user's runtime folder, else a /tmp folder named by uid.
+  const char* xdg = std::getenv("XDG_RUNTIME_DIR");
+  const bool had = xdg != nullptr;
+  const std::string saved = had ? xdg : "";
+  ::setenv("XDG_RUNTIME_DIR", "/run/user/4242", 1);
+  CHECK(default_lock_dir() == "/run/user/4242/pitwall");
+  ::unsetenv("XDG_RUNTIME_DIR");
+  CHECK(default_lock_dir() == "/tmp/pitwall-" + std::to_string(::geteuid()));
+  if (had) ::setenv("XDG_RUNTIME_DIR", saved.c_str(), 1);
 }
 
 TEST_CASE("an external team: its karts are external in every race config, its controller is free text") {

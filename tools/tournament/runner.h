@@ -10,14 +10,15 @@
 #include <vector>
 
 #include "proto/tournament.pb.h"
+#include "tools/tournament/schedule.h"
 
 namespace pitwall::tournament {
 
 struct RunOptions {
   std::string out_dir;
-  std::string bin_dir;            // pitwall-server / pitwall-agent; empty: beside this executable
-  int workers = 0;                // 0: the spec's
-  std::string lock_dir = "/tmp";  // DDS domain locks
+  std::string bin_dir;                        // pitwall-server / pitwall-agent; empty: beside this executable
+  int workers = 0;                            // 0: the spec's
+  std::string lock_dir = default_lock_dir();  // DDS domain locks (private to this user)
 };
 
 // Numbers of one run (this process), for the summary line.

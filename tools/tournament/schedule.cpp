@@ -4,9 +4,13 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <numeric>
@@ -212,20 +216,49 @@ std::pair<uint32_t, uint32_t> task_range(uint32_t task, uint32_t batch, uint32_t
   return {static_cast<uint32_t>(begin), static_cast<uint32_t>(std::min<uint64_t>(total, begin + batch))};
 }
 
+std::string default_lock_dir() {
+  const char* xdg = std::getenv("XDG_RUNTIME_DIR");
+  if (xdg != nullptr && *xdg == '/') return std::string(xdg) + "/pitwall";
+  return "/tmp/pitwall-" + std::to_string(::geteuid());
+}
+
+int open_private_dir(const std::string& dir) {
+  if (::mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST)
+    throw std::runtime_error("DDS domain locks: cannot create " + dir + ": " + std::strerror(errno));
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("DDS domain locks: " + dir + " is not a directory (or is a symbolic link)");
+  struct stat st {};
+  std::string problem;
+  if (::fstat(fd, &st) != 0)
+    problem = std::strerror(errno);
+  else if (st.st_uid != ::geteuid())
+    problem = "it belongs to uid " + std::to_string(st.st_uid) + ", not to this user";
+  else if ((st.st_mode & 077) != 0)
+    problem = "other users can enter it (mode " + std::to_string((st.st_mode >> 6) & 7) +
+              std::to_string((st.st_mode >> 3) & 7) + std::to_string(st.st_mode & 7) + ", want 700)";
+  if (problem.empty()) return fd;
+  ::close(fd);
+  throw std::runtime_error("DDS domain locks: refusing " + dir + ": " + problem +
+                           " (set XDG_RUNTIME_DIR to a folder of your own)");
+}
+
 DomainLease::DomainLease(uint32_t base, uint32_t span, uint32_t preferred, const std::string& lock_dir) {
+  const int dir = open_private_dir(lock_dir);
   const uint32_t start = preferred >= base && preferred < base + span ? preferred - base : 0;
   for (uint32_t i = 0; i < span; ++i) {
     const uint32_t d = base + (start + i) % span;
-    const std::string path = lock_dir + "/pitwall-dds-domain-" + std::to_string(d) + ".lock";
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    const std::string name = "pitwall-dds-domain-" + std::to_string(d) + ".lock";
+    const int fd = ::openat(dir, name.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
     if (fd < 0) continue;
     if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      ::close(dir);
       fd_ = fd;
       domain_ = d;
       return;
     }
     ::close(fd);
   }
+  ::close(dir);
   throw std::runtime_error("no free DDS domain in " + std::to_string(base) + ".." + std::to_string(base + span - 1) +
                            " (locks in " + lock_dir + ")");
 }

@@ -41,14 +41,20 @@ std::string config_digest(proto::RaceConfig config);
 // The races array task `task` runs: [task * batch, min(total, (task + 1) * batch)).
 std::pair<uint32_t, uint32_t> task_range(uint32_t task, uint32_t batch, uint32_t total);
 
+// The folder of this user's DDS domain locks: $XDG_RUNTIME_DIR/pitwall when
+// XDG_RUNTIME_DIR is set, else /tmp/pitwall-<uid>.
+std::string default_lock_dir();
+
 // An exclusive claim on a DDS domain for as long as the object lives: an
-// flock on DIR/pitwall-dds-domain-<D>.lock (DIR = /tmp by default), so races
-// of different runners or array tasks on one host never share a domain.
+// flock on DIR/pitwall-dds-domain-<D>.lock, so races of different runners or
+// array tasks of one user on one host never share a domain. DIR is created
+// mode 0700 and refused unless it is a real directory of this user that no
+// one else can enter (another user could otherwise hold the locks).
 // Tries `preferred` first, then the rest of [base, base + span).
 class DomainLease {
  public:
   DomainLease(uint32_t base, uint32_t span, uint32_t preferred,
-              const std::string& lock_dir = "/tmp");  // throws when all are taken
+              const std::string& lock_dir = default_lock_dir());  // throws when all are taken
   ~DomainLease();
   DomainLease(DomainLease&& other) noexcept;
   DomainLease& operator=(DomainLease&&) = delete;
