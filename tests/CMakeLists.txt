@@ -62,6 +62,7 @@ target_link_libraries(test_tournament PRIVATE pitwall_tournament)
 add_dependencies(test_tournament pitwall-tournament)
 target_link_libraries(test_tournament_metrics PRIVATE pitwall_tournament)
 target_link_libraries(test_tournament_schedule PRIVATE pitwall_tournament)
+target_link_libraries(test_slurm PRIVATE pitwall_tournament)
 
 # The web view in a real browser (tests/browser/).
 add_subdirectory(browser)

@@ -74,7 +74,7 @@ struct Cluster {
   std::string error;
   Cluster() {
     std::string output;
-    const int rc = tournament::run_command(source("tools/slurm/start-cluster.sh"), output);
+    const int rc = tournament::run_command({source("tools/slurm/start-cluster.sh")}, output);
     const auto at = output.find("export SLURM_CONF=");
     if (rc != 0 || at == std::string::npos) {
       error = output;
@@ -87,7 +87,7 @@ struct Cluster {
   }
   ~Cluster() {
     std::string output;
-    tournament::run_command(source("tools/slurm/stop-cluster.sh"), output);
+    tournament::run_command({source("tools/slurm/stop-cluster.sh")}, output);
   }
 };
 

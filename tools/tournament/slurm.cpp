@@ -1,11 +1,15 @@
 #include "tools/tournament/slurm.h"
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <spdlog/spdlog.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
-#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 #include <thread>
@@ -19,20 +23,62 @@ namespace pitwall::tournament {
 
 namespace fs = std::filesystem;
 
-std::string shell_quote(const std::string& s) {
-  std::string o = "'";
-  for (char c : s) o += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return o + "'";
+namespace {
+
+// The environment of this process with `extra` ("NAME=value") set on top.
+std::vector<std::string> environment_with(const std::vector<std::string>& extra) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string entry(*e);
+    const std::string name = entry.substr(0, entry.find('=') + 1);
+    bool replaced = false;
+    for (const auto& x : extra) replaced = replaced || x.rfind(name, 0) == 0;
+    if (!replaced) env.push_back(entry);
+  }
+  env.insert(env.end(), extra.begin(), extra.end());
+  return env;
 }
 
-int run_command(const std::string& command, std::string& output) {
+std::vector<char*> c_strings(std::vector<std::string>& v) {
+  std::vector<char*> out;
+  for (auto& s : v) out.push_back(s.data());
+  out.push_back(nullptr);
+  return out;
+}
+
+}  // namespace
+
+int run_command(std::vector<std::string> argv, std::string& output, const std::vector<std::string>& env) {
   output.clear();
-  std::FILE* p = ::popen((command + " 2>&1").c_str(), "r");
-  if (!p) return -1;
+  if (argv.empty()) return -1;
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) return -1;
+  posix_spawn_file_actions_t actions;
+  ::posix_spawn_file_actions_init(&actions);
+  ::posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+  ::posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+  std::vector<std::string> envs = environment_with(env);
+  std::vector<char*> args = c_strings(argv), envp = c_strings(envs);
+  pid_t pid = -1;
+  const int rc = ::posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), envp.data());
+  ::posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    output = argv[0] + ": " + std::strerror(rc);
+    return -1;
+  }
   char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) output.append(buf, n);
-  const int status = ::pclose(p);
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) != 0;) {
+    if (n > 0)
+      output.append(buf, static_cast<size_t>(n));
+    else if (errno != EINTR)
+      break;
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
@@ -69,20 +115,24 @@ std::string submit_array(const proto::Schedule& schedule, const std::vector<uint
   const std::string dir = out + "/slurm";
   fs::create_directories(dir);
   const std::string script = dir + "/task.sh";
-  write_atomically(script, "#!/bin/sh\n# One array task of tournament " + schedule.spec().name() +
-                               " (written by pitwall-tournament).\nexec " + shell_quote(opt.self) + " --out " +
-                               shell_quote(out) + " --run-task \"$SLURM_ARRAY_TASK_ID\"\n");
+  write_atomically(script, kTaskScript);
   ::chmod(script.c_str(), 0755);
-  std::string cmd = "sbatch --parsable --job-name=" + shell_quote("pitwall-" + slug(schedule.spec().name())) +
-                    " --array=" + array_ranges(tasks) +
-                    " --cpus-per-task=" + std::to_string(schedule.spec().slurm_cpus_per_task()) +
-                    " --output=" + shell_quote(dir + "/task-%A_%a.log") + " --chdir=" + shell_quote(out);
-  for (const auto& a : schedule.spec().sbatch_args()) cmd += " " + shell_quote(a);
-  cmd += " " + shell_quote(script);
+  std::vector<std::string> cmd{"sbatch",
+                               "--parsable",
+                               "--job-name=pitwall-" + slug(schedule.spec().name()),
+                               "--array=" + array_ranges(tasks),
+                               "--cpus-per-task=" + std::to_string(schedule.spec().slurm_cpus_per_task()),
+                               "--output=" + dir + "/task-%A_%a.log",
+                               "--chdir=" + out,
+                               "--export=ALL"};
+  cmd.insert(cmd.end(), schedule.spec().sbatch_args().begin(), schedule.spec().sbatch_args().end());
+  cmd.push_back(script);
+  std::string shown;
+  for (const auto& a : cmd) shown += (shown.empty() ? "" : " ") + a;
   std::string output;
-  const int rc = run_command(cmd, output);
+  const int rc = run_command(cmd, output, {"PITWALL_TOURNAMENT_BIN=" + opt.self, "PITWALL_TOURNAMENT_OUT=" + out});
   if (rc != 0)
-    throw std::runtime_error("sbatch failed (exit " + std::to_string(rc) + "): " + output + "\n  command: " + cmd);
+    throw std::runtime_error("sbatch failed (exit " + std::to_string(rc) + "): " + output + "\n  arguments: " + shown);
   // --parsable prints "jobid" or "jobid;cluster".
   std::string id = output.substr(0, output.find_first_of(";\n"));
   if (id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
@@ -98,7 +148,7 @@ bool wait_for_job(const std::string& job_id, const proto::Schedule& schedule, co
   auto last_log = start - std::chrono::hours(1);
   for (;;) {
     std::string output;
-    const int rc = run_command("squeue -h -j " + job_id + " -o %T", output);
+    const int rc = run_command({"squeue", "-h", "-j", job_id, "-o", "%T"}, output);
     // After the job is purged squeue says "Invalid job id specified" (exit 1).
     const bool gone = (rc == 0 && output.find_first_not_of(" \n") == std::string::npos) ||
                       (rc != 0 && output.find("Invalid job id") != std::string::npos);

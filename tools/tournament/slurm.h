@@ -1,6 +1,7 @@
 // The Slurm backend: the tasks with races still to run as one sbatch array
 // job (each task: pitwall-tournament --out DIR --run-task $SLURM_ARRAY_TASK_ID),
-// polled with squeue -j until it ends; the caller then aggregates.
+// polled with squeue -j until it ends; the caller then aggregates. No shell
+// text is ever built: sbatch and squeue get their arguments as a vector.
 #pragma once
 
 #include <string>
@@ -29,8 +30,19 @@ std::string submit_array(const proto::Schedule& schedule, const std::vector<uint
 // (records written so far). False on timeout.
 bool wait_for_job(const std::string& job_id, const proto::Schedule& schedule, const SlurmOptions& opt);
 
-// Runs a shell command, returns its exit code and output (stdout + stderr).
-int run_command(const std::string& command, std::string& output);
-std::string shell_quote(const std::string& s);
+// The array task's script, the same for every tournament: nothing in it comes
+// from the spec. sbatch passes the executable and the output folder on in the
+// environment (PITWALL_TOURNAMENT_BIN, PITWALL_TOURNAMENT_OUT; submit_array
+// asks for --export=ALL before the spec's sbatch_args).
+inline constexpr const char* kTaskScript =
+    "#!/bin/sh\n"
+    "# One array task of a pitwall tournament (written by pitwall-tournament).\n"
+    "exec \"$PITWALL_TOURNAMENT_BIN\" --out \"$PITWALL_TOURNAMENT_OUT\" --run-task \"$SLURM_ARRAY_TASK_ID\"\n";
+
+// Runs argv[0] (looked up on PATH) with its arguments as they are, no shell,
+// with `env` ("NAME=value") added to this process's environment; returns its
+// exit code (-1 when it could not start or was killed) and its output
+// (stdout + stderr).
+int run_command(std::vector<std::string> argv, std::string& output, const std::vector<std::string>& env = {});
 
 }  // namespace pitwall::tournament
