@@ -17,6 +17,7 @@ PACKAGES=(
   chromium nodejs     # the browser test of the page (tests/browser/)
   libprotobuf-c-dev protobuf-c-compiler  # the C example agent (examples/c-agent/)
   libssl-dev          # SHA-256 of replays and records (common/integrity.h)
+  time                # /usr/bin/time: tools/bad-files.sh measures each refusal
   ${EXTRA_PACKAGES:-}
 )
 
