@@ -72,7 +72,7 @@ const char* topic_name(Topic t) {
 std::string loopback_config() {
   return "<CycloneDDS><Domain id=\"any\">"
          "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces></General>"
-         "<Discovery><MaxAutoParticipantIndex>32</MaxAutoParticipantIndex></Discovery>"
+         "<Discovery><MaxAutoParticipantIndex>99</MaxAutoParticipantIndex></Discovery>"
          "</Domain></CycloneDDS>";
 }
 

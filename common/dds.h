@@ -33,7 +33,9 @@ constexpr int kNumTopics = 7;
 const char* topic_name(Topic t);
 
 // The default Cyclone configuration: loopback only, unicast discovery with
-// room for 32 processes on a host.
+// room for 100 processes on a host (participant indices 0..99: a 64-kart race
+// is 65; Cyclone allows indices below 120, which keeps each domain's ports
+// apart from the next one's).
 std::string loopback_config();
 
 // A participant on one domain. `cyclone_config` is Cyclone XML; empty means
