@@ -23,6 +23,11 @@ using clock = std::chrono::steady_clock;
 // The agent's control path: every state sample is handled as it arrives, on
 // the DDS receive thread (the agent's control thread; one wake-up less per
 // tick than handing it over), while the main thread watches for the end.
+// The state reader keeps only the newest state, so an agent that was held up
+// answers the newest one (no backlog); a state it already answered (the
+// server publishes it again while it waits) gets the same control again.
+// The control writer's automatic liveliness (dds::kLivelinessLease) tells
+// the server that this process runs.
 class Agent {
  public:
   Agent(const proto::RaceConfig& config, const Track& track, int index)
@@ -91,6 +96,10 @@ class Agent {
       if (state_.phase() == proto::PHASE_FINISHED) {
         done_ = true;
         waitset_.wake();
+        return;
+      }
+      if (static_cast<int64_t>(state_.tick()) == last_tick_ && answered_ > 0 && control_.tick() == state_.tick()) {
+        controls_.write(kart_.id(), control_);  // the server asks again (it may have lost our answer)
         return;
       }
       if (static_cast<int64_t>(state_.tick()) <= last_tick_ || index_ >= state_.karts_size()) return;

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <stdexcept>
 #include <thread>
@@ -29,6 +31,8 @@ struct Qos {
     else
       dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, q.depth);
     dds_qset_durability(qos, q.transient_local ? DDS_DURABILITY_TRANSIENT_LOCAL : DDS_DURABILITY_VOLATILE);
+    if (side == Side::Writer && q.lease)
+      dds_qset_liveliness(qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(kLivelinessLease.count()));
   }
   ~Qos() { dds_delete_qos(qos); }
   Qos(const Qos&) = delete;
@@ -45,6 +49,27 @@ bool wait_count(dds_entity_t e, int count, std::chrono::milliseconds timeout, Ge
     if (std::chrono::steady_clock::now() >= deadline) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
+}
+
+// The handles a matched-endpoints call returns (it says how many there are).
+template <class Get>
+std::vector<dds_instance_handle_t> matched_handles(dds_entity_t e, Get get) {
+  std::vector<dds_instance_handle_t> out(8);
+  while (true) {
+    const dds_return_t n = get(e, out.data(), out.size());
+    if (n < 0) return {};
+    if (static_cast<size_t>(n) <= out.size()) {
+      out.resize(static_cast<size_t>(n));
+      return out;
+    }
+    out.resize(static_cast<size_t>(n));
+  }
+}
+
+Guid guid_of(const dds_guid_t& g) {
+  Guid out;
+  std::copy(std::begin(g.v), std::end(g.v), out.begin());
+  return out;
 }
 
 }  // namespace
@@ -107,7 +132,7 @@ TopicQos TopicQos::for_topic(Topic t, bool reliable_state) {
     case Topic::State:
       return {reliable_state, false, 1};
     case Topic::Control:
-      return {true, false, 4};  // depth 4: a bad writer on a key cannot push out the agent's sample
+      return {true, false, 4, false, true};  // depth 4: a bad writer on a key cannot push out the agent's sample
     case Topic::Plan:
       return {true, false, 8};  // plans are few: keep every one until taken
     case Topic::Announce:
@@ -155,6 +180,8 @@ bool Writer::send(uint32_t kart) {
   return dds_write(writer_, &f) == DDS_RETCODE_OK;
 }
 
+void Writer::flush() { dds_write_flush(writer_); }
+
 int Writer::matched() const {
   dds_publication_matched_status_t s{};
   return dds_get_publication_matched_status(writer_, &s) == DDS_RETCODE_OK ? static_cast<int>(s.current_count) : 0;
@@ -162,6 +189,17 @@ int Writer::matched() const {
 
 bool Writer::wait_matched(int count, std::chrono::milliseconds timeout) const {
   return wait_count<dds_publication_matched_status_t>(writer_, count, timeout, dds_get_publication_matched_status);
+}
+
+std::vector<Guid> Writer::matched_participants() const {
+  std::vector<Guid> out;
+  for (auto h : matched_handles(writer_, dds_get_matched_subscriptions)) {
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_subscription_data(writer_, h);
+    if (ep == nullptr) continue;
+    out.push_back(guid_of(ep->participant_key));
+    dds_builtintopic_free_endpoint(ep);
+  }
+  return out;
 }
 
 bool Writer::wait_for_acks(std::chrono::milliseconds timeout) const {
@@ -182,6 +220,33 @@ Reader::Reader(Participant& p, Topic t, bool reliable_state, OnData on_data) : o
   check(reader_, "create reader");
 }
 
+Reader::Reader(Participant& p, Topic t, OnData on_data, OnLiveliness on_liveliness)
+    : on_data_(std::move(on_data)), on_liveliness_(std::move(on_liveliness)) {
+  Qos qos(TopicQos::for_topic(t, false), Side::Reader);
+  dds_listener_t* listener = dds_create_listener(this);
+  dds_lset_data_available(listener, &Reader::on_data_available);
+  dds_lset_liveliness_changed(listener, &Reader::on_liveliness_changed);
+  dds_lset_subscription_matched(listener, &Reader::on_subscription_matched);
+  reader_ = dds_create_reader(p.handle(), p.topic(t), qos.qos, listener);
+  dds_delete_listener(listener);
+  check(reader_, "create reader");
+}
+
+void Reader::on_liveliness_changed(dds_entity_t reader, const dds_liveliness_changed_status_t status, void* arg) {
+  auto* self = static_cast<Reader*>(arg);
+  dds_entity_t none = 0;
+  self->reader_.compare_exchange_strong(none, reader);
+  if (status.alive_count_change != 0)
+    self->on_liveliness_(*self, status.last_publication_handle, status.alive_count_change > 0);
+}
+
+void Reader::on_subscription_matched(dds_entity_t reader, const dds_subscription_matched_status_t status, void* arg) {
+  auto* self = static_cast<Reader*>(arg);
+  dds_entity_t none = 0;
+  self->reader_.compare_exchange_strong(none, reader);
+  if (status.current_count_change < 0) self->on_liveliness_(*self, status.last_publication_handle, false);
+}
+
 void Reader::on_data_available(dds_entity_t reader, void* arg) {
   auto* self = static_cast<Reader*>(arg);
   dds_entity_t none = 0;
@@ -193,24 +258,40 @@ Reader::~Reader() {
   if (reader_ > 0) dds_delete(reader_);
 }
 
-size_t Reader::take(const std::function<void(const Sample&)>& on_sample) {
-  constexpr int kBatch = 64;
-  size_t total = 0;
-  while (true) {
+size_t Reader::take(const std::function<void(const Sample&)>& on_sample) { return take(on_sample, SIZE_MAX); }
+
+size_t Reader::take(const std::function<void(const Sample&)>& on_sample, size_t max) {
+  constexpr size_t kBatch = 64;
+  size_t total = 0, taken = 0;
+  while (taken < max) {
     void* samples[kBatch] = {nullptr};
     dds_sample_info_t infos[kBatch];
-    const int n = dds_take(reader_, samples, infos, kBatch, kBatch);
+    const size_t want = std::min(kBatch, max - taken);
+    const int n = dds_take(reader_, samples, infos, want, static_cast<uint32_t>(want));
     if (n <= 0) break;
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
       const auto* f = static_cast<const pitwall_Frame*>(samples[i]);
-      on_sample(Sample{f->kart, f->seq, f->payload._buffer, f->payload._length});
+      on_sample(Sample{f->kart, f->seq, infos[i].publication_handle, f->payload._buffer, f->payload._length});
       ++total;
     }
     dds_return_loan(reader_, samples, n);
-    if (n < kBatch) break;
+    taken += static_cast<size_t>(n);
+    if (static_cast<size_t>(n) < want) break;
   }
   return total;
+}
+
+std::optional<Guid> Reader::writer_participant(dds_instance_handle_t writer) const {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader_, writer);
+  if (ep == nullptr) return std::nullopt;
+  const Guid g = guid_of(ep->participant_key);
+  dds_builtintopic_free_endpoint(ep);
+  return g;
+}
+
+std::vector<dds_instance_handle_t> Reader::matched_writers() const {
+  return matched_handles(reader_.load(), dds_get_matched_publications);
 }
 
 int Reader::matched() const {

@@ -5,11 +5,13 @@
 
 #include <dds/dds.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,7 +22,8 @@ namespace pitwall::dds {
 
 enum class Topic {
   State,     // server -> agents: WorldState; best-effort keep-last 1 (reliable in lockstep)
-  Control,   // agents -> server: Control; reliable, keep-last 4 per kart
+  Control,   // agents -> server: Control; reliable, keep-last 4 per kart; writers: automatic liveliness,
+             // lease kLivelinessLease (the server's reader accepts any lease)
   Plan,      // agents -> server/viewers: Plan; reliable, keep-last 8 per kart
   Announce,  // agents -> server: Announce; reliable, transient-local, keep-last 1 per kart
   Results,   // server -> anyone: Results; reliable, transient-local, keep-last 1
@@ -29,6 +32,14 @@ enum class Topic {
              // kart, readers keep all
 };
 constexpr int kNumTopics = 7;
+
+// The liveliness lease of every control writer (automatic liveliness: the
+// DDS library asserts it while the process runs). The server sees a dead
+// agent's writer lose its liveliness within this time.
+constexpr std::chrono::milliseconds kLivelinessLease{500};
+
+// A DDS participant's GUID (the same for all its endpoints).
+using Guid = std::array<uint8_t, 16>;
 
 const char* topic_name(Topic t);
 
@@ -63,6 +74,7 @@ struct TopicQos {
   bool transient_local = false;
   int depth = 1;                 // keep-last depth per kart (writers; readers unless keep_all_reader)
   bool keep_all_reader = false;  // readers keep every sample until taken (events: a slow reader loses none)
+  bool lease = false;            // writers: automatic liveliness with kLivelinessLease
   static TopicQos for_topic(Topic t, bool reliable_state);
 };
 
@@ -77,8 +89,12 @@ class Writer {
   bool write(uint32_t kart, const google::protobuf::MessageLite& msg);
   // Writes raw bytes as the payload (for tools that test bad input).
   bool write_raw(uint32_t kart, std::string_view payload);
+  // Sends what batched writes hold (dds_write_set_batch).
+  void flush();
   int matched() const;
   bool wait_matched(int count, std::chrono::milliseconds timeout) const;
+  // The participants of the matched readers.
+  std::vector<Guid> matched_participants() const;
   // Until every matched reliable reader has acknowledged what was written
   // (true), or the timeout (false). Immediate for best-effort writers.
   bool wait_for_acks(std::chrono::milliseconds timeout) const;
@@ -96,10 +112,16 @@ class Writer {
 struct Sample {
   uint32_t kart = 0;
   uint64_t seq = 0;
+  dds_instance_handle_t writer = 0;  // the publication handle of its writer
   const uint8_t* data = nullptr;
   uint32_t size = 0;
   bool parse(google::protobuf::MessageLite& msg) const { return msg.ParseFromArray(data, static_cast<int>(size)); }
 };
+
+// A matched writer's liveliness changed (listener, on a DDS thread): `alive`
+// false when it lost its liveliness or went away (unmatched).
+class Reader;
+using OnLiveliness = std::function<void(Reader& reader, dds_instance_handle_t writer, bool alive)>;
 
 class Reader {
  public:
@@ -109,20 +131,32 @@ class Reader {
   // arrives (one wake-up less than a waitset); it should take() the samples.
   // Calls are serialised; the destructor waits for a running call.
   Reader(Participant& p, Topic t, bool reliable_state, OnData on_data);
+  // With a data listener and a liveliness listener (matched writers gaining
+  // or losing liveliness, writers unmatched).
+  Reader(Participant& p, Topic t, OnData on_data, OnLiveliness on_liveliness);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
   // Takes every available sample (loaned, no copy); returns how many.
   size_t take(const std::function<void(const Sample&)>& on_sample);
+  // At most `max` samples (bounded work per call); returns how many.
+  size_t take(const std::function<void(const Sample&)>& on_sample, size_t max);
   int matched() const;
   bool wait_matched(int count, std::chrono::milliseconds timeout) const;
+  // The participant of a matched writer (nothing once it is unmatched).
+  std::optional<Guid> writer_participant(dds_instance_handle_t writer) const;
+  // The handles of the matched writers.
+  std::vector<dds_instance_handle_t> matched_writers() const;
   dds_entity_t handle() const { return reader_; }
 
  private:
   static void on_data_available(dds_entity_t reader, void* arg);
+  static void on_liveliness_changed(dds_entity_t reader, const dds_liveliness_changed_status_t status, void* arg);
+  static void on_subscription_matched(dds_entity_t reader, const dds_subscription_matched_status_t status, void* arg);
   std::atomic<dds_entity_t> reader_{0};
   OnData on_data_;
+  OnLiveliness on_liveliness_;
 };
 
 // Waits for data on any attached reader, or a wake() from another thread.

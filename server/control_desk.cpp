@@ -66,7 +66,8 @@ ControlDesk::ControlDesk(const proto::RaceConfig& config)
     : config_(config),
       lockstep_(config.mode() == proto::MODE_LOCKSTEP),
       dt_(physics_dt(config)),
-      stale_after_(config.timing().stale_control_s()) {
+      stale_after_(config.timing().stale_control_s()),
+      max_age_ticks_(static_cast<uint64_t>(std::llround(config.timing().stale_control_s() / dt_))) {
   slots_.resize(static_cast<size_t>(config.karts_size()));
   for (int i = 0; i < config.karts_size(); ++i) slots_[static_cast<size_t>(i)].id = config.karts(i).id();
 }
@@ -80,15 +81,36 @@ Offer ControlDesk::offer(bool parsed, const proto::Control& c, uint32_t key, tim
                   key, now, race_tick);
   KartSlot& k = slots_[static_cast<size_t>(kart_index(config_, c.kart()))];
   if (!k.racing) return Offer{Verdict::NotRacing, "", false, std::nullopt};  // before the start, or finished
-  if (stale_tick(k, c.tick())) {
-    const std::string reason =
-        lockstep_ ? fmt::format("stale control for tick {} (awaiting tick {})", c.tick(), awaited_tick_)
-                  : fmt::format("stale control for tick {} (already had tick {})", c.tick(), k.last_control_tick);
-    return refuse(Verdict::Stale, reason, key, now, race_tick);
-  }
+  if (lockstep_ && static_cast<int64_t>(c.tick()) == k.last_control_tick)
+    return Offer{Verdict::Repeat, "", false, std::nullopt};
+  if (auto refused = refuse_tick(k, c, key, now, race_tick)) return *refused;
   Offer offer;
   take(k, c, now, offer);
   return offer;
+}
+
+bool ControlDesk::known_key(uint32_t key) const {
+  return std::any_of(slots_.begin(), slots_.end(), [&](const KartSlot& k) { return k.id == key; });
+}
+
+Offer ControlDesk::refuse_unknown_key(uint32_t key, time_point now, uint64_t race_tick) {
+  return refuse(Verdict::UnknownKart, fmt::format("unknown kart control (key {})", key), key, now, race_tick);
+}
+
+// A control for a tick the desk does not take now, refused with its reason.
+std::optional<Offer> ControlDesk::refuse_tick(const KartSlot& k, const proto::Control& c, uint32_t key, time_point now,
+                                              uint64_t race_tick) {
+  if (!lockstep_ && accepting_ && c.tick() > race_tick)
+    return refuse(Verdict::FutureTick, fmt::format("control for future tick {} (race at tick {})", c.tick(), race_tick),
+                  key, now, race_tick);
+  if (!lockstep_ && accepting_ && race_tick - c.tick() > max_age_ticks_)
+    return refuse(Verdict::TooOld, fmt::format("control for tick {} too old (race at tick {})", c.tick(), race_tick),
+                  key, now, race_tick);
+  if (!stale_tick(k, c.tick())) return std::nullopt;
+  const std::string reason =
+      lockstep_ ? fmt::format("stale control for tick {} (awaiting tick {})", c.tick(), awaited_tick_)
+                : fmt::format("stale control for tick {} (already had tick {})", c.tick(), k.last_control_tick);
+  return refuse(Verdict::Stale, reason, key, now, race_tick);
 }
 
 bool ControlDesk::stale_tick(const KartSlot& k, uint64_t tick) const {
@@ -121,6 +143,12 @@ Offer ControlDesk::refuse(Verdict v, std::string reason, uint32_t key, time_poin
     case Verdict::OutOfRange:
       ++out_of_range_;
       break;
+    case Verdict::FutureTick:
+      ++future_;
+      break;
+    case Verdict::TooOld:
+      ++too_old_;
+      break;
     default:
       ++stale_;
       break;
@@ -136,7 +164,23 @@ void ControlDesk::update_racing(uint64_t tick, const std::vector<bool>& racing) 
     KartSlot& k = slots_[i];
     if (k.racing && !racing[i]) k.stop_tick = tick;
     k.racing = racing[i];
-    k.awaited = k.racing && !k.silent;
+    k.awaited = k.racing && k.alive && !k.silent;
+  }
+}
+
+void ControlDesk::set_alive(size_t kart, bool alive) {
+  KartSlot& k = slots_[kart];
+  if (k.alive == alive) return;
+  k.alive = alive;
+  if (!alive) {
+    ++k.lost;
+    k.silent = true;
+    k.awaited = false;
+    spdlog::warn("kart {}: its agent is gone; not awaited, slowed down", k.id);
+  } else {
+    // Lockstep awaits it from the next tick; in real time its next control counts.
+    if (lockstep_) k.silent = false;
+    spdlog::info("kart {}: its agent is back{}", k.id, lockstep_ ? "; awaited from the next tick" : "");
   }
 }
 
@@ -144,7 +188,7 @@ void ControlDesk::open_tick(uint64_t tick) {
   awaited_tick_ = tick;
   for (auto& k : slots_) {
     k.pending.reset();
-    k.awaited = k.racing && !k.silent;
+    k.awaited = k.racing && k.alive && !k.silent;
   }
   accepting_ = true;
 }
@@ -160,7 +204,7 @@ std::vector<Action> ControlDesk::close_tick() {
   std::vector<bool> fell(slots_.size(), false);
   for (size_t i = 0; i < slots_.size(); ++i) {
     if (!slots_[i].awaited || slots_[i].pending) continue;
-    fall_silent(slots_[i], "no control within the lockstep timeout");
+    fall_silent(slots_[i], "no control within timing.control_timeout_s from its live agent");
     fell[i] = true;
     out.push_back(Action{Action::SlowDown, i, {}});
   }
@@ -168,7 +212,7 @@ std::vector<Action> ControlDesk::close_tick() {
     const KartSlot& k = slots_[i];
     if (k.pending)
       out.push_back(Action{Action::Apply, i, *k.pending});
-    else if (k.silent && k.racing && !fell[i])
+    else if (!k.awaited && k.racing && !fell[i])  // silent, gone, or back and awaited from the next tick
       out.push_back(Action{Action::SlowDown, i, {}});
   }
   accepting_ = false;  // late answers for this tick are stale
@@ -215,8 +259,12 @@ void ControlDesk::fill(proto::Rejections& out) const {
   out.set_out_of_range(out_of_range_);
   out.set_unknown_kart(unknown_kart_);
   out.set_stale(stale_);
+  out.set_future_tick(future_);
+  out.set_too_old(too_old_);
 }
 
-uint64_t ControlDesk::refused() const { return malformed_ + non_finite_ + out_of_range_ + unknown_kart_; }
+uint64_t ControlDesk::refused() const {
+  return malformed_ + non_finite_ + out_of_range_ + unknown_kart_ + future_ + too_old_;
+}
 
 }  // namespace pitwall::sim

@@ -1,20 +1,24 @@
 // The control desk: decides which controls the server takes, which it
-// refuses and why, which karts are late or silent, and what to apply to each
-// kart on a tick, in both modes. No DDS, no threads, no clock of its own:
-// the caller passes the time and serialises the calls.
+// refuses and why, which karts are awaited, late, silent or gone, and what
+// to apply to each kart on a tick, in both modes. No DDS, no threads, no
+// clock of its own: the caller passes the time and serialises the calls.
 //
+// Liveness. The caller says when a kart's agent is gone (its process
+// stopped running: set_alive(false)) and when it is back (set_alive(true)).
+// A kart whose agent is gone is slowed down (slow_down_control) and never
+// awaited; lockstep awaits it again from the tick after it came back.
 // Lockstep. open_tick(t) awaits one control for tick t from every racing
-// kart that is not silent; offer() takes a control only for the awaited tick
-// while the tick is open. close_tick() (when all arrived, or at the
-// control timeout) makes every awaited kart without a control silent (one
-// late control) and returns what to apply.
-// Real time. offer() takes a control for any tick not older than the kart's
-// last one; due(now) per physics tick applies each kart's newest control
-// once, and makes silent a kart whose last control is older than
-// stale_control_s.
-// Silent karts are slowed down (slow_down_control) every tick and are not
-// awaited; a control from a silent kart is taken, and the kart is awaited
-// again from the next tick.
+// kart whose agent is alive and that is not silent; offer() takes a control
+// only for the awaited tick while the tick is open. The caller waits for
+// every awaited control as long as its agent lives; close_tick() closes the
+// tick when all arrived, or at the guard for hung but live agents
+// (timing.control_timeout_s): every awaited kart without a control then
+// falls silent (one late control, KartSlot.late) and is awaited again from
+// the tick after its next control.
+// Real time. offer() takes a control for a tick the race has reached, not
+// older than the kart's last one nor older than stale_control_s of race
+// time; due(now) per physics tick applies each kart's newest control once,
+// and makes silent a kart whose last control is older than stale_control_s.
 #pragma once
 
 #include <chrono>
@@ -59,11 +63,27 @@ struct KartSlot {
   uint64_t late = 0;                // times it fell silent (Results.late_controls)
   bool racing = false;              // neither finished nor DNF
   bool awaited = false;             // lockstep: a control is awaited this tick
-  bool silent = false;              // its controls stopped coming
+  bool silent = false;              // its controls stopped coming, or its agent is gone
+  bool alive = true;                // its agent's process runs (set_alive)
+  uint64_t lost = 0;                // times its agent was found gone (Results.agent_lost)
   uint64_t stop_tick = UINT64_MAX;  // tick at which it stopped racing
 };
 
-enum class Verdict { Taken, NotRacing, Malformed, UnknownKart, NonFinite, OutOfRange, Stale };
+// Repeat: lockstep, the control again for a tick the kart already answered
+// (the server published the state again while it waited): ignored, not
+// counted, so that the replay does not depend on when the wait republished.
+enum class Verdict {
+  Taken,
+  NotRacing,
+  Malformed,
+  UnknownKart,
+  NonFinite,
+  OutOfRange,
+  Stale,
+  FutureTick,
+  TooOld,
+  Repeat
+};
 
 struct Offer {
   Verdict verdict = Verdict::Taken;
@@ -88,16 +108,24 @@ class ControlDesk {
   // A control sample (`parsed`: the payload parsed into c; `key`: its
   // envelope's kart) at `now`, while the race is at tick `race_tick`.
   Offer offer(bool parsed, const proto::Control& c, uint32_t key, time_point now, uint64_t race_tick);
+  // Whether `key` is a kart of the race (a sample on another key is refused
+  // by refuse_unknown_key without parsing it: a flood of random keys costs
+  // a count, and a notice for at most RejectNotices' key cap).
+  bool known_key(uint32_t key) const;
+  Offer refuse_unknown_key(uint32_t key, time_point now, uint64_t race_tick);
   // Held-back CONTROL_REJECTED notices now due; drain: all of them (the end).
   std::vector<proto::Event> due_notices(time_point now) { return notices_.due(now); }
   std::vector<proto::Event> drain_notices() { return notices_.drain(); }
 
   // Which karts race, at `tick` (after each step; before the first tick).
   void update_racing(uint64_t tick, const std::vector<bool>& racing);
-  // Lockstep: await tick `tick` from every racing kart that is not silent.
+  // Kart `kart` (index): its agent is alive (again), or gone.
+  void set_alive(size_t kart, bool alive);
+  // Lockstep: await tick `tick` from every racing kart that is not silent
+  // and whose agent is alive.
   void open_tick(uint64_t tick);
   bool all_arrived() const;
-  // Lockstep: the tick's controls are in, or the timeout passed: every
+  // Lockstep: the tick's controls are in, or the guard passed: every
   // awaited kart without one falls silent. What to apply, in order: the
   // slow-downs of the karts that fell silent now, then by kart the controls
   // taken and the slow-downs of karts silent before. The tick is closed.
@@ -118,6 +146,8 @@ class ControlDesk {
  private:
   Offer refuse(Verdict v, std::string reason, uint32_t key, time_point now, uint64_t race_tick);
   bool stale_tick(const KartSlot& k, uint64_t tick) const;
+  std::optional<Offer> refuse_tick(const KartSlot& k, const proto::Control& c, uint32_t key, time_point now,
+                                   uint64_t race_tick);
   void take(KartSlot& k, const proto::Control& c, time_point now, Offer& offer);
   void fall_silent(KartSlot& k, const char* why);
 
@@ -125,12 +155,13 @@ class ControlDesk {
   bool lockstep_;
   double dt_;
   std::chrono::duration<double> stale_after_;
+  uint64_t max_age_ticks_;  // real time: a control older than this (stale_control_s) is refused
   std::vector<KartSlot> slots_;
   uint64_t awaited_tick_ = 0;
   bool accepting_ = false;  // controls are taken now
-  uint64_t malformed_ = 0, non_finite_ = 0, out_of_range_ = 0, unknown_kart_ = 0, stale_ = 0;
+  uint64_t malformed_ = 0, non_finite_ = 0, out_of_range_ = 0, unknown_kart_ = 0, stale_ = 0, future_ = 0, too_old_ = 0;
   RejectNotices notices_;
-  RateLimit bad_log_, late_log_;
+  RateLimit bad_log_{10, 10000}, late_log_;  // a flood logs a line per 10,000
 };
 
 }  // namespace pitwall::sim

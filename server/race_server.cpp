@@ -1,9 +1,10 @@
 // The DDS loop around the server core: waits, takes samples, hands controls
 // to the control desk, steps the simulation, publishes; the recorder keeps
-// the replay, logs and results.
+// the replay, logs and results; the agent watch says whose agent lives.
 #include "server/race_server.h"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -19,6 +20,7 @@
 #include "proto/control.pb.h"
 #include "proto/plan.pb.h"
 #include "proto/world.pb.h"
+#include "server/agent_watch.h"
 #include "server/control_desk.h"
 #include "server/race_sim.h"
 #include "server/recorder.h"
@@ -30,10 +32,32 @@ using clock = std::chrono::steady_clock;
 
 double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
 
+// Plans the server takes: at most this many waypoints (a planner's horizon
+// is a few laps of checkpoints), at most this many held per kart, and in
+// force at most this many planner periods ahead.
+constexpr int kMaxPlanWaypoints = 1024;
+constexpr size_t kMaxPendingPlans = 8;
+constexpr uint64_t kMaxPlanPeriodsAhead = 10;
+// Lockstep: how often the wait for controls looks at the agents' liveness,
+// and after how long it publishes the awaited state again (for an agent that
+// lost it, e.g. stopped and rediscovered).
+constexpr auto kLivenessPoll = std::chrono::milliseconds(20);
+constexpr auto kRepublishAfter = std::chrono::seconds(1);
+
+std::string host_name() {
+  char host[256] = {0};
+  gethostname(host, sizeof(host) - 1);
+  return host;
+}
+
 // Announces and plans refused (controls: the desk counts them).
 struct Refused {
   uint64_t malformed_announce = 0, unknown_kart_announce = 0, malformed_plan = 0, unknown_kart_plan = 0;
-  uint64_t total() const { return malformed_announce + unknown_kart_announce + malformed_plan + unknown_kart_plan; }
+  uint64_t late_announce = 0, plan_too_long = 0, plan_backlog = 0;
+  uint64_t total() const {
+    return malformed_announce + unknown_kart_announce + malformed_plan + unknown_kart_plan + late_announce +
+           plan_too_long + plan_backlog;
+  }
 };
 
 class Server {
@@ -44,6 +68,7 @@ class Server {
         lockstep_(config.mode() == proto::MODE_LOCKSTEP),
         sim_(track, config),
         desk_(config_),
+        watch_(static_cast<size_t>(config.karts_size()), host_name()),
         recorder_(config_, track, options),
         participant_(config.transport().domain(), config.transport().cyclone_config()),
         state_writer_(participant_, dds::Topic::State, lockstep_),
@@ -56,12 +81,21 @@ class Server {
     waitset_.attach(announce_reader_);
     waitset_.attach(plan_reader_);
     // Controls are handled on the DDS receive thread as they arrive (one
-    // wake-up less per control); everything they touch is under mutex_.
-    control_reader_ = std::make_unique<dds::Reader>(participant_, dds::Topic::Control, false, [this](dds::Reader& r) {
-      std::lock_guard lock(mutex_);
-      r.take([&](const dds::Sample& s) { handle_control(s); });
-      if (lockstep_ && desk_.all_arrived()) arrived_.notify_one();
-    });
+    // wake-up less per control); everything they touch is under mutex_,
+    // taken per sample so that a flood never holds the tick back.
+    control_reader_ = std::make_unique<dds::Reader>(
+        participant_, dds::Topic::Control,
+        [this](dds::Reader& r) {
+          r.take([&](const dds::Sample& s) {
+            std::lock_guard lock(mutex_);
+            handle_control(s);
+            if (lockstep_ && desk_.all_arrived()) arrived_.notify_one();
+          });
+        },
+        [this](dds::Reader& r, dds_instance_handle_t w, bool alive) {
+          watch_.writer(w, r.writer_participant(w), alive, clock::now());
+          arrived_.notify_one();  // the wait for controls looks at the liveness again
+        });
   }
 
   ServerExit run(proto::Results& results) {
@@ -116,11 +150,26 @@ class Server {
       take_announces();
       plan_reader_.take([](const dds::Sample&) {});
     }
-    // Early samples are lost unless every agent's state reader is matched.
-    if (!state_writer_.wait_matched(n, std::chrono::seconds(5)))
-      spdlog::warn("only {} of {} state readers matched", state_writer_.matched(), n);
+    // Early samples are lost unless every agent's state reader is matched;
+    // the server awaits only live control writers. Other readers (viewers)
+    // do not count.
+    if (!wait_agents_matched(std::chrono::seconds(5)))
+      spdlog::warn("not every agent's state reader and control writer matched within 5 s");
     publish_waiting();
     return true;
+  }
+
+  bool wait_agents_matched(std::chrono::milliseconds timeout) {
+    const auto deadline = clock::now() + timeout;
+    while (clock::now() < deadline) {
+      const auto readers = state_writer_.matched_participants();
+      bool all = watch_.all_writers_live();
+      for (size_t i = 0; all && i < static_cast<size_t>(sim_.num_karts()); ++i)
+        all = std::find(readers.begin(), readers.end(), watch_.participant(i)) != readers.end();
+      if (all) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return false;
   }
 
   std::string missing_karts() const {
@@ -146,9 +195,31 @@ class Server {
       }
       if (a.team() != config_.karts(i).team())
         spdlog::warn("kart {} announces team {} but the config says {}", a.kart(), a.team(), config_.karts(i).team());
-      if (joined_.insert(a.kart()).second)
+      if (joined_.insert(a.kart()).second) {
         spdlog::info("kart {} joined: {} on {} (pid {})", a.kart(), a.controller(), a.host(), a.pid());
+        watch_agent(static_cast<size_t>(i), s.writer, a);
+      }
     });
+  }
+
+  // Its participant, host and pid, and the control writers it has already.
+  void watch_agent(size_t kart, dds_instance_handle_t announcer, const proto::Announce& a) {
+    const auto participant = announce_reader_.writer_participant(announcer);
+    if (!participant) return;
+    watch_.joined(kart, *participant, a.host(), a.pid());
+    for (auto w : control_reader_->matched_writers())
+      watch_.writer(w, control_reader_->writer_participant(w), true, clock::now());
+  }
+
+  // After the start announces are only counted (they cost no memory).
+  void drop_announces() {
+    refused_.late_announce += announce_reader_.take([](const dds::Sample&) {});
+  }
+
+  // The agents' liveness into the desk. mutex_ held.
+  void check_liveness() {
+    const auto alive = watch_.alive();
+    for (size_t i = 0; i < alive.size(); ++i) desk_.set_alive(i, alive[i]);
   }
 
   void publish_waiting() {
@@ -162,9 +233,14 @@ class Server {
   // ---- controls and plans ------------------------------------------------
   // One control sample, on the receive thread with mutex_ held.
   void handle_control(const dds::Sample& s) {
+    const auto now = clock::now();
+    if (!desk_.known_key(s.kart)) {  // not parsed: a flood of random keys costs a count
+      const auto offer = desk_.refuse_unknown_key(s.kart, now, tick_now_.load());
+      if (offer.notice) events_writer_.write(offer.notice->kart(), *offer.notice);
+      return;
+    }
     proto::Control c;
     const bool parsed = s.parse(c);
-    const auto now = clock::now();
     const auto offer = desk_.offer(parsed, c, s.kart, now, tick_now_.load());
     if (offer.new_tick) recorder_.answered(c.tick(), now);
     if (offer.notice) events_writer_.write(offer.notice->kart(), *offer.notice);
@@ -194,19 +270,40 @@ class Server {
 
   void take_plans() {
     plan_reader_.take([&](const dds::Sample& s) {
+      if (!desk_.known_key(s.kart)) {  // not parsed
+        ++refused_.unknown_kart_plan;
+        if (bad_log_.allow()) spdlog::warn("rejected plan from kart {} which is not in the race", s.kart);
+        return;
+      }
       proto::Plan p;
       if (!s.parse(p) || p.kart() != s.kart) {
         ++refused_.malformed_plan;
         if (bad_log_.allow()) spdlog::warn("rejected malformed plan (key {})", s.kart);
         return;
       }
-      if (kart_index(config_, p.kart()) < 0) {
-        ++refused_.unknown_kart_plan;
-        if (bad_log_.allow()) spdlog::warn("rejected plan from kart {} which is not in the race", p.kart());
-        return;
-      }
+      if (plan_refused(p)) return;
       recorder_.plan(std::move(p));
     });
+  }
+
+  // Too long, too far ahead, or one too many held for its kart: counted.
+  bool plan_refused(const proto::Plan& p) {
+    if (p.waypoints_size() > kMaxPlanWaypoints) {
+      ++refused_.plan_too_long;
+      if (bad_log_.allow()) spdlog::warn("rejected plan of kart {}: {} waypoints", p.kart(), p.waypoints_size());
+      return true;
+    }
+    const uint64_t period =
+        static_cast<uint64_t>(std::max(1.0, std::round(config_.timing().physics_hz() / config_.timing().planner_hz())));
+    const bool far = p.effective_tick() > sim_.tick() + kMaxPlanPeriodsAhead * period;
+    if (far || recorder_.pending_plans(p.kart()) >= kMaxPendingPlans) {
+      ++refused_.plan_backlog;
+      if (bad_log_.allow())
+        spdlog::warn("rejected plan of kart {} in force at tick {}: {}", p.kart(), p.effective_tick(),
+                     far ? "too far ahead" : "too many held");
+      return true;
+    }
+    return false;
   }
 
   // ---- stepping ----------------------------------------------------------
@@ -229,11 +326,41 @@ class Server {
     recorder_.step(sim_, events);
   }
 
-  void publish_state() {
+  // Lockstep: every awaited control, for as long as its agent lives, at
+  // most the guard for hung agents (timing.control_timeout_s).
+  void await_controls(const proto::WorldState& w) {
+    const auto start = clock::now();
+    const auto guard = start + std::chrono::duration_cast<clock::duration>(
+                                   std::chrono::duration<double>(config_.timing().control_timeout_s()));
+    auto republish = start + kRepublishAfter;
+    std::unique_lock lock(mutex_);
+    while (!desk_.all_arrived() && clock::now() < guard) {
+      arrived_.wait_until(lock, std::min(guard, clock::now() + kLivenessPoll), [&] { return desk_.all_arrived(); });
+      check_liveness();
+      if (!desk_.all_arrived() && clock::now() >= republish) {
+        lock.unlock();
+        state_writer_.write(0, w);  // the same state again: an agent that lost it answers it
+        lock.lock();
+        republish = clock::now() + kRepublishAfter;
+      }
+    }
+    act(desk_.close_tick());
+  }
+
+  proto::WorldState state_now() {
     proto::WorldState w;
     sim_.fill_state(w);
     w.mutable_events()->Swap(&unsent_events_);
     unsent_events_.Clear();
+    return w;
+  }
+
+  void publish_state() {
+    const auto w = state_now();
+    publish_state(w);
+  }
+
+  void publish_state(const proto::WorldState& w) {
     {
       std::lock_guard lock(mutex_);
       recorder_.published(sim_.tick(), clock::now());
@@ -244,22 +371,19 @@ class Server {
 
   void run_lockstep() {
     const int per_state = ticks_per_state(config_);
-    const auto timeout = std::chrono::duration_cast<clock::duration>(
-        std::chrono::duration<double>(config_.timing().control_timeout_s()));
     const uint64_t lag = static_cast<uint64_t>(per_state) * 5;
     while (!sim_.over()) {
       const uint64_t tick = sim_.tick();
       {
         std::lock_guard lock(mutex_);
+        check_liveness();
         desk_.update_racing(tick, racing());
         desk_.open_tick(tick);
       }
-      publish_state();
-      {
-        std::unique_lock lock(mutex_);
-        arrived_.wait_until(lock, clock::now() + timeout, [&] { return desk_.all_arrived(); });
-        act(desk_.close_tick());
-      }
+      proto::WorldState w = state_now();
+      publish_state(w);
+      await_controls(w);
+      drop_announces();
       take_plans();
       if (tick >= lag) recorder_.flush_plans(tick - lag, desk_.karts());
       for (int t = 0; t < per_state && !sim_.over(); ++t) step_once();
@@ -277,10 +401,12 @@ class Server {
     }
     publish_state();
     for (uint64_t n = 1; !sim_.over(); ++n) {
+      drop_announces();
       take_plans();
       std::this_thread::sleep_until(start + dt * static_cast<long>(n));
       {
         std::lock_guard lock(mutex_);
+        check_liveness();
         act(desk_.due(clock::now()));
         recorder_.flush_plans(sim_.tick(), desk_.karts());
         step_once();
@@ -315,9 +441,15 @@ class Server {
     rej->set_unknown_kart_announce(refused_.unknown_kart_announce);
     rej->set_malformed_plan(refused_.malformed_plan);
     rej->set_unknown_kart_plan(refused_.unknown_kart_plan);
+    rej->set_late_announce(refused_.late_announce);
+    rej->set_plan_too_long(refused_.plan_too_long);
+    rej->set_plan_backlog(refused_.plan_backlog);
     for (auto& kr : *results.mutable_karts()) {
       const int i = kart_index(config_, kr.kart());
-      if (i >= 0) kr.set_late_controls(static_cast<uint32_t>(desk_.karts()[static_cast<size_t>(i)].late));
+      if (i < 0) continue;
+      const auto& k = desk_.karts()[static_cast<size_t>(i)];
+      kr.set_late_controls(static_cast<uint32_t>(k.late));
+      kr.set_agent_lost(static_cast<uint32_t>(k.lost));
     }
   }
 
@@ -349,6 +481,7 @@ class Server {
   bool lockstep_;
   sim::RaceSim sim_;
   sim::ControlDesk desk_;   // mutex_
+  sim::AgentWatch watch_;   // thread-safe
   sim::Recorder recorder_;  // mutex_ for the latency figures
   dds::Participant participant_;
   dds::Writer state_writer_;
@@ -361,7 +494,7 @@ class Server {
   std::set<uint32_t> joined_;
   std::string join_error_;
   Refused refused_;
-  RateLimit bad_log_;
+  RateLimit bad_log_{10, 10000};  // a flood logs a line per 10,000
   google::protobuf::RepeatedPtrField<proto::Event> unsent_events_;
   std::atomic<uint64_t> tick_now_{0};            // the sim's tick, for events raised on the receive thread
   std::mutex mutex_;                             // guards the control path shared with the receive thread

@@ -52,6 +52,12 @@ void Recorder::plan(proto::Plan p) {
   pending_plans_.emplace(key, std::move(p));
 }
 
+size_t Recorder::pending_plans(uint32_t kart) const {
+  size_t n = 0;
+  for (const auto& [key, plan] : pending_plans_) n += key.second == kart;
+  return n;
+}
+
 void Recorder::flush_plans(uint64_t upto, const std::vector<KartSlot>& karts) {
   while (!pending_plans_.empty() && pending_plans_.begin()->first.first <= upto) {
     const auto& [effective, kart] = pending_plans_.begin()->first;

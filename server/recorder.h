@@ -39,6 +39,8 @@ class Recorder {
   // arrival timing. A plan that would come into force after its kart stopped
   // racing (KartSlot.stop_tick) was never in force: dropped.
   void plan(proto::Plan p);
+  // Plans held for kart `kart` (id), not yet in the replay.
+  size_t pending_plans(uint32_t kart) const;
   void flush_plans(uint64_t upto, const std::vector<KartSlot>& karts);
 
   // Latency: the state of `tick` was published at `now`; the first control

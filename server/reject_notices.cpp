@@ -16,7 +16,12 @@ proto::Event RejectNotices::report(uint32_t key, Key& k) {
 
 std::optional<proto::Event> RejectNotices::refuse(uint32_t key, const std::string& reason, time_point now,
                                                   uint64_t tick, double time) {
-  Key& k = keys_[key];
+  auto it = keys_.find(key);
+  if (it == keys_.end()) {
+    if (keys_.size() >= max_keys_) return std::nullopt;
+    it = keys_.emplace(key, Key{}).first;
+  }
+  Key& k = it->second;
   ++k.held;
   k.reason = reason;
   k.tick = tick;

@@ -2,7 +2,9 @@
 // refused learns why. At most one event per key per `interval`, so a flood
 // of bad controls costs bounded bandwidth; an event stands for every
 // rejection of its key since the previous one (Event.count), and detail names
-// the latest reason. No DDS, no clock: time is passed in.
+// the latest reason. At most `max_keys` keys are told (the first ones
+// refused): a flood of random keys costs no memory beyond them (its
+// rejections are counted by the desk). No DDS, no clock: time is passed in.
 #pragma once
 
 #include <chrono>
@@ -19,7 +21,8 @@ namespace pitwall::sim {
 class RejectNotices {
  public:
   using time_point = std::chrono::steady_clock::time_point;
-  explicit RejectNotices(std::chrono::milliseconds interval = std::chrono::milliseconds(100)) : interval_(interval) {}
+  explicit RejectNotices(std::chrono::milliseconds interval = std::chrono::milliseconds(100), size_t max_keys = 256)
+      : interval_(interval), max_keys_(max_keys) {}
 
   // A control claiming kart `key` was refused for `reason` at `now` (race
   // tick and time for the event). Returns the event to send now, if any.
@@ -42,6 +45,7 @@ class RejectNotices {
   static proto::Event report(uint32_t key, Key& k);
 
   std::chrono::milliseconds interval_;
+  size_t max_keys_;
   std::map<uint32_t, Key> keys_;
 };
 

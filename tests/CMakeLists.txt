@@ -11,6 +11,7 @@ set(LIBS_test_track_info pitwall_common)
 set(LIBS_test_integrity pitwall_common)
 set(LIBS_test_reject_notices pitwall_sim)
 set(LIBS_test_control_desk pitwall_sim)
+set(LIBS_test_agent_watch pitwall_sim)
 set(LIBS_test_recorder pitwall_sim)
 set(LIBS_ALL pitwall_sim "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>" pitwall_tools)
 

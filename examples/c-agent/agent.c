@@ -353,7 +353,11 @@ int main(int argc, char** argv) {
   const dds_entity_t states = open_endpoint(p, "pitwall_state", true, make_qos(!o.realtime, false, 1));
   const dds_entity_t events = open_endpoint(p, "pitwall_events", true, make_qos(true, true, 0));
   Writer announces = {open_endpoint(p, "pitwall_announce", false, make_qos(true, true, 1)), 0};
-  Writer controls = {open_endpoint(p, "pitwall_control", false, make_qos(true, false, 4)), 0};
+  // Automatic liveliness, lease 500 ms: the server sees within 1 s when this
+  // process is gone (and stops waiting for it), and waits while it runs.
+  dds_qos_t* control_qos = make_qos(true, false, 4);
+  dds_qset_liveliness(control_qos, DDS_LIVELINESS_AUTOMATIC, DDS_MSECS(500));
+  Writer controls = {open_endpoint(p, "pitwall_control", false, control_qos), 0};
 
   TrackInfo* track = (TrackInfo*)wait_one(p, track_reader, &pitwall__proto__track_info__descriptor, 60.0);
   if (!track || track->n_centre < 3 || track->n_lane_offsets == 0) {

@@ -170,10 +170,11 @@ TEST_CASE("lockstep desk: stale ticks are refused, with the reason") {
   CHECK(offer(d, control(3, 10)) == Verdict::Taken);
   CHECK(offer(d, control(5, 10)) == Verdict::Taken);
   d.close_tick();
-  CHECK(offer(d, control(5, 10)) == Verdict::Stale);  // the tick is closed
+  CHECK(offer(d, control(5, 10)) == Verdict::Repeat);  // its answer again (the state was published again)
+  CHECK(offer(d, control(5, 11)) == Verdict::Stale);   // the tick is closed
   proto::Rejections r;
   d.fill(r);
-  CHECK(r.stale() == 3);
+  CHECK(r.stale() == 3);    // the repeat is not counted
   CHECK(d.refused() == 0);  // stale answers are not bad messages
 }
 
@@ -254,7 +255,7 @@ TEST_CASE("real-time desk: on time, late (stale), silent, back, stale tick") {
   CHECK(describe(d.due(t0 + ms(270))) == "slow 0, slow 1");
   CHECK(d.karts()[1].late == 1);
   // Back: kart 5's control is taken and applied at the next tick.
-  CHECK(offer(d, control(5, 30), t0 + ms(300)) == Verdict::Taken);
+  CHECK(d.offer(true, control(5, 30), 5, t0 + ms(300), 30).verdict == Verdict::Taken);
   CHECK_FALSE(d.karts()[1].silent);
   CHECK(describe(d.due(t0 + ms(310))) == "slow 0, apply 1 (t 30)");
   CHECK(describe(d.due(t0 + ms(320))) == "slow 0");  // kart 5 applied once, fresh for 0.25 s
@@ -269,6 +270,130 @@ TEST_CASE("real-time desk: on time, late (stale), silent, back, stale tick") {
   proto::Rejections r;
   d.fill(r);
   CHECK(r.stale() == 1);
+}
+
+TEST_CASE("lockstep desk: a live agent is awaited however late; a gone one is not; back, awaited next tick") {
+  const auto cfg = two_karts(proto::MODE_LOCKSTEP);
+  auto d = lockstep_desk(cfg);
+  // Alive and late: the desk never gives up on its own (only the caller's
+  // guard closes the tick); the control, however late, is taken.
+  d.open_tick(10);
+  CHECK(offer(d, control(3, 10)) == Verdict::Taken);
+  CHECK_FALSE(d.all_arrived());
+  CHECK(offer(d, control(5, 10), t0 + std::chrono::seconds(30)) == Verdict::Taken);
+  CHECK(d.all_arrived());
+  CHECK(describe(d.close_tick()) == "apply 0 (t 10), apply 1 (t 10)");
+  CHECK(d.karts()[1].late == 0);
+  // Gone: its agent's process stopped; the tick closes without it, it is
+  // slowed down, never awaited, and counted as lost (not late).
+  d.update_racing(12, {true, true});
+  d.open_tick(12);
+  CHECK(offer(d, control(3, 12)) == Verdict::Taken);
+  CHECK_FALSE(d.all_arrived());
+  d.set_alive(1, false);
+  CHECK(d.all_arrived());
+  CHECK(describe(d.close_tick()) == "apply 0 (t 12), slow 1");
+  CHECK(d.karts()[1].lost == 1);
+  CHECK(d.karts()[1].late == 0);
+  d.update_racing(14, {true, true});
+  d.open_tick(14);
+  CHECK_FALSE(d.karts()[1].awaited);
+  CHECK(offer(d, control(3, 14)) == Verdict::Taken);
+  CHECK(describe(d.close_tick()) == "apply 0 (t 14), slow 1");
+  // Back during tick 16: not awaited for this tick (slowed once more), awaited from tick 18.
+  d.update_racing(16, {true, true});
+  d.open_tick(16);
+  d.set_alive(1, true);
+  CHECK(offer(d, control(3, 16)) == Verdict::Taken);
+  CHECK(d.all_arrived());
+  CHECK(describe(d.close_tick()) == "apply 0 (t 16), slow 1");
+  d.update_racing(18, {true, true});
+  d.open_tick(18);
+  CHECK(d.karts()[1].awaited);
+  CHECK(offer(d, control(3, 18)) == Verdict::Taken);
+  CHECK_FALSE(d.all_arrived());
+  CHECK(offer(d, control(5, 18)) == Verdict::Taken);
+  CHECK(describe(d.close_tick()) == "apply 0 (t 18), apply 1 (t 18)");
+  CHECK(d.karts()[1].lost == 1);  // counted once
+}
+
+TEST_CASE("lockstep desk: the guard for a hung live agent makes it late, and it is awaited after its next control") {
+  const auto cfg = two_karts(proto::MODE_LOCKSTEP);
+  auto d = lockstep_desk(cfg);
+  d.open_tick(10);
+  CHECK(offer(d, control(3, 10)) == Verdict::Taken);
+  CHECK(describe(d.close_tick()) == "slow 1, apply 0 (t 10)");  // the caller's guard ran out
+  CHECK(d.karts()[1].late == 1);
+  CHECK(d.karts()[1].lost == 0);
+  CHECK(d.karts()[1].alive);
+}
+
+TEST_CASE("lockstep desk: a gone kart is counted lost once; a control it sent before counts this tick") {
+  const auto cfg = two_karts(proto::MODE_LOCKSTEP);
+  auto d = lockstep_desk(cfg);
+  d.open_tick(10);
+  d.set_alive(0, false);
+  d.set_alive(0, false);  // no change
+  CHECK(d.karts()[0].lost == 1);
+  CHECK(offer(d, control(3, 10)) == Verdict::Taken);  // a control from it still counts this tick
+  CHECK(offer(d, control(5, 10)) == Verdict::Taken);
+  CHECK(describe(d.close_tick()) == "apply 0 (t 10), apply 1 (t 10)");
+}
+
+TEST_CASE("real-time desk: controls for future ticks or older than stale_control_s are refused, by reason") {
+  const auto cfg = two_karts(proto::MODE_REALTIME);  // 100 Hz physics, stale after 0.25 s: 25 ticks
+  ControlDesk d(cfg);
+  d.update_racing(0, {true, true});
+  d.start(t0);
+  const auto future = d.offer(true, control(3, 41), 3, t0, 40);
+  CHECK(future.verdict == Verdict::FutureTick);
+  CHECK(future.reason == "control for future tick 41 (race at tick 40)");
+  // A control claiming the last tick there is does not lock the kart out.
+  CHECK(d.offer(true, control(3, INT64_MAX), 3, t0, 40).verdict == Verdict::FutureTick);
+  CHECK(d.offer(true, control(3, UINT64_MAX), 3, t0, 40).verdict == Verdict::FutureTick);
+  CHECK(d.offer(true, control(3, 40), 3, t0, 40).verdict == Verdict::Taken);
+  const auto old = d.offer(true, control(5, 14), 5, t0, 40);
+  CHECK(old.verdict == Verdict::TooOld);
+  CHECK(old.reason == "control for tick 14 too old (race at tick 40)");
+  CHECK(d.offer(true, control(5, 15), 5, t0, 40).verdict == Verdict::Taken);  // 25 ticks old: still taken
+  proto::Rejections r;
+  d.fill(r);
+  CHECK(r.future_tick() == 3);
+  CHECK(r.too_old() == 1);
+  CHECK(r.stale() == 0);
+  CHECK(d.refused() == 4);
+}
+
+TEST_CASE("real-time desk: a gone agent's kart is slowed at once; back, its next control counts") {
+  const auto cfg = two_karts(proto::MODE_REALTIME);
+  ControlDesk d(cfg);
+  d.update_racing(0, {true, true});
+  d.start(t0);
+  CHECK(offer(d, control(5, 0), t0) == Verdict::Taken);
+  CHECK(describe(d.due(t0 + ms(10))) == "apply 1 (t 0)");
+  d.set_alive(1, false);
+  CHECK(describe(d.due(t0 + ms(20))) == "slow 1");  // kart 3 not stale yet; kart 5 gone
+  d.set_alive(1, true);
+  CHECK(describe(d.due(t0 + ms(30))) == "slow 1");  // back, but no control yet
+  CHECK(d.offer(true, control(5, 3), 5, t0 + ms(35), 3).verdict == Verdict::Taken);
+  CHECK(describe(d.due(t0 + ms(40))) == "apply 1 (t 3)");
+  CHECK(d.karts()[1].late == 0);
+  CHECK(d.karts()[1].lost == 1);
+}
+
+TEST_CASE("control desk: unknown keys are refused without parsing; their notices are capped") {
+  const auto cfg = two_karts(proto::MODE_LOCKSTEP);
+  auto d = lockstep_desk(cfg);
+  d.open_tick(0);
+  CHECK(d.known_key(3));
+  CHECK_FALSE(d.known_key(4));
+  size_t notices = 0;
+  for (uint32_t key = 1000; key < 11000; ++key) notices += d.refuse_unknown_key(key, t0, 0).notice.has_value();
+  CHECK(notices == 256);  // one for each of the first 256 keys, none after
+  proto::Rejections r;
+  d.fill(r);
+  CHECK(r.unknown_kart() == 10000);
+  CHECK(d.drain_notices().empty());  // nothing held back for the keys beyond the cap
 }
 
 TEST_CASE("slow_down_control: brake at half force towards a standstill, wheels straight") {
