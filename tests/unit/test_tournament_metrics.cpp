@@ -270,7 +270,9 @@ TEST_CASE("report: markdown table, CSV, JSON round trip, SVG chart - non-planned
   CHECK(md.find("| follower (lane-follower) | 3 | 0 | 0 | 0 | 11.50 | 0.500 | 0.000 | 0.500 |  |  |") !=
         std::string::npos);
   const std::string full = report_markdown(report);
-  CHECK(full.find("5 scheduled, 3 finished, 1 failed, 1 missing.") != std::string::npos);
+  CHECK(full.find("5 scheduled, 3 finished, 1 failed, 1 missing; 0 finished but not clean (not counted), 0 retried.") !=
+        std::string::npos);
+  CHECK(full.find("Flagged races") == std::string::npos);
   CHECK(full.find("r-failed") != std::string::npos);
   CHECK(full.find("chart-oval.svg") != std::string::npos);
 
@@ -288,4 +290,45 @@ TEST_CASE("report: markdown table, CSV, JSON round trip, SVG chart - non-planned
   CHECK(svg.find("team points per race") != std::string::npos);
   CHECK(svg.find("<title>mcts: 16.00</title>") != std::string::npos);
   CHECK(svg.find("</svg>") != std::string::npos);
+}
+
+TEST_CASE("report: a race with late controls or a lost agent is flagged and not counted; a retried one is listed") {
+  proto::Schedule schedule;
+  schedule.mutable_spec()->set_name("unit");
+  schedule.mutable_spec()->add_tracks()->set_name("oval");
+  std::vector<proto::RaceRecord> records;
+  for (int i = 0; i < 4; ++i) {
+    const auto res = results({1, 3, 2, 4}, {true, true, true, true}, {});
+    auto rec = record(res, {});
+    *rec.mutable_results() = res;
+    rec.mutable_race()->set_id("r" + std::to_string(i));
+    rec.set_attempts(1);
+    if (i == 1) rec.mutable_results()->mutable_karts(0)->set_late_controls(2);  // the guard ran out twice
+    if (i == 2) rec.mutable_results()->mutable_karts(3)->set_agent_lost(1);
+    if (i == 3) rec.set_attempts(2);  // finished cleanly on its second attempt
+    *schedule.add_races() = rec.race();
+    records.push_back(rec);
+  }
+  CHECK(clean_result(records[0]));
+  CHECK_FALSE(clean_result(records[1]));
+  CHECK_FALSE(clean_result(records[2]));
+  CHECK(clean_result(records[3]));
+  CHECK(flag_of(records[0]).empty());
+  CHECK(flag_of(records[1]) == "late controls 2");
+  CHECK(flag_of(records[2]) == "agents lost 1");
+  CHECK(flag_of(records[3]) == "2 attempts");
+  const auto report = build_report(schedule, records);
+  CHECK(report.finished() == 4);
+  CHECK(report.unclean() == 2);
+  CHECK(report.retried() == 1);
+  REQUIRE(report.flagged_races_size() == 3);
+  CHECK(report.flagged_races(0) == "r1: late controls 2");
+  CHECK(report.tracks(0).races() == 2);  // r0 and r3
+  REQUIRE(report.overall_size() == 2);
+  CHECK(report.overall(0).races() == 2);
+  const std::string md = report_markdown(report);
+  CHECK(md.find("4 finished, 0 failed, 0 missing; 2 finished but not clean (not counted), 1 retried.") !=
+        std::string::npos);
+  CHECK(md.find("- r2: agents lost 1") != std::string::npos);
+  CHECK(md.find("- r3: 2 attempts") != std::string::npos);
 }

@@ -177,6 +177,29 @@ std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
   return out;
 }
 
+bool clean_result(const proto::RaceRecord& record) {
+  if (record.status() != "finished") return false;
+  for (const auto& k : record.results().karts())
+    if (k.late_controls() > 0 || k.agent_lost() > 0) return false;
+  return true;
+}
+
+std::string flag_of(const proto::RaceRecord& record) {
+  if (record.status() != "finished") return "";
+  uint32_t late = 0, lost = 0;
+  for (const auto& k : record.results().karts()) {
+    late += k.late_controls();
+    lost += k.agent_lost();
+  }
+  std::vector<std::string> why;
+  if (late > 0) why.push_back("late controls " + std::to_string(late));
+  if (lost > 0) why.push_back("agents lost " + std::to_string(lost));
+  if (record.attempts() > 1) why.push_back(std::to_string(record.attempts()) + " attempts");
+  std::string out;
+  for (const auto& w : why) out += (out.empty() ? "" : ", ") + w;
+  return out;
+}
+
 std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>& records) {
   struct Acc {
     std::string controller;
@@ -188,7 +211,7 @@ std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>
   std::map<std::string, Acc> acc;
   std::vector<std::string> order;
   for (const auto& r : records) {
-    if (r.status() != "finished") continue;
+    if (!clean_result(r)) continue;
     for (const auto& m : r.teams()) {
       if (!acc.count(m.team())) order.push_back(m.team());
       auto& a = acc[m.team()];
@@ -248,9 +271,12 @@ proto::TournamentReport build_report(const proto::Schedule& schedule, const std:
   uint32_t finished = 0, failed = 0;
   for (const auto& r : records) {
     if (!seen.insert(r.race().id()).second) continue;
-    if (r.status() == "finished")
+    if (r.status() == "finished") {
       ++finished;
-    else {
+      if (const auto flag = flag_of(r); !flag.empty()) report.add_flagged_races(r.race().id() + ": " + flag);
+      report.set_unclean(report.unclean() + !clean_result(r));
+      report.set_retried(report.retried() + (r.attempts() > 1));
+    } else {
       ++failed;
       report.add_failed_races(r.race().id());
     }
@@ -268,7 +294,7 @@ proto::TournamentReport build_report(const proto::Schedule& schedule, const std:
     auto* tr = report.add_tracks();
     tr->set_track(t.name());
     uint32_t n = 0;
-    for (const auto& r : on_track) n += r.status() == "finished";
+    for (const auto& r : on_track) n += clean_result(r);
     tr->set_races(n);
     for (const auto& row : aggregate(on_track)) *tr->add_rows() = row;
   }

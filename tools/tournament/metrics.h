@@ -50,8 +50,15 @@ std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
                                                  const std::map<uint32_t, TeamInfo>& teams,
                                                  const std::map<uint32_t, PlanTracking>& tracking);
 
-// One row per team over the finished records (failed ones are skipped);
+// One row per team over the clean records (failed and flagged ones are skipped);
 // sorted by wins, then points per race.
+// A clean result: the race finished and no kart's agent was waited for
+// until the guard (late controls) or found gone (agent lost). Only clean
+// races count in the tables; the others are listed as flagged.
+bool clean_result(const proto::RaceRecord& record);
+// Why a finished race is flagged ("late controls 2, agents lost 1, 2 attempts"), empty when it is not
+// (a race that finished cleanly on a second attempt is flagged too, and counted).
+std::string flag_of(const proto::RaceRecord& record);
 std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>& records);
 
 // The report: overall rows, one TrackReport per track (in `track_order`),

@@ -52,7 +52,8 @@ std::string report_markdown(const proto::TournamentReport& report) {
   std::ostringstream o;
   o << "# " << report.name() << "\n\n";
   o << report.scheduled() << " scheduled, " << report.finished() << " finished, " << report.failed() << " failed, "
-    << report.missing() << " missing.\n\n";
+    << report.missing() << " missing; " << report.unclean() << " finished but not clean (not counted), "
+    << report.retried() << " retried.\n\n";
   o << "Collisions (at fault), lane changes (illegal) and safety (their sum) are per kart per race; wins count races "
        "whose team "
        "had more team points than the other team (ties counted apart); 1st places count races won by one of the team's "
@@ -62,6 +63,12 @@ std::string report_markdown(const proto::TournamentReport& report) {
   for (const auto& t : report.tracks()) {
     o << "## " << t.track() << " (" << t.races() << " races)\n\n" << markdown_table(t.rows()) << "\n";
     o << "![" << t.track() << "](chart-" << slug(t.track()) << ".svg)\n\n";
+  }
+  if (report.flagged_races_size()) {
+    o << "## Flagged races\n\nLate controls (the guard for a hung agent ran out) or agents lost make a race not "
+         "clean: it is not counted in the tables above. Retried races are counted when clean.\n\n";
+    for (const auto& f : report.flagged_races()) o << "- " << f << "\n";
+    o << "\n";
   }
   if (report.failed_races_size()) {
     o << "## Failed races\n\n";
