@@ -100,6 +100,7 @@ std::vector<std::string> records_without_rejections(const std::string& path) {
     if (rec.has_results()) rec.mutable_results()->mutable_rejected()->Clear();
     out.push_back(rec.SerializeAsString());
   }
+  CHECK_FALSE(reader.damaged());
   return out;
 }
 
