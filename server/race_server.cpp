@@ -211,9 +211,12 @@ class Server {
       watch_.writer(w, control_reader_->writer_participant(w), true, clock::now());
   }
 
-  // After the start announces are only counted (they cost no memory).
+  // After the start announces are taken and dropped (they cost no memory);
+  // those on keys that are no kart are counted. A kart's agent announcing
+  // again (it saw a waiting state that did not list it yet) is not: the
+  // count is in the replay, and that re-announce depends on timing.
   void drop_announces() {
-    refused_.late_announce += announce_reader_.take([](const dds::Sample&) {});
+    announce_reader_.take([&](const dds::Sample& s) { refused_.late_announce += !desk_.known_key(s.kart); });
   }
 
   // The agents' liveness into the desk. mutex_ held.
