@@ -227,7 +227,8 @@ void Referee::observe(uint64_t tick, double time, const StepObservation& obs, st
 
   // Collisions: gaps are authoritative; touching pairs without a gap entry count as gap 0.
   for (const KartGap& g : obs.gaps) judge_pair(tick, time, g.a, g.b, g.gap, obs, events);
-  for (const auto& [a, b] : obs.kart_contacts) {
+  for (const auto& contact : obs.kart_contacts) {
+    const int a = contact.first, b = contact.second;  // not a structured binding: clang 14 cannot capture one
     const bool listed = std::any_of(obs.gaps.begin(), obs.gaps.end(),
                                     [&](const KartGap& g) { return (g.a == a && g.b == b) || (g.a == b && g.b == a); });
     if (!listed) judge_pair(tick, time, a, b, 0.0, obs, events);
