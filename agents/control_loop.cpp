@@ -20,7 +20,6 @@ PlanSchedule PlanSchedule::from_config(const proto::RaceConfig& config) {
 ControlLoop::ControlLoop(Controller controller, const proto::RaceConfig& config, int kart_index, PlanSink on_plan)
     : controller_(std::move(controller)),
       lockstep_(config.mode() == proto::MODE_LOCKSTEP),
-      kart_index_(kart_index),
       kart_id_(config.karts(kart_index).id()),
       schedule_(PlanSchedule::from_config(config)),
       planner_period_s_(1.0 / config.timing().planner_hz()),

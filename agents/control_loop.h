@@ -54,7 +54,6 @@ class ControlLoop {
 
   Controller controller_;
   bool lockstep_;
-  int kart_index_;
   uint32_t kart_id_;
   PlanSchedule schedule_;
   double planner_period_s_;
