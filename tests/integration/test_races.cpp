@@ -235,6 +235,8 @@ TEST_CASE("a server killed mid-race leaves a replay that loses at most the last 
   // 5 s of racing happened; at most the last second of it is lost.
   CHECK(last >= 5.0 - 1.0 - 0.2);
   CHECK(last <= 5.5);
+  // And readers are told: no trailer, the replay was cut short.
+  CHECK(reader.truncated());
   // The agents notice the server is gone and leave with their error code.
   for (auto& a : agents) CHECK(a.wait().code == 3);
 }
