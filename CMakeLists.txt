@@ -25,7 +25,7 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 # Optional: libtorch (Debian libtorch-dev) for the trainer, tools/train/.
 # Found here so its imported targets are visible to the tests too. Not in
 # sanitizer builds: libtorch is not instrumented (docs/testing.md).
-if(NOT PITWALL_SANITIZE)
+if(NOT PITWALL_SANITIZE AND NOT PITWALL_FUZZ)
   find_package(Torch CONFIG QUIET)
 endif()
 
@@ -44,6 +44,18 @@ if(PITWALL_SANITIZE)
   add_link_options(-fsanitize=${PITWALL_SANITIZE})
 endif()
 
+# libFuzzer targets (tests/fuzz/, run by tools/fuzz.sh) in a build folder of
+# their own: clang, every project source instrumented for the fuzzer and
+# under ASan + UBSan (no recovery: the first report is a finding).
+option(PITWALL_FUZZ "build the libFuzzer targets fuzz_* (clang only)" OFF)
+if(PITWALL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PITWALL_FUZZ needs clang: CXX=clang++ CC=clang cmake ... (tools/fuzz.sh)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 include(CTest)
 add_subdirectory(proto)
 add_subdirectory(common)
@@ -51,6 +63,7 @@ add_subdirectory(server)
 add_subdirectory(agents)
 add_subdirectory(tools)
 add_subdirectory(examples)
+add_subdirectory(tests/fuzz)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -60,6 +60,7 @@ foreach(src ${INTEGRATION_TESTS})
 endforeach()
 
 target_link_libraries(test_tournament PRIVATE pitwall_tournament)
+target_link_libraries(test_fuzz_inputs PRIVATE pitwall_fuzz_targets)
 add_dependencies(test_tournament pitwall-tournament)
 target_link_libraries(test_tournament_metrics PRIVATE pitwall_tournament)
 target_link_libraries(test_tournament_schedule PRIVATE pitwall_tournament)

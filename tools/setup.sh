@@ -18,6 +18,7 @@ PACKAGES=(
   libprotobuf-c-dev protobuf-c-compiler  # the C example agent (examples/c-agent/)
   libssl-dev          # SHA-256 of replays and records (common/integrity.h)
   time                # /usr/bin/time: tools/bad-files.sh measures each refusal
+  clang libclang-rt-dev  # the libFuzzer targets (tests/fuzz/, tools/fuzz.sh)
   ${EXTRA_PACKAGES:-}
 )
 

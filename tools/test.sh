@@ -26,6 +26,11 @@ source "$ROOT/tools/setup.sh"
 MAIN_BUILD="$BUILD_DIR"
 build
 (cd "$MAIN_BUILD" && ctest --output-on-failure -j "${CTEST_JOBS:-2}" "$@")
+
+# The fuzz targets under ASan + UBSan, a short fixed run each (FUZZ_RUNS
+# inputs, default 20000; FUZZ=0 skips them): tools/fuzz.sh, docs/testing.md.
+[ "${FUZZ:-1}" = 0 ] || "$ROOT/tools/fuzz.sh" "${FUZZ_RUNS:-20000}"
+
 [ "${SANITIZERS:-0}" = 1 ] || exit 0
 
 # A sanitizer build: configured once with its option (build() keeps the cache).
