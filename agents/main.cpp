@@ -8,7 +8,7 @@
 #include "common/config.h"
 #include "common/log.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall agent: drives one kart of a race"};
   std::string config_path, level = "info";
   uint32_t kart = 0;
@@ -26,16 +26,14 @@ int main(int argc, char** argv) {
     std::fputs(pitwall::Registry::instance().describe().c_str(), stdout);
     return 0;
   }
-  try {
-    pitwall::init_logging("kart" + std::to_string(kart), level);
-    if (config_path.empty()) throw pitwall::ConfigError("--config is required");
-    auto config = pitwall::load_race_config(config_path);
-    if (domain >= 0) config.mutable_transport()->set_domain(static_cast<uint32_t>(domain));
-    const auto track = pitwall::Track::load(config.track());
-    options.kart_id = kart;
-    return pitwall::run_agent(config, track, options);
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  pitwall::init_logging("kart" + std::to_string(kart), level);
+  if (config_path.empty()) throw pitwall::ConfigError("--config is required");
+  auto config = pitwall::load_race_config(config_path);
+  if (domain >= 0) config.mutable_transport()->set_domain(static_cast<uint32_t>(domain));
+  const auto track = pitwall::Track::load(config.track());
+  options.kart_id = kart;
+  return pitwall::run_agent(config, track, options);
+} catch (const std::exception& e) {
+  spdlog::error("{}", e.what());
+  return 1;
 }

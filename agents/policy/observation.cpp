@@ -152,13 +152,14 @@ void observe(const Track& track, const proto::RaceConfig& config, const proto::W
 }
 
 void FrameStack::push(const float* frame) {
-  const int frames = static_cast<int>(stacked_.size()) / size_;
+  const Eigen::Index n = size_;
+  const Eigen::Index frames = stacked_.size() / n;
   // Shift older frames back by one slot, newest in front.
-  for (int f = frames - 1; f > 0; --f) stacked_.segment(f * size_, size_) = stacked_.segment((f - 1) * size_, size_);
-  stacked_.head(size_) = Eigen::Map<const Eigen::VectorXf>(frame, size_);
+  for (Eigen::Index f = frames - 1; f > 0; --f) stacked_.segment(f * n, n) = stacked_.segment((f - 1) * n, n);
+  stacked_.head(n) = Eigen::Map<const Eigen::VectorXf>(frame, n);
   if (filled_ == 0)
-    for (int f = 1; f < frames; ++f) stacked_.segment(f * size_, size_) = stacked_.head(size_);
-  filled_ = std::min(filled_ + 1, frames);
+    for (Eigen::Index f = 1; f < frames; ++f) stacked_.segment(f * n, n) = stacked_.head(n);
+  filled_ = std::min(filled_ + 1, static_cast<int>(frames));
 }
 
 }  // namespace pitwall

@@ -57,7 +57,8 @@ void observe(const Track& track, const proto::RaceConfig& config, const proto::W
 // The last `frames` frames, newest first, as one input vector.
 class FrameStack {
  public:
-  FrameStack(int frame_size, int frames) : size_(frame_size), stacked_(Eigen::VectorXf::Zero(frame_size * frames)) {}
+  FrameStack(int frame_size, int frames)
+      : size_(frame_size), stacked_(Eigen::VectorXf::Zero(static_cast<Eigen::Index>(frame_size) * frames)) {}
   // Copies a frame in; before the stack has filled, older slots repeat the first frame.
   void push(const float* frame);
   const Eigen::VectorXf& stacked() const { return stacked_; }

@@ -206,7 +206,7 @@ Outcome RacingGame::fallback(int player, int32_t action) const {
 
 int RacingGame::legal_actions(int32_t* out) const {
   const Model& m = *model_;
-  const PlayerState& p = players_[static_cast<size_t>(to_move_)];
+  const PlayerState& p = players_[static_cast<size_t>(current_player())];
   const Section& s = m.section(p.step);
   const double vs = v_star(s.straight, s.radius[p.lane], p.wear / 10000.0, m.a_max, m.a_min, m.v_max);
   int n = 0;
@@ -228,7 +228,7 @@ void RacingGame::apply(int32_t action) {
   Outcome o = action == cached_action_ ? cached_ : evaluate(to_move_, action);
   cached_action_ = -1;
   if (!o.legal()) o = fallback(to_move_, action);
-  players_[static_cast<size_t>(to_move_)] = o.next;
+  players_[static_cast<size_t>(current_player())] = o.next;
   update_turn();
 }
 

@@ -192,7 +192,7 @@ class RacingGame {
   template <class R>
   int32_t random_action(R& rng, int32_t* buf) const {
     const Model& m = *model_;
-    const PlayerState& p = players_[static_cast<size_t>(to_move_)];
+    const PlayerState& p = players_[static_cast<size_t>(current_player())];
     const Section& s = m.section(p.step);
     const double vs = v_star(s.straight, s.radius[p.lane], p.wear / 10000.0, m.a_max, m.a_min, m.v_max);
     const double v0 = p.speed_cms / 100.0;
