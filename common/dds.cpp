@@ -136,9 +136,7 @@ TopicQos TopicQos::for_topic(Topic t, bool reliable_state) {
     case Topic::Plan:
       return {true, false, 8};  // plans are few: keep every one until taken
     case Topic::Announce:
-      return {true, true, 1};
     case Topic::Results:
-      return {true, true, 1};
     case Topic::Track:
       return {true, true, 1};
     case Topic::Events:
