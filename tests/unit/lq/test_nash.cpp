@@ -15,10 +15,18 @@
 // Allocation counting for this test executable. Eigen allocates with
 // std::malloc (not operator new), so both are hooked: operator new is
 // overridden, and malloc/calloc/realloc are interposed (glibc's
-// __libc_malloc family does the work).
+// __libc_malloc family does the work). Sanitizer builds (ASan, TSan) own
+// malloc themselves and run before any hook could, so there the hooks are
+// left out and the allocation test is skipped.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
 namespace {
 std::atomic<long> g_allocations{0};
 }
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
@@ -48,6 +56,7 @@ void operator delete(void* p) noexcept { __libc_free(p); }
 void operator delete[](void* p) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::size_t) noexcept { __libc_free(p); }
+#endif
 
 using namespace pitwall::lq;
 using Eigen::MatrixXd;
@@ -362,7 +371,7 @@ TEST_CASE("gains-only mode gives the same gains as the full recursion") {
   }
 }
 
-TEST_CASE("solve() does not allocate after construction") {
+TEST_CASE("solve() does not allocate after construction" * doctest::skip(kSanitized)) {
   const Dimensions d{16, {2, 2, 2, 2}, 10};
   const Game g = random_game(d, 3);
   Solver solver(d);
