@@ -17,6 +17,8 @@ const google::protobuf::FieldDescriptor& digest_field(const google::protobuf::Me
 
 }  // namespace
 
+int failure_exit(const std::exception& e) { return dynamic_cast<const DamagedFile*>(&e) != nullptr ? 3 : 1; }
+
 void on_damage(const std::string& path, const std::string& what, bool accept) {
   if (!accept) throw DamagedFile(path + ": " + what + " (refused; " + kAcceptDamagedFlag + " reads what is left)");
   spdlog::warn("{}: {} (accepted: {})", path, what, kAcceptDamagedFlag);

@@ -31,6 +31,10 @@ class DamagedFile : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The exit status of a tool stopped by `e`: 3 for a DamagedFile (a refused
+// truncated or corrupt file), 1 for anything else.
+int failure_exit(const std::exception& e);
+
 // `path` is damaged (`what`): throws DamagedFile saying so, or, when
 // `accept`, logs it as a warning and returns.
 void on_damage(const std::string& path, const std::string& what, bool accept);

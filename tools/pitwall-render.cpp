@@ -29,11 +29,8 @@ int main(int argc, char** argv) {
     if (!f) throw std::runtime_error(out + ": cannot write");
     spdlog::info("wrote {}", out);
     return 0;
-  } catch (const pitwall::DamagedFile& e) {
-    spdlog::error("{}", e.what());
-    return 3;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 1;
+    return pitwall::failure_exit(e);
   }
 }

@@ -155,11 +155,8 @@ int main(int argc, char** argv) {
     std::fputs(markdown_table(report.overall()).c_str(), stdout);
     std::printf("%s\n", report_line(report).c_str());
     return exit_code(report.failed(), report.missing(), false);
-  } catch (const DamagedFile& e) {
-    tlog().error("{}", e.what());
-    return 3;
   } catch (const std::exception& e) {
     tlog().error("{}", e.what());
-    return 1;
+    return pitwall::failure_exit(e);
   }
 }

@@ -123,11 +123,8 @@ int main(int argc, char** argv) {
     }
     if (live) spdlog::info("{} controls sent, {} inputs rejected", live->controls_sent(), server.bad_inputs());
     return 0;
-  } catch (const pitwall::DamagedFile& e) {
-    spdlog::error("{}", e.what());
-    return 3;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
-    return 1;
+    return pitwall::failure_exit(e);
   }
 }
