@@ -112,7 +112,10 @@ async function live(browser, out) {
   t.check(right.length > 1 && turned(right) < -0.1,
     `ArrowRight turns it right (steer ${right[0]?.steer ?? 'never < -0.5'}, heading ${turned(right).toFixed(3)} rad)`);
   const top = await kartOf(page, HUMAN);
-  const braking = await hold(page, ['ArrowDown'], (ss) => speed(ss.at(-1)) < speed(top) - 1 || speed(ss.at(-1)) < 0);
+  // Until the brake is in force (the pedal ramps down from throttle) and has
+  // taken speed off: a slowdown with the throttle still on (a wall) is not it.
+  const braking = await hold(page, ['ArrowDown'], (ss) => (ss.at(-1).throttle ?? 0) < 0 &&
+    (speed(ss.at(-1)) < speed(top) - 1 || speed(ss.at(-1)) < 0));
   await release(page, ['ArrowDown']);
   t.check(speed(braking.at(-1)) < speed(top) && (braking.at(-1).throttle ?? 0) < 0,
     `ArrowDown brakes it (speed ${speed(top).toFixed(2)} -> ${speed(braking.at(-1)).toFixed(2)} m/s)`);
