@@ -115,6 +115,13 @@ TEST_CASE("local and Slurm runs of one tournament give identical tables (lockste
   // Every race is won by one team or tied: wins(a) + wins(b) + ties = races.
   CHECK(r.overall(0).wins() + r.overall(1).wins() + r.overall(0).ties() == 4);
   CHECK(r.overall(0).ties() == r.overall(1).ties());
+  // The head to head of the one pairing on the one track says the same.
+  REQUIRE(r.tracks_size() == 1);
+  REQUIRE(r.tracks(0).head_to_head_size() == 1);
+  const auto& h = r.tracks(0).head_to_head(0);
+  CHECK(h.races() == 4);
+  CHECK(h.wins_a() + h.wins_b() + h.ties() == 4);
+  CHECK(h.ties() == r.overall(0).ties());
   // Points: the four positions share 10 + 7.5 + 6 + 4 = 27.5 per race when all finish.
   CHECK(r.overall(0).points_per_race() + r.overall(1).points_per_race() == doctest::Approx(27.5));
   for (const char* f : {"/report.md", "/report.csv", "/report.json", "/chart-oval.svg", "/schedule.json"})

@@ -332,3 +332,84 @@ TEST_CASE("report: a race with late controls or a lost agent is flagged and not 
   CHECK(md.find("- r2: agents lost 1") != std::string::npos);
   CHECK(md.find("- r3: 2 attempts") != std::string::npos);
 }
+
+TEST_CASE("head to head: per pairing per track, races won by each side by team points, ties apart") {
+  // Three teams; ids 1 and 2 in each race (team 1 = the schedule's team_a).
+  auto race = [](const std::string& a, const std::string& b, std::vector<uint32_t> order, const std::string& track,
+                 int i) {
+    const std::map<uint32_t, TeamInfo> teams{{1, {a, a}}, {2, {b, b}}};
+    const auto res = results(order, {true, true, true, true}, {});
+    proto::RaceRecord rec;
+    rec.set_status("finished");
+    rec.mutable_race()->set_track(track);
+    rec.mutable_race()->set_id(a + "-" + b + "-" + track + std::to_string(i));
+    for (const auto& m : race_metrics(res, teams, {})) *rec.add_teams() = m;
+    return rec;
+  };
+  const std::vector<uint32_t> a_wins{1, 3, 2, 4}, b_wins{3, 1, 4, 2}, tie{1, 3, 4, 2};  // 16-11.5, 11.5-16, 14-13.5
+  const std::vector<uint32_t> dnf_tie{1, 2, 3, 4};
+  proto::Schedule schedule;
+  schedule.mutable_spec()->set_name("unit");
+  schedule.mutable_spec()->add_tracks()->set_name("oval");
+  schedule.mutable_spec()->add_tracks()->set_name("complex");
+  std::vector<proto::RaceRecord> records;
+  // mcts vs fixed on the oval: 3 wins to 1; on the complex track 0 to 2 and one tie (all DNF).
+  records.push_back(race("mcts", "fixed", a_wins, "oval", 0));
+  records.push_back(race("mcts", "fixed", a_wins, "oval", 1));
+  records.push_back(race("mcts", "fixed", tie, "oval", 2));  // 14 to 13.5: a win for mcts
+  records.push_back(race("mcts", "fixed", b_wins, "oval", 3));
+  records.push_back(race("mcts", "fixed", b_wins, "complex", 0));
+  records.push_back(race("mcts", "fixed", b_wins, "complex", 1));
+  auto all_dnf = race("mcts", "fixed", dnf_tie, "complex", 2);
+  for (auto& m : *all_dnf.mutable_teams()) m.set_points(0);
+  records.push_back(all_dnf);
+  // fixed vs e2e on the oval, e2e seated as team 1 once: counted in the same pairing.
+  records.push_back(race("fixed", "e2e", a_wins, "oval", 0));
+  records.push_back(race("e2e", "fixed", a_wins, "oval", 1));
+  auto flagged = race("fixed", "e2e", a_wins, "oval", 2);  // not clean: not counted
+  flagged.mutable_results()->add_karts()->set_agent_lost(1);
+  records.push_back(flagged);
+  for (const auto& r : records) *schedule.add_races() = r.race();
+
+  const auto report = build_report(schedule, records);
+  REQUIRE(report.tracks_size() == 2);
+  const auto& oval = report.tracks(0).head_to_head();
+  REQUIRE(oval.size() == 2);
+  CHECK(oval[0].team_a() == "mcts");
+  CHECK(oval[0].team_b() == "fixed");
+  CHECK(oval[0].races() == 4);
+  CHECK(oval[0].wins_a() == 3);
+  CHECK(oval[0].wins_b() == 1);
+  CHECK(oval[0].ties() == 0);
+  CHECK(oval[1].team_a() == "fixed");
+  CHECK(oval[1].team_b() == "e2e");
+  CHECK(oval[1].races() == 2);
+  CHECK(oval[1].wins_a() == 1);
+  CHECK(oval[1].wins_b() == 1);
+  const auto& complex = report.tracks(1).head_to_head();
+  REQUIRE(complex.size() == 1);
+  CHECK(complex[0].races() == 3);
+  CHECK(complex[0].wins_a() == 0);
+  CHECK(complex[0].wins_b() == 2);
+  CHECK(complex[0].ties() == 1);
+  // Over all tracks: mcts vs fixed 3-3-1; each side's wins agree with the table's wins.
+  REQUIRE(report.head_to_head_size() == 2);
+  CHECK(report.head_to_head(0).wins_a() == 3);
+  CHECK(report.head_to_head(0).wins_b() == 3);
+  CHECK(report.head_to_head(0).ties() == 1);
+  for (const auto& row : report.tracks(0).rows()) {
+    uint32_t wins = 0;
+    for (const auto& h : oval)
+      wins += h.team_a() == row.team() ? h.wins_a() : h.team_b() == row.team() ? h.wins_b() : 0;
+    CHECK(wins == row.wins());
+  }
+
+  const std::string md = report_markdown(report);
+  CHECK(md.find("Head to head on oval:\n\n| row vs column (wins-losses-ties) |") != std::string::npos);
+  // Rows in the table's order (mcts 3 wins, fixed 2, e2e 1); the diagonal and pairs that never met are empty.
+  CHECK(md.find("| mcts |  | 3-1-0 |  |\n| fixed | 1-3-0 |  | 1-1-0 |\n| e2e |  | 1-1-0 |  |\n") != std::string::npos);
+  CHECK(md.find("| fixed |  | 2-0-1 |\n| mcts | 0-2-1 |  |\n") != std::string::npos);  // fixed leads there
+  const auto back = parse_report_json(report_json(report));
+  CHECK(back.SerializeAsString() == report.SerializeAsString());
+  CHECK(report_json(report).find("\"head_to_head\"") != std::string::npos);
+}

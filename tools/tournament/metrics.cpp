@@ -263,6 +263,47 @@ std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>
   return rows;
 }
 
+std::vector<proto::HeadToHead> head_to_head(const std::vector<proto::RaceRecord>& records) {
+  std::vector<proto::HeadToHead> out;
+  std::map<std::pair<std::string, std::string>, size_t> index;  // (team_a, team_b) -> position in out
+  for (const auto& r : records) {
+    if (!clean_result(r)) continue;
+    std::vector<const proto::TeamRaceMetrics*> teams;
+    for (const auto& m : r.teams()) teams.push_back(&m);
+    std::stable_sort(teams.begin(), teams.end(),
+                     [](const auto* x, const auto* y) { return x->team_id() < y->team_id(); });
+    for (size_t i = 0; i < teams.size(); ++i)
+      for (size_t j = i + 1; j < teams.size(); ++j) {
+        const auto *a = teams[i], *b = teams[j];
+        auto it = index.find({a->team(), b->team()});
+        if (it == index.end()) {
+          if (auto rev = index.find({b->team(), a->team()}); rev != index.end()) {
+            std::swap(a, b);
+            it = rev;
+          } else {
+            it = index.emplace(std::make_pair(a->team(), b->team()), out.size()).first;
+            auto& h = out.emplace_back();
+            h.set_team_a(a->team());
+            h.set_team_b(b->team());
+            h.set_races(0);
+            h.set_wins_a(0);
+            h.set_wins_b(0);
+            h.set_ties(0);
+          }
+        }
+        auto& h = out[it->second];
+        h.set_races(h.races() + 1);
+        if (a->points() > b->points())
+          h.set_wins_a(h.wins_a() + 1);
+        else if (b->points() > a->points())
+          h.set_wins_b(h.wins_b() + 1);
+        else
+          h.set_ties(h.ties() + 1);
+      }
+  }
+  return out;
+}
+
 proto::TournamentReport build_report(const proto::Schedule& schedule, const std::vector<proto::RaceRecord>& records) {
   proto::TournamentReport report;
   report.set_name(schedule.spec().name());
@@ -287,6 +328,7 @@ proto::TournamentReport build_report(const proto::Schedule& schedule, const std:
   report.set_failed(failed);
   report.set_missing(missing);
   for (const auto& row : aggregate(records)) *report.add_overall() = row;
+  for (const auto& h : head_to_head(records)) *report.add_head_to_head() = h;
   for (const auto& t : schedule.spec().tracks()) {
     std::vector<proto::RaceRecord> on_track;
     for (const auto& r : records)
@@ -297,6 +339,7 @@ proto::TournamentReport build_report(const proto::Schedule& schedule, const std:
     for (const auto& r : on_track) n += clean_result(r);
     tr->set_races(n);
     for (const auto& row : aggregate(on_track)) *tr->add_rows() = row;
+    for (const auto& h : head_to_head(on_track)) *tr->add_head_to_head() = h;
   }
   return report;
 }

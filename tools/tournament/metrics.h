@@ -60,6 +60,10 @@ bool clean_result(const proto::RaceRecord& record);
 // (a race that finished cleanly on a second attempt is flagged too, and counted).
 std::string flag_of(const proto::RaceRecord& record);
 std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>& records);
+// Head to head over the clean records: for every two teams of a race, the
+// one with more team points wins it (for two teams exactly the race's win),
+// equal points are a tie. One entry per pairing, in order of first meeting.
+std::vector<proto::HeadToHead> head_to_head(const std::vector<proto::RaceRecord>& records);
 
 // The report: overall rows, one TrackReport per track (in `track_order`),
 // counts of scheduled / finished / failed / missing.

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -48,6 +49,41 @@ std::string markdown_table(const google::protobuf::RepeatedPtrField<proto::Contr
   return o.str();
 }
 
+std::string head_to_head_markdown(const google::protobuf::RepeatedPtrField<proto::HeadToHead>& pairs,
+                                  const google::protobuf::RepeatedPtrField<proto::ControllerRow>& rows) {
+  std::vector<std::string> teams;
+  auto add = [&](const std::string& t) {
+    if (std::find(teams.begin(), teams.end(), t) == teams.end()) teams.push_back(t);
+  };
+  for (const auto& r : rows) add(r.team());
+  for (const auto& h : pairs) {
+    add(h.team_a());
+    add(h.team_b());
+  }
+  // (row, column) -> "W-L-T" of the row team.
+  std::map<std::pair<std::string, std::string>, std::string> cell;
+  for (const auto& h : pairs) {
+    const auto t = "-" + std::to_string(h.ties());
+    cell[{h.team_a(), h.team_b()}] = std::to_string(h.wins_a()) + "-" + std::to_string(h.wins_b()) + t;
+    cell[{h.team_b(), h.team_a()}] = std::to_string(h.wins_b()) + "-" + std::to_string(h.wins_a()) + t;
+  }
+  std::ostringstream o;
+  o << "| row vs column (wins-losses-ties) |";
+  for (const auto& t : teams) o << " " << t << " |";
+  o << "\n|---|";
+  for (size_t i = 0; i < teams.size(); ++i) o << "---:|";
+  o << "\n";
+  for (const auto& r : teams) {
+    o << "| " << r << " |";
+    for (const auto& c : teams) {
+      const auto it = cell.find({r, c});
+      o << " " << (it == cell.end() ? "" : it->second) << " |";
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
 std::string report_markdown(const proto::TournamentReport& report) {
   std::ostringstream o;
   o << "# " << report.name() << "\n\n";
@@ -58,10 +94,15 @@ std::string report_markdown(const proto::TournamentReport& report) {
        "whose team "
        "had more team points than the other team (ties counted apart); 1st places count races won by one of the team's "
        "karts; "
-       "lane dist and vel diff only for teams whose agents publish plans.\n\n";
+       "lane dist and vel diff only for teams whose agents publish plans. Head to head: a race is won by the team "
+       "with more team points (the wins above), equal points are a tie.\n\n";
   o << "## All tracks\n\n" << markdown_table(report.overall()) << "\n";
+  if (report.head_to_head_size())
+    o << "Head to head, all tracks:\n\n" << head_to_head_markdown(report.head_to_head(), report.overall()) << "\n";
   for (const auto& t : report.tracks()) {
     o << "## " << t.track() << " (" << t.races() << " races)\n\n" << markdown_table(t.rows()) << "\n";
+    if (t.head_to_head_size())
+      o << "Head to head on " << t.track() << ":\n\n" << head_to_head_markdown(t.head_to_head(), t.rows()) << "\n";
     o << "![" << t.track() << "](chart-" << slug(t.track()) << ".svg)\n\n";
   }
   if (report.flagged_races_size()) {

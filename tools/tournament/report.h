@@ -12,6 +12,11 @@ namespace pitwall::tournament {
 // lane changes | safety | lane dist | vel diff"; lane dist and vel diff are
 // empty for teams that publish no plans.
 std::string markdown_table(const google::protobuf::RepeatedPtrField<proto::ControllerRow>& rows);
+// Head to head as a matrix: rows and columns the teams of `rows` (in that
+// order, then any others), a cell "W-L-T" of the row team against the column
+// team, empty when they never met.
+std::string head_to_head_markdown(const google::protobuf::RepeatedPtrField<proto::HeadToHead>& pairs,
+                                  const google::protobuf::RepeatedPtrField<proto::ControllerRow>& rows);
 std::string report_markdown(const proto::TournamentReport& report);
 // One line per row, the first column the track ("all" for the overall rows).
 std::string report_csv(const proto::TournamentReport& report);
