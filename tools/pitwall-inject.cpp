@@ -73,7 +73,7 @@ uint64_t flood(dds::Participant& participant, dds::Reader& states, double rate, 
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall fault injector: sends bad controls to a running race"};
   int domain = 0, rounds = 5;
   uint32_t kart = 1;
@@ -132,4 +132,7 @@ int main(int argc, char** argv) {
   spdlog::info("sent {} rounds of bad controls on domain {}", rounds, domain);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let reliable samples leave
   return 0;
+} catch (const std::exception& e) {
+  spdlog::error("{}", e.what());
+  return 1;
 }

@@ -7,7 +7,7 @@
 #include "common/log.h"
 #include "common/raceline.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall racing line: minimum-curvature line + speed profile"};
   std::string track_path, out;
   pitwall::RacingLineOptions opt;
@@ -20,21 +20,19 @@ int main(int argc, char** argv) {
   app.add_option("--wear", opt.wear, "tyre wear of the speed profile");
   CLI11_PARSE(app, argc, argv);
   pitwall::init_logging("raceline");
-  try {
-    const pitwall::Track track = pitwall::Track::load(track_path);
-    const pitwall::RacingLine line = pitwall::optimise_racing_line(track, opt);
-    if (out.empty()) out = pitwall::racing_line_path(track_path);
-    pitwall::save_racing_line(line, out);
-    double max_off = 0.0;
-    for (const auto& s : line.stations()) max_off = std::max(max_off, std::abs(s.offset));
-    spdlog::info(
-        "{}: {} stations, bound {:.2f} m (max |offset| {:.3f}), line {:.1f} m vs centre {:.1f} m, "
-        "profile lap {:.2f} s vs centre {:.2f} s, {} iterations -> {}",
-        track.name(), line.size(), line.bound(), max_off, line.length(), track.length(), line.lap_time(),
-        line.info().centre_lap_time(), line.info().iterations(), out);
-    return 0;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  const pitwall::Track track = pitwall::Track::load(track_path);
+  const pitwall::RacingLine line = pitwall::optimise_racing_line(track, opt);
+  if (out.empty()) out = pitwall::racing_line_path(track_path);
+  pitwall::save_racing_line(line, out);
+  double max_off = 0.0;
+  for (const auto& s : line.stations()) max_off = std::max(max_off, std::abs(s.offset));
+  spdlog::info(
+      "{}: {} stations, bound {:.2f} m (max |offset| {:.3f}), line {:.1f} m vs centre {:.1f} m, "
+      "profile lap {:.2f} s vs centre {:.2f} s, {} iterations -> {}",
+      track.name(), line.size(), line.bound(), max_off, line.length(), track.length(), line.lap_time(),
+      line.info().centre_lap_time(), line.info().iterations(), out);
+  return 0;
+} catch (const std::exception& e) {
+  spdlog::error("{}", e.what());
+  return 1;
 }

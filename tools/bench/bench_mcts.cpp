@@ -129,7 +129,7 @@ double throughput(const Track& track, const proto::RaceConfig& config, const std
     for (int r = 0; r < (quick ? 3 : 9); ++r) {
       const auto a = clock::now();
       const RacingGame game = make_game(state, track, config, 0);
-      const TacticalPlan tp = latency_planner.plan(game, static_cast<uint64_t>(r + 1));
+      const TacticalPlan tp = latency_planner.plan(game, static_cast<uint64_t>(r) + 1);
       const proto::Plan plan = to_proto(tp, game, track, state, "mcts-pursuit");
       ms.push_back(std::chrono::duration<double, std::milli>(clock::now() - a).count());
       if (plan.waypoints_size() == 0) std::printf("  (empty plan!)\n");
@@ -171,7 +171,7 @@ void quality_of(const Track& track, const proto::RaceConfig& config, const Scena
   sp.iterations = iters;
   TacticalPlanner planner(sp);
   for (int s = 0; s < seeds; ++s) {
-    const TacticalPlan p = planner.plan(g, static_cast<uint64_t>(s + 1));
+    const TacticalPlan p = planner.plan(g, static_cast<uint64_t>(s) + 1);
     const Line l = ego_line(p);
     first += (!l.ego.empty() && !ref_line.ego.empty() && l.ego[0] == ref_line.ego[0]) ? 1 : 0;
     int agree = 0;

@@ -28,6 +28,39 @@ const proto::Waypoint* waypoint_for(const proto::Plan& plan, const Passage& p) {
   return nullptr;
 }
 
+// The checkpoint passages of one state, each with its kart's speed and
+// lap-aware passage counter.
+void add_passages(const proto::WorldState& st, std::vector<Passage>& passages) {
+  for (int e = 0; e < st.events_size(); ++e) {
+    const auto& ev = st.events(e);
+    if (ev.kind() != proto::Event::CHECKPOINT) continue;
+    Passage p{ev.kart(), ev.tick() ? ev.tick() : st.tick(), ev.checkpoint(), 0, ev.x(), ev.y(), 0.0};
+    uint32_t later = 0;  // later passages of this kart within the same state
+    for (int f = e + 1; f < st.events_size(); ++f)
+      later += st.events(f).kind() == proto::Event::CHECKPOINT && st.events(f).kart() == ev.kart();
+    for (const auto& k : st.karts())
+      if (k.kart() == ev.kart()) {
+        p.speed = k.speed();
+        p.passed = k.passed() >= later ? k.passed() - later : 0;
+      }
+    passages.push_back(p);
+  }
+}
+
+// The waypoint a passage is scored against: that of the latest plan with
+// effective_tick <= tick (of equal ones the most recent); null if there is
+// none, or (lockstep) if that plan's successor was in force but is not in
+// the replay.
+const proto::Waypoint* waypoint_in_force(const std::vector<const proto::Plan*>& list, const Passage& p, bool lockstep) {
+  auto after = std::upper_bound(list.begin(), list.end(), p.tick,
+                                [](uint64_t tick, const proto::Plan* q) { return tick < q->effective_tick(); });
+  if (after == list.begin()) return nullptr;
+  const proto::Plan& in_force = **(after - 1);
+  const uint64_t period = in_force.effective_tick() > in_force.tick() ? in_force.effective_tick() - in_force.tick() : 0;
+  if (lockstep && period > 0 && p.tick >= in_force.effective_tick() + period) return nullptr;
+  return waypoint_for(in_force, p);
+}
+
 }  // namespace
 
 std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRecord>& records, double dead_zone,
@@ -35,25 +68,10 @@ std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRe
   std::map<uint32_t, std::vector<const proto::Plan*>> plans;
   std::vector<Passage> passages;
   for (const auto& rec : records) {
-    if (rec.has_plan()) {
+    if (rec.has_plan())
       plans[rec.plan().kart()].push_back(&rec.plan());
-    } else if (rec.has_state()) {
-      const auto& st = rec.state();
-      for (int e = 0; e < st.events_size(); ++e) {
-        const auto& ev = st.events(e);
-        if (ev.kind() != proto::Event::CHECKPOINT) continue;
-        Passage p{ev.kart(), ev.tick() ? ev.tick() : st.tick(), ev.checkpoint(), 0, ev.x(), ev.y(), 0.0};
-        uint32_t later = 0;  // later passages of this kart within the same state
-        for (int f = e + 1; f < st.events_size(); ++f)
-          later += st.events(f).kind() == proto::Event::CHECKPOINT && st.events(f).kart() == ev.kart();
-        for (const auto& k : st.karts())
-          if (k.kart() == ev.kart()) {
-            p.speed = k.speed();
-            p.passed = k.passed() >= later ? k.passed() - later : 0;
-          }
-        passages.push_back(p);
-      }
-    }
+    else if (rec.has_state())
+      add_passages(rec.state(), passages);
   }
   std::map<uint32_t, PlanTracking> out;
   for (auto& [kart, list] : plans) {
@@ -66,22 +84,7 @@ std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRe
     auto it = plans.find(p.kart);
     if (it == plans.end()) continue;  // not a planned kart
     auto& t = out[p.kart];
-    const auto& list = it->second;
-    // Latest plan with effective_tick <= tick (the last of equal ones: the most recent).
-    auto after = std::upper_bound(list.begin(), list.end(), p.tick,
-                                  [](uint64_t tick, const proto::Plan* q) { return tick < q->effective_tick(); });
-    if (after == list.begin()) {
-      ++t.unmatched;
-      continue;
-    }
-    const proto::Plan& in_force = **(after - 1);
-    const uint64_t period =
-        in_force.effective_tick() > in_force.tick() ? in_force.effective_tick() - in_force.tick() : 0;
-    if (lockstep && period > 0 && p.tick >= in_force.effective_tick() + period) {
-      ++t.unmatched;  // its successor was in force here but is not in the replay
-      continue;
-    }
-    const proto::Waypoint* w = waypoint_for(in_force, p);
+    const proto::Waypoint* w = waypoint_in_force(it->second, p, lockstep);
     if (!w) {
       ++t.unmatched;
       continue;

@@ -8,6 +8,7 @@
 
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
@@ -58,7 +59,7 @@ std::string hostname() {
 
 std::string hms(double s) {
   if (!(s >= 0) || s > 1e8) return "--:--:--";
-  const long t = static_cast<long>(s + 0.5);
+  const long t = std::lround(s);
   char b[32];
   std::snprintf(b, sizeof b, "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
   return b;
@@ -401,6 +402,48 @@ proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::Schedul
   return rec;
 }
 
+namespace {
+
+// The races of a local run, taken one at a time by the worker threads.
+struct WorkQueue {
+  const proto::Schedule& schedule;
+  const std::vector<const proto::ScheduledRace*>& pending;
+  const RunOptions& opt;
+  std::atomic<bool>& stop;
+  Progress& progress;
+  std::atomic<size_t> next{0};
+  std::atomic<int> running{0};
+  std::atomic<uint32_t> retried{0};
+  std::mutex error_mutex{};
+  std::string fatal{};
+
+  // Worker slot w: runs races until none is left or the run stops; an
+  // exception stops the whole run and is kept for run_local to rethrow.
+  void work(uint32_t w) {
+    try {
+      const auto& spec = schedule.spec();
+      // Worker slot w prefers domain_base + w; the lock keeps it unique on this host.
+      DomainLease lease(spec.domain_base(), spec.domain_span(), spec.domain_base() + w, opt.lock_dir);
+      while (!stop) {
+        const size_t i = next++;
+        if (i >= pending.size()) break;
+        ++running;
+        const auto rec = run_race(schedule, *pending[i], lease.domain(), opt, stop);
+        --running;
+        if (stop) break;
+        if (rec.attempts() > 1) ++retried;
+        progress.report(rec, running);
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      fatal = e.what();
+      stop = true;
+    }
+  }
+};
+
+}  // namespace
+
 RunSummary run_local(const proto::Schedule& schedule, const RunOptions& opt) {
   const auto start = Clock::now();
   fs::create_directories(opt.out_dir);
@@ -424,39 +467,13 @@ RunSummary run_local(const proto::Schedule& schedule, const RunOptions& opt) {
   Progress progress;
   progress.total = static_cast<uint32_t>(schedule.races_size());
   progress.finished = summary.skipped;
-  std::atomic<size_t> next{0};
-  std::atomic<int> running{0};
-  std::atomic<uint32_t> retried{0};
+  WorkQueue queue{schedule, pending, opt, stop, progress};
   std::vector<std::thread> threads;
-  std::mutex error_mutex;
-  std::string fatal;
-  for (int w = 0; w < workers; ++w) {
-    threads.emplace_back([&, w] {
-      try {
-        // Worker slot w prefers domain_base + w; the lock keeps it unique on this host.
-        DomainLease lease(spec.domain_base(), spec.domain_span(), spec.domain_base() + static_cast<uint32_t>(w),
-                          opt.lock_dir);
-        while (!stop) {
-          const size_t i = next++;
-          if (i >= pending.size()) break;
-          ++running;
-          const auto rec = run_race(schedule, *pending[i], lease.domain(), opt, stop);
-          --running;
-          if (stop) break;
-          if (rec.attempts() > 1) ++retried;
-          progress.report(rec, running);
-        }
-      } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        fatal = e.what();
-        stop = true;
-      }
-    });
-  }
+  for (int w = 0; w < workers; ++w) threads.emplace_back([&queue, w] { queue.work(static_cast<uint32_t>(w)); });
   for (auto& t : threads) t.join();
-  if (!fatal.empty()) throw std::runtime_error(fatal);
+  if (!queue.fatal.empty()) throw std::runtime_error(queue.fatal);
   summary.ran = progress.ran;
-  summary.retried = retried;
+  summary.retried = queue.retried;
   summary.interrupted = stop;
   if (!stop) aggregate_dir(schedule, opt.out_dir);
   return finish_summary(schedule, opt.out_dir, summary, start);

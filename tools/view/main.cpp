@@ -53,9 +53,29 @@ std::vector<uint32_t> human_karts(const pitwall::proto::RaceConfig& config) {
   return ids;
 }
 
+// Serves until a signal or, live with --linger, that many seconds after the
+// results; after 3 s a live view publishes its own track if the server's
+// has not arrived.
+void serve_until_stopped(std::optional<pitwall::view::LiveView>& live, double linger_s) {
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<std::chrono::steady_clock::time_point> results_at;
+  bool fallback_done = false;
+  while (!g_stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    const auto now = std::chrono::steady_clock::now();
+    if (!live) continue;
+    if (!fallback_done && now - start > std::chrono::seconds(3)) {
+      live->track_fallback();
+      fallback_done = true;
+    }
+    if (live->results_seen() && !results_at) results_at = now;
+    if (linger_s >= 0 && results_at && now - *results_at > std::chrono::duration<double>(linger_s)) break;
+  }
+}
+
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall live view: a spectator (and human driver) web page for a race or a replay"};
   std::string config_path, replay_path, level = "info";
   std::vector<uint32_t> drive;
@@ -82,49 +102,34 @@ int main(int argc, char** argv) {
   pitwall::init_logging("view", level);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  try {
-    if (!*cfg && !*rep) throw pitwall::ConfigError("--config (live) or --replay is required");
-    http.web_dir = find_web_dir(http.web_dir);
-    const bool driving = drive_humans || !drive.empty();
-    if (priority == "low" || (priority.empty() && !driving)) yield_to_race();
-    pitwall::view::SseHub hub;
-    std::optional<pitwall::view::LiveView> live;
-    std::string replay;
-    if (*rep) {
-      const auto frames = pitwall::view::load_replay_frames(replay_path, accept_damaged);
-      spdlog::info("{}: {} states, {} plans", replay_path, frames.states.size(), frames.plans.size());
-      replay = pitwall::view::replay_json(frames);
-    } else {
-      auto config = pitwall::load_race_config(config_path);
-      if (domain >= 0) config.mutable_transport()->set_domain(static_cast<uint32_t>(domain));
-      if (drive_humans) drive = human_karts(config);
-      live.emplace(config, drive, hub);
-    }
-    pitwall::view::ViewHttp server(http, hub, replay, [&](uint32_t kart, const auto& input, std::string& error) {
-      if (live) return live->set_input(kart, input, error);
-      error = "a replay is not driven";
-      return false;
-    });
-    std::printf("pitwall-view: %s %s\n", live ? "live view at" : "replay at", server.url().c_str());
-    std::fflush(stdout);
-    const auto start = std::chrono::steady_clock::now();
-    std::optional<std::chrono::steady_clock::time_point> results_at;
-    bool fallback_done = false;
-    while (!g_stop) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      const auto now = std::chrono::steady_clock::now();
-      if (!live) continue;
-      if (!fallback_done && now - start > std::chrono::seconds(3)) {
-        live->track_fallback();
-        fallback_done = true;
-      }
-      if (live->results_seen() && !results_at) results_at = now;
-      if (linger_s >= 0 && results_at && now - *results_at > std::chrono::duration<double>(linger_s)) break;
-    }
-    if (live) spdlog::info("{} controls sent, {} inputs rejected", live->controls_sent(), server.bad_inputs());
-    return 0;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return pitwall::failure_exit(e);
+  if (!*cfg && !*rep) throw pitwall::ConfigError("--config (live) or --replay is required");
+  http.web_dir = find_web_dir(http.web_dir);
+  const bool driving = drive_humans || !drive.empty();
+  if (priority == "low" || (priority.empty() && !driving)) yield_to_race();
+  pitwall::view::SseHub hub;
+  std::optional<pitwall::view::LiveView> live;
+  std::string replay;
+  if (*rep) {
+    const auto frames = pitwall::view::load_replay_frames(replay_path, accept_damaged);
+    spdlog::info("{}: {} states, {} plans", replay_path, frames.states.size(), frames.plans.size());
+    replay = pitwall::view::replay_json(frames);
+  } else {
+    auto config = pitwall::load_race_config(config_path);
+    if (domain >= 0) config.mutable_transport()->set_domain(static_cast<uint32_t>(domain));
+    if (drive_humans) drive = human_karts(config);
+    live.emplace(config, drive, hub);
   }
+  pitwall::view::ViewHttp server(http, hub, replay, [&](uint32_t kart, const auto& input, std::string& error) {
+    if (live) return live->set_input(kart, input, error);
+    error = "a replay is not driven";
+    return false;
+  });
+  std::printf("pitwall-view: %s %s\n", live ? "live view at" : "replay at", server.url().c_str());
+  std::fflush(stdout);
+  serve_until_stopped(live, linger_s);
+  if (live) spdlog::info("{} controls sent, {} inputs rejected", live->controls_sent(), server.bad_inputs());
+  return 0;
+} catch (const std::exception& e) {
+  spdlog::error("{}", e.what());
+  return pitwall::failure_exit(e);
 }

@@ -20,7 +20,9 @@ std::vector<double> lambda_returns(const std::vector<double>& reward, const std:
 std::vector<AgentReturns> group_returns(int steps, int agents, const std::vector<uint8_t>& active,
                                         const std::vector<double>& reward, const std::vector<double>& group_value,
                                         double gamma, double lambda) {
-  const auto at = [agents](int t, int i) { return static_cast<size_t>(t * agents + i); };
+  const auto at = [agents](int t, int i) {
+    return static_cast<size_t>(t) * static_cast<size_t>(agents) + static_cast<size_t>(i);
+  };
   if (active.size() != at(steps, 0) || reward.size() != at(steps, 0) ||
       group_value.size() != static_cast<size_t>(steps))
     throw std::invalid_argument("group_returns: sizes do not match steps x agents");
@@ -39,7 +41,7 @@ std::vector<AgentReturns> group_returns(int steps, int agents, const std::vector
         throw std::invalid_argument("group_returns: agent " + std::to_string(i) + " came back after leaving the group");
       a.steps.push_back(t);
       r.push_back(reward[at(t, i)]);
-      next.push_back(anyone[static_cast<size_t>(t + 1)] ? group_value[static_cast<size_t>(t + 1)] : 0.0);
+      next.push_back(anyone[static_cast<size_t>(t) + 1] ? group_value[static_cast<size_t>(t) + 1] : 0.0);
     }
     a.returns = lambda_returns(r, next, gamma, lambda);
     out.push_back(std::move(a));
