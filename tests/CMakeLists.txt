@@ -60,7 +60,7 @@ foreach(src ${INTEGRATION_TESTS})
   doctest_discover_tests(${name} TEST_PREFIX "integration.${name}." PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 endforeach()
 
-target_link_libraries(test_tournament PRIVATE pitwall_tournament)
+target_link_libraries(test_tournament PRIVATE pitwall_tournament "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>")
 add_dependencies(test_tournament pitwall-tournament)
 target_link_libraries(test_tournament_metrics PRIVATE pitwall_tournament)
 target_link_libraries(test_tournament_schedule PRIVATE pitwall_tournament)

@@ -9,6 +9,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -258,4 +259,50 @@ TEST_CASE("an unregistered controller is refused before any race runs, and an ex
                                     "--out", out, "--plan-only"},
                                    dir + "/plan.log");
   CHECK(plan.ok());
+}
+
+TEST_CASE("teams without plans get plan metrics against the shadow planner; a recompute gives them again") {
+  const auto dir = out_dir("tournament-shadow");
+  const std::string spec = dir + "/spec.txtpb";
+  std::ofstream(spec) << R"(
+name: "shadow"
+teams { name: "fixed" controller: "fixed-lqng" karts: 1 }
+teams { name: "follower" controller: "lane-follower" karts: 1 }
+tracks { track: ")" + source("tracks/oval.track") +
+                             R"(" laps: 1 time_limit_s: 60 }
+races_per_pairing: 2
+base_seed: 3
+workers: 2
+domain_base: 60
+domain_span: 40
+shadow_iterations: 300
+)";
+  const auto out = dir + "/out";
+  const auto st = run_tournament({"--spec", spec, "--out", out}, dir + "/run.log");
+  INFO(tail_file(dir + "/run.log", 30));
+  REQUIRE(st.ok());
+  const auto first = report_of(out);
+  REQUIRE(first.finished() == 2);
+  CHECK(first.shadow_iterations() == 300);
+  REQUIRE(first.overall_size() == 2);
+  for (const auto& row : first.overall()) {
+    INFO(row.team());
+    CHECK_FALSE(row.planned());
+    CHECK(row.shadow());
+    CHECK(row.plan_samples() > 0);
+    CHECK(std::isfinite(row.lane_distance()));
+    CHECK(row.lane_distance() >= 0.0);
+    CHECK(std::isfinite(row.velocity_difference()));
+    CHECK(row.velocity_difference() > 0.0);  // bands of 1 m/s: the kart never drives a planned speed exactly
+  }
+  CHECK(read_file(out + "/report.md").find("*") != std::string::npos);
+  CHECK(read_file(out + "/report.csv").find(",shadow\n") != std::string::npos);
+  // Recomputed from the replays twice: the same numbers, bit for bit, as the run's own.
+  const std::string json = read_file(out + "/report.json");
+  for (int i = 0; i < 2; ++i) {
+    const auto again = run_tournament({"--out", out, "--aggregate", "--recompute-metrics"},
+                                      dir + "/recompute-" + std::to_string(i) + ".log");
+    REQUIRE(again.ok());
+    CHECK(read_file(out + "/report.json") == json);
+  }
 }

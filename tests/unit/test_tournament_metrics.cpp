@@ -10,6 +10,7 @@
 #include "common/textproto.h"
 #include "tools/tournament/metrics.h"
 #include "tools/tournament/report.h"
+#include "tools/tournament/shadow.h"
 
 using namespace pitwall;
 using namespace pitwall::tournament;
@@ -278,8 +279,9 @@ TEST_CASE("report: markdown table, CSV, JSON round trip, SVG chart - non-planned
 
   const std::string csv = report_csv(report);
   CHECK(csv.find("track,team,controller,races,wins,") == 0);
-  CHECK(csv.find("all,mcts,mcts-lqng,3,3,0,0,3,16.0000,0.0000,0.0000,0.0000,0.7000,1.0000,3\n") != std::string::npos);
-  CHECK(csv.find("oval,follower,lane-follower,2,0,0,2,0,11.5000,0.5000,0.0000,0.5000,,,0\n") != std::string::npos);
+  CHECK(csv.find("all,mcts,mcts-lqng,3,3,0,0,3,16.0000,0.0000,0.0000,0.0000,0.7000,1.0000,3,plans\n") !=
+        std::string::npos);
+  CHECK(csv.find("oval,follower,lane-follower,2,0,0,2,0,11.5000,0.5000,0.0000,0.5000,,,0,\n") != std::string::npos);
 
   const auto back = parse_report_json(report_json(report));
   CHECK(back.SerializeAsString() == report.SerializeAsString());
@@ -412,4 +414,35 @@ TEST_CASE("head to head: per pairing per track, races won by each side by team p
   const auto back = parse_report_json(report_json(report));
   CHECK(back.SerializeAsString() == report.SerializeAsString());
   CHECK(report_json(report).find("\"head_to_head\"") != std::string::npos);
+}
+
+TEST_CASE("shadow planner's states: checkpoint times restored from the CHECKPOINT events before them") {
+  CheckpointTimes times(4);
+  proto::WorldState st;
+  st.set_tick(1);
+  auto* k = st.add_karts();
+  k->set_kart(7);
+  k->set_checkpoint(2);  // starts at checkpoint 2
+  times.restore(st);
+  REQUIRE(st.karts(0).checkpoint_times_size() == 4);
+  CHECK(st.karts(0).checkpoint_times(2) == 0.0);
+  CHECK(st.karts(0).checkpoint_times(3) == -1.0);
+  // Tick 2: passes checkpoint 3 at 0.42 s; tick 3: no event, the time stays.
+  st.mutable_karts(0)->set_checkpoint(3);
+  st.mutable_karts(0)->set_passed(1);
+  auto* e = st.add_events();
+  e->set_kind(proto::Event::CHECKPOINT);
+  e->set_kart(7);
+  e->set_checkpoint(3);
+  e->set_time(0.42);
+  st.set_tick(2);
+  times.restore(st);
+  CHECK(st.karts(0).checkpoint_times(3) == 0.42);
+  st.clear_events();
+  st.mutable_karts(0)->clear_checkpoint_times();
+  st.set_tick(3);
+  times.restore(st);
+  CHECK(st.karts(0).checkpoint_times(3) == 0.42);
+  CHECK(st.karts(0).checkpoint_times(2) == 0.0);
+  CHECK(st.karts(0).checkpoint_times(0) == -1.0);
 }

@@ -2,12 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include "agents/parts/plan_reader.h"
 #include "common/replay.h"
 #include "common/textproto.h"
 #include "proto/config.pb.h"
+#include "proto/track.pb.h"
+#include "tools/tournament/shadow.h"
 
 namespace pitwall::tournament {
 namespace {
@@ -98,30 +101,57 @@ std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRe
 }
 
 std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, bool accept_damaged,
-                                                    double dead_zone) {
+                                                    double dead_zone, int64_t shadow_iterations) {
   ReplayReader reader(replay_path);
   std::vector<proto::ReplayRecord> records;
   proto::ReplayRecord rec;
   bool lockstep = false;
+  proto::RaceConfig config;
+  std::optional<Track> track;
+  std::optional<CheckpointTimes> times;
+  std::vector<proto::WorldState> requests;  // the shadow planner's states
   while (reader.next(rec)) {
     if (rec.has_header()) {
       if (rec.header().config_text().empty()) continue;
-      proto::RaceConfig config;
       parse_text(rec.header().config_text(), replay_path + " (config)", config);
       lockstep = config.mode() == proto::MODE_LOCKSTEP;
+      if (shadow_iterations > 0 && !rec.header().track_text().empty()) {
+        proto::Track spec;
+        parse_text(rec.header().track_text(), replay_path + " (track)", spec);
+        track = Track::from_proto(spec);
+        times.emplace(track->num_checkpoints());
+      }
       continue;
     }
     // Only what the metric reads: plans, and states with a checkpoint passage.
     if (rec.has_plan()) {
       records.push_back(rec);
     } else if (rec.has_state()) {
+      if (times) {
+        times->restore(*rec.mutable_state());
+        if (shadow_request(config, rec.state().tick())) requests.push_back(rec.state());
+      }
       bool any = false;
       for (const auto& e : rec.state().events()) any = any || e.kind() == proto::Event::CHECKPOINT;
       if (any) records.push_back(rec);
     }
   }
   if (reader.damaged()) on_damage(replay_path, reader.damage(), accept_damaged);
-  return plan_tracking(records, dead_zone, lockstep);
+  std::set<uint32_t> unplanned;
+  if (track) {
+    for (const auto& k : config.karts()) unplanned.insert(k.id());
+    for (const auto& r : records)
+      if (r.has_plan()) unplanned.erase(r.plan().kart());
+    for (auto& p : shadow_plans(config, *track, requests, unplanned, shadow_iterations))
+      *records.emplace_back().mutable_plan() = std::move(p);
+  }
+  auto out = plan_tracking(records, dead_zone, lockstep);
+  for (const uint32_t id : unplanned)
+    if (auto it = out.find(id); it != out.end()) {
+      it->second.planned = false;
+      it->second.shadow = true;
+    }
+  return out;
 }
 
 std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
@@ -140,6 +170,7 @@ std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
     m.set_finished(0);
     m.set_first_place(false);
     m.set_planned(false);
+    m.set_shadow(false);
     m.set_plan_samples(0);
     m.set_lane_distance_sum(0);
     m.set_velocity_difference_sum(0);
@@ -155,8 +186,9 @@ std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
     m.set_lane_changes(m.lane_changes() + k.illegal_lane_changes());
     m.set_finished(m.finished() + (k.finished() ? 1 : 0));
     if (k.finished() && k.position() == 1) m.set_first_place(true);
-    if (auto t = tracking.find(k.kart()); t != tracking.end() && t->second.planned) {
-      m.set_planned(true);
+    if (auto t = tracking.find(k.kart()); t != tracking.end() && (t->second.planned || t->second.shadow)) {
+      if (t->second.planned) m.set_planned(true);
+      if (t->second.shadow) m.set_shadow(true);
       m.set_plan_samples(m.plan_samples() + t->second.samples);
       m.set_unmatched_passages(m.unmatched_passages() + t->second.unmatched);
       m.set_lane_distance_sum(m.lane_distance_sum() + t->second.lane_distance_sum);
@@ -209,7 +241,7 @@ std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>
     uint32_t races = 0, wins = 0, ties = 0, firsts = 0, kart_races = 0, collisions = 0, lanes = 0, samples = 0,
              unmatched = 0;
     double points = 0, lane_sum = 0, vel_sum = 0;
-    bool planned = false;
+    bool planned = false, shadow = false;
   };
   std::map<std::string, Acc> acc;
   std::vector<std::string> order;
@@ -228,6 +260,7 @@ std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>
       a.collisions += m.collisions();
       a.lanes += m.lane_changes();
       a.planned = a.planned || m.planned();
+      a.shadow = a.shadow || m.shadow();
       a.samples += m.plan_samples();
       a.unmatched += m.unmatched_passages();
       a.lane_sum += m.lane_distance_sum();
@@ -251,9 +284,10 @@ std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>
     row.set_lane_changes(a.lanes / kr);
     row.set_safety((a.collisions + a.lanes) / kr);
     row.set_planned(a.planned);
+    row.set_shadow(a.shadow && !a.planned);
     row.set_plan_samples(a.samples);
     row.set_unmatched_passages(a.unmatched);
-    if (a.planned && a.samples > 0) {
+    if ((a.planned || a.shadow) && a.samples > 0) {
       row.set_lane_distance(a.lane_sum / a.samples);
       row.set_velocity_difference(a.vel_sum / a.samples);
     }
@@ -310,6 +344,7 @@ std::vector<proto::HeadToHead> head_to_head(const std::vector<proto::RaceRecord>
 proto::TournamentReport build_report(const proto::Schedule& schedule, const std::vector<proto::RaceRecord>& records) {
   proto::TournamentReport report;
   report.set_name(schedule.spec().name());
+  report.set_shadow_iterations(schedule.spec().shadow_iterations());
   report.set_scheduled(static_cast<uint32_t>(schedule.races_size()));
   std::set<std::string> seen;
   uint32_t finished = 0, failed = 0;

@@ -17,6 +17,7 @@ inline constexpr double kLaneDeadZone = 1.3;
 // How closely one kart followed its own plans at its checkpoint passages.
 struct PlanTracking {
   bool planned = false;                // the kart published at least one plan
+  bool shadow = false;                 // it did not: measured against the shadow planner's (shadow.h)
   uint32_t samples = 0;                // passages matched to a waypoint of the plan in force
   uint32_t unmatched = 0;              // passages with no plan in force, or no waypoint for them
   double lane_distance_sum = 0;        // sum of max(d - dead_zone, 0)
@@ -36,8 +37,11 @@ std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRe
                                                double dead_zone = kLaneDeadZone, bool lockstep = false);
 // From a replay file; lockstep when its header's config says so. A damaged
 // replay throws DamagedFile unless `accept_damaged` (then what it holds counts).
+// `shadow_iterations` > 0: every kart of the config without a plan in the
+// replay is measured against the plans of the shadow planner (shadow.h) with
+// that budget, made from the replay's states (tracking.shadow).
 std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, bool accept_damaged = false,
-                                                    double dead_zone = kLaneDeadZone);
+                                                    double dead_zone = kLaneDeadZone, int64_t shadow_iterations = 0);
 
 struct TeamInfo {
   std::string name;

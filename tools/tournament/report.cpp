@@ -30,7 +30,18 @@ std::string csv_field(const std::string& s) {
   return o + "\"";
 }
 
-bool has_plan_metrics(const proto::ControllerRow& r) { return r.planned() && r.plan_samples() > 0; }
+bool has_plan_metrics(const proto::ControllerRow& r) { return (r.planned() || r.shadow()) && r.plan_samples() > 0; }
+
+// A plan column's cell: empty without plan metrics, marked * when against the shadow planner.
+std::string plan_cell(const proto::ControllerRow& r, double v) {
+  if (!has_plan_metrics(r)) return "";
+  return num(v, 3) + (r.shadow() ? "*" : "");
+}
+
+std::string plan_source(const proto::ControllerRow& r) {
+  if (!has_plan_metrics(r)) return "";
+  return r.shadow() ? "shadow" : "plans";
+}
 
 }  // namespace
 
@@ -43,8 +54,8 @@ std::string markdown_table(const google::protobuf::RepeatedPtrField<proto::Contr
     const std::string label = r.team() == r.controller() ? r.team() : r.team() + " (" + r.controller() + ")";
     o << "| " << label << " | " << r.races() << " | " << r.wins() << " | " << r.ties() << " | " << r.first_places()
       << " | " << num(r.points_per_race(), 2) << " | " << num(r.collisions(), 3) << " | " << num(r.lane_changes(), 3)
-      << " | " << num(r.safety(), 3) << " | " << (has_plan_metrics(r) ? num(r.lane_distance(), 3) : "") << " | "
-      << (has_plan_metrics(r) ? num(r.velocity_difference(), 3) : "") << " |\n";
+      << " | " << num(r.safety(), 3) << " | " << plan_cell(r, r.lane_distance()) << " | "
+      << plan_cell(r, r.velocity_difference()) << " |\n";
   }
   return o.str();
 }
@@ -94,7 +105,11 @@ std::string report_markdown(const proto::TournamentReport& report) {
        "whose team "
        "had more team points than the other team (ties counted apart); 1st places count races won by one of the team's "
        "karts; "
-       "lane dist and vel diff only for teams whose agents publish plans. Head to head: a race is won by the team "
+       "lane dist and vel diff against the plans the team's agents publish, or, marked *, against the shadow planner's "
+       "(teams without plans of their own: the hierarchical teams' MCTS planner run on the recorded states at the "
+       "planner's rate with the race seed, "
+    << report.shadow_iterations()
+    << " iterations a plan). Head to head: a race is won by the team "
        "with more team points (the wins above), equal points are a tie.\n\n";
   o << "## All tracks\n\n" << markdown_table(report.overall()) << "\n";
   if (report.head_to_head_size())
@@ -123,14 +138,15 @@ std::string report_csv(const proto::TournamentReport& report) {
   std::ostringstream o;
   o << "track,team,controller,races,wins,ties,losses,first_places,points_per_race,collisions,lane_changes,safety,lane_"
        "distance,"
-       "velocity_difference,plan_samples\n";
+       "velocity_difference,plan_samples,plan_source\n";
   auto rows = [&](const std::string& track, const google::protobuf::RepeatedPtrField<proto::ControllerRow>& rs) {
     for (const auto& r : rs)
       o << csv_field(track) << "," << csv_field(r.team()) << "," << csv_field(r.controller()) << "," << r.races() << ","
         << r.wins() << "," << r.ties() << "," << r.losses() << "," << r.first_places() << ","
         << num(r.points_per_race(), 4) << "," << num(r.collisions(), 4) << "," << num(r.lane_changes(), 4) << ","
         << num(r.safety(), 4) << "," << (has_plan_metrics(r) ? num(r.lane_distance(), 4) : "") << ","
-        << (has_plan_metrics(r) ? num(r.velocity_difference(), 4) : "") << "," << r.plan_samples() << "\n";
+        << (has_plan_metrics(r) ? num(r.velocity_difference(), 4) : "") << "," << r.plan_samples() << ","
+        << plan_source(r) << "\n";
   };
   rows("all", report.overall());
   for (const auto& t : report.tracks()) rows(t.track(), t.rows());

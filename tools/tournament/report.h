@@ -10,7 +10,8 @@ namespace pitwall::tournament {
 
 // "controller | races | wins | ties | 1st places | points/race | collisions |
 // lane changes | safety | lane dist | vel diff"; lane dist and vel diff are
-// empty for teams that publish no plans.
+// empty for teams without plan metrics, marked * when against the shadow
+// planner. The CSV's plan_source says "plans", "shadow" or nothing.
 std::string markdown_table(const google::protobuf::RepeatedPtrField<proto::ControllerRow>& rows);
 // Head to head as a matrix: rows and columns the teams of `rows` (in that
 // order, then any others), a cell "W-L-T" of the row team against the column

@@ -6,15 +6,19 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "common/json.h"
 #include "common/config.h"
@@ -373,7 +377,8 @@ proto::RaceRecord run_race(const proto::Schedule& schedule, const proto::Schedul
     std::map<uint32_t, PlanTracking> tracking;
     try {
       lr = launch_race(lo);
-      if (lr.ok && fs::exists(dir + "/race.replay")) tracking = plan_tracking_file(dir + "/race.replay");
+      if (lr.ok && fs::exists(dir + "/race.replay"))
+        tracking = plan_tracking_file(dir + "/race.replay", false, kLaneDeadZone, spec.shadow_iterations());
     } catch (const std::exception& e) {
       lr.ok = false;
       lr.error = e.what();
@@ -511,23 +516,52 @@ RunSummary run_task(const proto::Schedule& schedule, uint32_t task, const RunOpt
 
 namespace {
 
-// Every finished record's team metrics again from its race.race and replay.
+// One finished record's team metrics again from its race.race and replay;
+// false when there is no finished record of the race.
+bool recompute_one(const proto::Schedule& schedule, const proto::ScheduledRace& race, const std::string& out_dir,
+                   bool accept_damaged) {
+  auto [path, rec, damage] = read_record(out_dir, race);
+  if (!damage.empty()) on_damage(path, damage, accept_damaged);
+  if (!rec || rec->race().id() != race.id() || rec->status() != "finished") return false;
+  const std::string dir = race_dir(out_dir, race);
+  const proto::RaceConfig config = load_race_config(dir + "/race.race");
+  std::map<uint32_t, PlanTracking> tracking;
+  if (fs::exists(dir + "/race.replay"))
+    tracking =
+        plan_tracking_file(dir + "/race.replay", accept_damaged, kLaneDeadZone, schedule.spec().shadow_iterations());
+  rec->clear_teams();
+  for (const auto& m : race_metrics(rec->results(), team_info(config, race), tracking)) *rec->add_teams() = m;
+  write_atomically(path, sealed_json(*rec));
+  return true;
+}
+
+// Every finished record's metrics again, on spec.workers threads (the shadow
+// planner makes this CPU-bound). Races are taken in schedule order, so the
+// error thrown is the one of the first damaged race, as in one thread.
 void recompute_metrics(const proto::Schedule& schedule, const std::string& out_dir, bool accept_damaged) {
-  uint32_t n = 0;
-  for (const auto& race : schedule.races()) {
-    auto [path, rec, damage] = read_record(out_dir, race);
-    if (!damage.empty()) on_damage(path, damage, accept_damaged);
-    if (!rec || rec->race().id() != race.id() || rec->status() != "finished") continue;
-    const std::string dir = race_dir(out_dir, race);
-    const proto::RaceConfig config = load_race_config(dir + "/race.race");
-    std::map<uint32_t, PlanTracking> tracking;
-    if (fs::exists(dir + "/race.replay")) tracking = plan_tracking_file(dir + "/race.replay", accept_damaged);
-    rec->clear_teams();
-    for (const auto& m : race_metrics(rec->results(), team_info(config, race), tracking)) *rec->add_teams() = m;
-    write_atomically(path, sealed_json(*rec));
-    ++n;
-  }
-  tlog().info("recomputed the metrics of {} races", n);
+  const int races = schedule.races_size();
+  std::atomic<int> next{0};
+  std::atomic<uint32_t> n{0};
+  std::atomic<bool> failed{false};
+  std::vector<std::exception_ptr> errors(static_cast<size_t>(races));
+  auto work = [&] {
+    for (int i = next++; i < races && !failed; i = next++) {
+      try {
+        n += recompute_one(schedule, schedule.races(i), out_dir, accept_damaged);
+      } catch (...) {
+        errors[static_cast<size_t>(i)] = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  const int threads = std::clamp(static_cast<int>(schedule.spec().workers()), 1, std::max(1, races));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  tlog().info("recomputed the metrics of {} races", n.load());
 }
 
 }  // namespace
