@@ -58,6 +58,13 @@ bool AgentWatch::all_writers_live() const {
   return true;
 }
 
+std::vector<bool> AgentWatch::live_writers() const {
+  std::lock_guard lock(mutex_);
+  std::vector<bool> out;
+  for (const auto& a : agents_) out.push_back(a.joined && a.lively);
+  return out;
+}
+
 bool AgentWatch::joined(size_t kart) const {
   std::lock_guard lock(mutex_);
   return agents_[kart].joined;

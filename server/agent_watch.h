@@ -36,6 +36,8 @@ class AgentWatch {
   void writer(dds_instance_handle_t writer, const std::optional<dds::Guid>& participant, bool alive, time_point now);
   // Every joined kart has a live control writer.
   bool all_writers_live() const;
+  // Whose control writer is live now, by kart index.
+  std::vector<bool> live_writers() const;
   bool joined(size_t kart) const;
   const dds::Guid& participant(size_t kart) const;
   // Whose agent lives now, by kart index.

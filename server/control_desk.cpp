@@ -69,7 +69,10 @@ ControlDesk::ControlDesk(const proto::RaceConfig& config)
       stale_after_(config.timing().stale_control_s()),
       max_age_ticks_(static_cast<uint64_t>(std::llround(config.timing().stale_control_s() / dt_))) {
   slots_.resize(static_cast<size_t>(config.karts_size()));
-  for (int i = 0; i < config.karts_size(); ++i) slots_[static_cast<size_t>(i)].id = config.karts(i).id();
+  for (int i = 0; i < config.karts_size(); ++i) {
+    slots_[static_cast<size_t>(i)].id = config.karts(i).id();
+    slots_[static_cast<size_t>(i)].external = is_external(config.karts(i));
+  }
 }
 
 Offer ControlDesk::offer(bool parsed, const proto::Control& c, uint32_t key, time_point now, uint64_t race_tick) {
@@ -95,6 +98,57 @@ bool ControlDesk::known_key(uint32_t key) const {
 
 Offer ControlDesk::refuse_unknown_key(uint32_t key, time_point now, uint64_t race_tick) {
   return refuse(Verdict::UnknownKart, fmt::format("unknown kart control (key {})", key), key, now, race_tick);
+}
+
+KartSlot* ControlDesk::slot_of(uint32_t key) {
+  for (auto& k : slots_)
+    if (k.id == key) return &k;
+  return nullptr;
+}
+
+const KartSlot* ControlDesk::slot_of(uint32_t key) const {
+  for (const auto& k : slots_)
+    if (k.id == key) return &k;
+  return nullptr;
+}
+
+Claim ControlDesk::claim(uint32_t key, const Principal& from) {
+  KartSlot* k = slot_of(key);
+  if (k == nullptr) return Claim::Owned;  // the caller asks known_key first
+  if (!k->owner) {
+    const bool second = std::any_of(slots_.begin(), slots_.end(), [&](const KartSlot& o) {
+      return &o != k && o.owner == from && !(o.external && k->external);
+    });
+    if (second) {
+      ++claim_second_kart_;
+      return Claim::SecondKart;
+    }
+    k->owner = from;
+    return Claim::Taken;
+  }
+  if (*k->owner == from) return Claim::Again;
+  ++claim_taken_;
+  return Claim::Owned;
+}
+
+void ControlDesk::assign_owner(uint32_t key, Principal who) {
+  if (KartSlot* k = slot_of(key)) k->owner = std::move(who);
+}
+
+bool ControlDesk::owns(uint32_t key, const Principal& from) const {
+  const KartSlot* k = slot_of(key);
+  return k != nullptr && k->owner && *k->owner == from;
+}
+
+const std::optional<Principal>& ControlDesk::owner(uint32_t key) const {
+  static const std::optional<Principal> none;
+  const KartSlot* k = slot_of(key);
+  return k != nullptr ? k->owner : none;
+}
+
+Offer ControlDesk::refuse_not_owner(uint32_t key, const Principal& from, time_point now, uint64_t race_tick) {
+  return refuse(Verdict::NotOwner, fmt::format("control for kart {} from {}, which does not own it", key, from), key,
+                now, race_tick);
 }
 
 // A control for a tick the desk does not take now, refused with its reason.
@@ -148,6 +202,9 @@ Offer ControlDesk::refuse(Verdict v, std::string reason, uint32_t key, time_poin
       break;
     case Verdict::TooOld:
       ++too_old_;
+      break;
+    case Verdict::NotOwner:
+      ++not_owner_;
       break;
     default:
       ++stale_;
@@ -261,10 +318,14 @@ void ControlDesk::fill(proto::Rejections& out) const {
   out.set_stale(stale_);
   out.set_future_tick(future_);
   out.set_too_old(too_old_);
+  out.set_not_owner(not_owner_);
+  out.set_claim_taken(claim_taken_);
+  out.set_claim_second_kart(claim_second_kart_);
 }
 
 uint64_t ControlDesk::refused() const {
-  return malformed_ + non_finite_ + out_of_range_ + unknown_kart_ + future_ + too_old_;
+  return malformed_ + non_finite_ + out_of_range_ + unknown_kart_ + future_ + too_old_ + not_owner_ + claim_taken_ +
+         claim_second_kart_;
 }
 
 }  // namespace pitwall::sim

@@ -15,6 +15,11 @@
 // (timing.control_timeout_s): every awaited kart without a control then
 // falls silent (one late control, KartSlot.late) and is awaited again from
 // the tick after its next control.
+// Ownership. A kart belongs to one principal (who sent a message, as the
+// transport knows it): the first that claimed it (claim(), from its
+// announce), or the one the caller assigned (assign_owner()). The caller
+// asks owns() before it offers a control and refuses the others'
+// (refuse_not_owner()); plans and announces likewise (docs/security.md).
 // Real time. offer() takes a control for a tick the race has reached, not
 // older than the kart's last one nor older than stale_control_s of race
 // time; due(now) per physics tick applies each kart's newest control once,
@@ -36,6 +41,21 @@
 #include "server/reject_notices.h"
 
 namespace pitwall::sim {
+
+// Who sent a message. In an open race the server names a sender by its DDS
+// participant (its GUID in hex: server/race_server.cpp, principal_of); with
+// a keystore it can name the identity the participant authenticated with
+// (docs/security.md). The desk only compares them.
+using Principal = std::string;
+
+// An announce claiming a kart.
+enum class Claim {
+  Taken,       // the kart had no owner: the claimant owns it now
+  Again,       // the claimant owns it already (its agent announcing again)
+  Owned,       // another principal owns it: refused (Rejections.claim_taken)
+  SecondKart,  // the claimant owns another kart, and neither is external (an agent process drives one kart;
+               // pitwall-view drives several external ones): refused (Rejections.claim_second_kart)
+};
 
 enum class ControlProblem {
   None,
@@ -67,6 +87,8 @@ struct KartSlot {
   bool alive = true;                // its agent's process runs (set_alive)
   uint64_t lost = 0;                // times its agent was found gone (Results.agent_lost)
   uint64_t stop_tick = UINT64_MAX;  // tick at which it stopped racing
+  std::optional<Principal> owner;   // who may drive it (claim, assign_owner)
+  bool external = false;            // driven from outside the launcher (common/config.h, is_external)
 };
 
 // Repeat: lockstep, the control again for a tick the kart already answered
@@ -82,7 +104,8 @@ enum class Verdict {
   Stale,
   FutureTick,
   TooOld,
-  Repeat
+  Repeat,
+  NotOwner
 };
 
 struct Offer {
@@ -113,6 +136,20 @@ class ControlDesk {
   // a count, and a notice for at most RejectNotices' key cap).
   bool known_key(uint32_t key) const;
   Offer refuse_unknown_key(uint32_t key, time_point now, uint64_t race_tick);
+  // An announce for kart `key` (a kart of the race: known_key) from `from`.
+  // The first claimant owns the kart for the whole race; a later claimant
+  // is refused and counted (the caller logs it and raises CLAIM_REFUSED),
+  // and so is a claimant that owns another kart unless both are external.
+  Claim claim(uint32_t key, const Principal& from);
+  // Kart `key` belongs to `who` from now on, whoever announces (with a
+  // keystore: the identity the permissions give kart `key`).
+  void assign_owner(uint32_t key, Principal who);
+  // Whether `from` owns kart `key` (nobody owns a kart that has no owner yet).
+  bool owns(uint32_t key, const Principal& from) const;
+  const std::optional<Principal>& owner(uint32_t key) const;
+  // A control for kart `key` from `from`, which does not own it (owns()
+  // said no): refused, counted (Rejections.not_owner), the key told.
+  Offer refuse_not_owner(uint32_t key, const Principal& from, time_point now, uint64_t race_tick);
   // Held-back CONTROL_REJECTED notices now due; drain: all of them (the end).
   std::vector<proto::Event> due_notices(time_point now) { return notices_.due(now); }
   std::vector<proto::Event> drain_notices() { return notices_.drain(); }
@@ -139,7 +176,7 @@ class ControlDesk {
 
   const std::vector<KartSlot>& karts() const { return slots_; }
   uint64_t awaited_tick() const { return awaited_tick_; }
-  // Control rejections so far (the control fields of Results.rejected).
+  // Control and claim rejections so far (their fields of Results.rejected).
   void fill(proto::Rejections& out) const;
   uint64_t refused() const;
 
@@ -159,7 +196,11 @@ class ControlDesk {
   std::vector<KartSlot> slots_;
   uint64_t awaited_tick_ = 0;
   bool accepting_ = false;  // controls are taken now
+  KartSlot* slot_of(uint32_t key);
+  const KartSlot* slot_of(uint32_t key) const;
+
   uint64_t malformed_ = 0, non_finite_ = 0, out_of_range_ = 0, unknown_kart_ = 0, stale_ = 0, future_ = 0, too_old_ = 0;
+  uint64_t not_owner_ = 0, claim_taken_ = 0, claim_second_kart_ = 0;
   RejectNotices notices_;
   RateLimit bad_log_{10, 10000}, late_log_;  // a flood logs a line per 10,000
 };

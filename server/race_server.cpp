@@ -10,6 +10,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -22,6 +23,7 @@
 #include "proto/world.pb.h"
 #include "server/agent_watch.h"
 #include "server/control_desk.h"
+#include "server/plan_check.h"
 #include "server/race_sim.h"
 #include "server/recorder.h"
 
@@ -32,10 +34,9 @@ using clock = std::chrono::steady_clock;
 
 double seconds_since(clock::time_point t) { return std::chrono::duration<double>(clock::now() - t).count(); }
 
-// Plans the server takes: at most this many waypoints (a planner's horizon
-// is a few laps of checkpoints), at most this many held per kart, and in
-// force at most this many planner periods ahead.
-constexpr int kMaxPlanWaypoints = 1024;
+// Plans the server takes: within the race's horizon (server/plan_check.h),
+// at most this many held per kart, and in force at most this many planner
+// periods ahead.
 constexpr size_t kMaxPendingPlans = 8;
 constexpr uint64_t kMaxPlanPeriodsAhead = 10;
 // Lockstep: how often the wait for controls looks at the agents' liveness,
@@ -50,14 +51,53 @@ std::string host_name() {
   return host;
 }
 
-// Announces and plans refused (controls: the desk counts them).
+// Announces and plans refused (controls and claims: the desk counts them).
 struct Refused {
   uint64_t malformed_announce = 0, unknown_kart_announce = 0, malformed_plan = 0, unknown_kart_plan = 0;
   uint64_t late_announce = 0, plan_too_long = 0, plan_backlog = 0;
+  uint64_t not_owner_plan = 0, plan_beyond_horizon = 0, plan_invalid = 0;
   uint64_t total() const {
     return malformed_announce + unknown_kart_announce + malformed_plan + unknown_kart_plan + late_announce +
-           plan_too_long + plan_backlog;
+           plan_too_long + plan_backlog + not_owner_plan + plan_beyond_horizon + plan_invalid;
   }
+};
+
+std::string hex(const dds::Guid& g) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (const uint8_t b : g) {
+    out += digits[b >> 4];
+    out += digits[b & 15];
+  }
+  return out;
+}
+
+// The principal (sim::Principal) that sent a sample: who may own a kart.
+// Open race: the participant of the sample's writer, by its GUID; a writer
+// already unmatched is nobody's. With a keystore, the identity of that
+// participant names it instead (the participant's authenticated subject).
+sim::Principal principal_of(const dds::Reader& reader, dds_instance_handle_t writer) {
+  const auto participant = reader.writer_participant(writer);
+  return participant ? hex(*participant) : std::string("(unmatched writer)");
+}
+
+// Principals by writer (a writer's participant never changes): one lookup
+// per writer, not per sample. At most kMaxWriters remembered (a flood of
+// writers costs a lookup each, no memory).
+class Principals {
+ public:
+  // Of `writer`, a writer matched with `reader` (always the same reader).
+  const sim::Principal& of(const dds::Reader& reader, dds_instance_handle_t writer) {
+    if (auto it = known_.find(writer); it != known_.end()) return it->second;
+    scratch_ = principal_of(reader, writer);
+    if (known_.size() < kMaxWriters && scratch_[0] != '(') return known_.emplace(writer, scratch_).first->second;
+    return scratch_;
+  }
+
+ private:
+  static constexpr size_t kMaxWriters = 1024;
+  std::map<dds_instance_handle_t, sim::Principal> known_;
+  sim::Principal scratch_;
 };
 
 class Server {
@@ -88,7 +128,7 @@ class Server {
         [this](dds::Reader& r) {
           r.take([&](const dds::Sample& s) {
             std::lock_guard lock(mutex_);
-            handle_control(s);
+            handle_control(r, s);
             if (lockstep_ && desk_.all_arrived()) arrived_.notify_one();
           });
         },
@@ -108,6 +148,7 @@ class Server {
       finish(results, wall_start);
       return kServerNeverStarted;
     }
+    running_ = true;
     spdlog::info("all {} karts joined: race starts ({} mode, {} laps of {})", sim_.num_karts(),
                  lockstep_ ? "lockstep" : "real-time", config_.laps(), track_.name());
     if (lockstep_)
@@ -152,24 +193,53 @@ class Server {
     }
     // Early samples are lost unless every agent's state reader is matched;
     // the server awaits only live control writers. Other readers (viewers)
-    // do not count.
-    if (!wait_agents_matched(std::chrono::seconds(5)))
-      spdlog::warn("not every agent's state reader and control writer matched within 5 s");
+    // do not count. A kart whose owner has neither is no agent's, and a
+    // kart claimed by two participants may be driven by the wrong one: the
+    // race does not start with either.
+    const double left = config_.timing().join_timeout_s() - seconds_since(start);
+    const bool matched = wait_agents_matched(std::chrono::duration<double>(std::max(5.0, left)));
+    if (!contested_.empty())
+      join_error_ = "race never started: " + contested_ +
+                    "; an open race cannot tell which claimant is the kart's agent (docs/security.md)";
+    else if (!matched)
+      join_error_ = "race never started: karts " + karts_without_agents() +
+                    " were announced by participants without a live control writer and a state reader";
+    if (!join_error_.empty()) {
+      spdlog::error("{}", join_error_);
+      return false;
+    }
     publish_waiting();
     return true;
   }
 
-  bool wait_agents_matched(std::chrono::milliseconds timeout) {
-    const auto deadline = clock::now() + timeout;
-    while (clock::now() < deadline) {
-      const auto readers = state_writer_.matched_participants();
-      bool all = watch_.all_writers_live();
-      for (size_t i = 0; all && i < static_cast<size_t>(sim_.num_karts()); ++i)
-        all = std::find(readers.begin(), readers.end(), watch_.participant(i)) != readers.end();
-      if (all) return true;
+  bool agents_matched() const {
+    if (!watch_.all_writers_live()) return false;
+    const auto readers = state_writer_.matched_participants();
+    for (size_t i = 0; i < static_cast<size_t>(sim_.num_karts()); ++i)
+      if (std::find(readers.begin(), readers.end(), watch_.participant(i)) == readers.end()) return false;
+    return true;
+  }
+
+  bool wait_agents_matched(std::chrono::duration<double> timeout) {
+    const auto deadline = clock::now() + std::chrono::duration_cast<clock::duration>(timeout);
+    while (clock::now() < deadline && contested_.empty()) {
+      if (agents_matched()) return true;
+      take_announces();  // a rival claim stops the start
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     return false;
+  }
+
+  std::string karts_without_agents() const {
+    const auto readers = state_writer_.matched_participants();
+    const auto live = watch_.live_writers();
+    std::string out;
+    for (size_t i = 0; i < static_cast<size_t>(sim_.num_karts()); ++i) {
+      const bool reader = std::find(readers.begin(), readers.end(), watch_.participant(i)) != readers.end();
+      if (reader && live[i]) continue;
+      out += (out.empty() ? "" : ", ") + std::to_string(config_.karts(static_cast<int>(i)).id());
+    }
+    return out;
   }
 
   std::string missing_karts() const {
@@ -193,13 +263,55 @@ class Server {
         if (bad_log_.allow()) spdlog::warn("announce from kart {} which is not in the race", a.kart());
         return;
       }
+      const auto from = principal_of(announce_reader_, s.writer);
+      sim::Claim claim;
+      {
+        std::lock_guard lock(mutex_);
+        claim = desk_.claim(a.kart(), from);
+      }
+      if (claim == sim::Claim::Owned || claim == sim::Claim::SecondKart) {
+        refuse_claim(a.kart(), from, fmt::format("{} on {} (pid {})", a.controller(), a.host(), a.pid()), claim);
+        return;
+      }
       if (a.team() != config_.karts(i).team())
         spdlog::warn("kart {} announces team {} but the config says {}", a.kart(), a.team(), config_.karts(i).team());
       if (joined_.insert(a.kart()).second) {
-        spdlog::info("kart {} joined: {} on {} (pid {})", a.kart(), a.controller(), a.host(), a.pid());
+        spdlog::info("kart {} joined: {} on {} (pid {}, participant {})", a.kart(), a.controller(), a.host(), a.pid(),
+                     from);
         watch_agent(static_cast<size_t>(i), s.writer, a);
       }
     });
+  }
+
+  // Kart `kart`'s claim from `from` refused (another participant owns it,
+  // or `from` owns another kart): logged, counted (the desk), raised as
+  // CLAIM_REFUSED (rate-limited per kart). Before the start, a kart claimed
+  // by two participants stops the race from starting (join).
+  void refuse_claim(uint32_t kart, const sim::Principal& from, const std::string& who, sim::Claim claim) {
+    std::optional<proto::Event> notice;
+    std::string owner;
+    {
+      std::lock_guard lock(mutex_);
+      owner = desk_.owner(kart).value_or("");
+      const std::string reason =
+          claim == sim::Claim::SecondKart
+              ? fmt::format("claim of kart {} from participant {} ({}) refused: it owns another kart", kart, from, who)
+              : fmt::format("claim of kart {} from participant {} ({}) refused: participant {} owns it", kart, from,
+                            who, owner);
+      if (bad_log_.allow()) spdlog::warn("{}", reason);
+      notice = claim_notices_.refuse(kart, reason, clock::now(), sim_.tick(), sim_.time());
+    }
+    const std::string tag = "kart " + std::to_string(kart) + " ";
+    if (!running_ && claim == sim::Claim::Owned && contested_.find(tag) == std::string::npos)
+      contested_ +=
+          fmt::format("{}{}claimed by participant {} and then by {}", contested_.empty() ? "" : "; ", tag, owner, from);
+    send_claim_notice(notice);
+  }
+
+  void send_claim_notice(std::optional<proto::Event> notice) {
+    if (!notice) return;
+    notice->set_kind(proto::Event::CLAIM_REFUSED);
+    events_writer_.write(notice->kart(), *notice);
   }
 
   // Its participant, host and pid, and the control writers it has already.
@@ -212,11 +324,26 @@ class Server {
   }
 
   // After the start announces are taken and dropped (they cost no memory);
-  // those on keys that are no kart are counted. A kart's agent announcing
-  // again (it saw a waiting state that did not list it yet) is not: the
-  // count is in the replay, and that re-announce depends on timing.
+  // those on keys that are no kart are counted, and claims of a kart from
+  // a participant that does not own it refused (refuse_claim). A kart's
+  // agent announcing again (it saw a waiting state that did not list it
+  // yet) is not counted: the count is in the replay, and that re-announce
+  // depends on timing.
   void drop_announces() {
-    announce_reader_.take([&](const dds::Sample& s) { refused_.late_announce += !desk_.known_key(s.kart); });
+    announce_reader_.take([&](const dds::Sample& s) {
+      if (!desk_.known_key(s.kart)) {
+        ++refused_.late_announce;
+        return;
+      }
+      const auto from = principal_of(announce_reader_, s.writer);
+      sim::Claim claim;
+      {
+        std::lock_guard lock(mutex_);
+        claim = desk_.claim(s.kart, from);
+      }
+      if (claim == sim::Claim::Owned || claim == sim::Claim::SecondKart)
+        refuse_claim(s.kart, from, "after the start", claim);
+    });
   }
 
   // The agents' liveness into the desk. mutex_ held.
@@ -235,10 +362,16 @@ class Server {
 
   // ---- controls and plans ------------------------------------------------
   // One control sample, on the receive thread with mutex_ held.
-  void handle_control(const dds::Sample& s) {
+  void handle_control(const dds::Reader& r, const dds::Sample& s) {
     const auto now = clock::now();
     if (!desk_.known_key(s.kart)) {  // not parsed: a flood of random keys costs a count
       const auto offer = desk_.refuse_unknown_key(s.kart, now, tick_now_.load());
+      if (offer.notice) events_writer_.write(offer.notice->kart(), *offer.notice);
+      return;
+    }
+    const auto& from = control_principals_.of(r, s.writer);
+    if (!desk_.owns(s.kart, from)) {  // not parsed: another participant's controls cost a count
+      const auto offer = desk_.refuse_not_owner(s.kart, from, now, tick_now_.load());
       if (offer.notice) events_writer_.write(offer.notice->kart(), *offer.notice);
       return;
     }
@@ -278,6 +411,18 @@ class Server {
         if (bad_log_.allow()) spdlog::warn("rejected plan from kart {} which is not in the race", s.kart);
         return;
       }
+      const auto& from = plan_principals_.of(plan_reader_, s.writer);
+      bool owner;
+      {
+        std::lock_guard lock(mutex_);
+        owner = desk_.owns(s.kart, from);
+      }
+      if (!owner) {  // not parsed
+        ++refused_.not_owner_plan;
+        if (bad_log_.allow())
+          spdlog::warn("rejected plan for kart {} from participant {}, which does not own it", s.kart, from);
+        return;
+      }
       proto::Plan p;
       if (!s.parse(p) || p.kart() != s.kart) {
         ++refused_.malformed_plan;
@@ -289,11 +434,17 @@ class Server {
     });
   }
 
-  // Too long, too far ahead, or one too many held for its kart: counted.
+  // Out of bounds (server/plan_check.h), too far ahead, or one too many
+  // held for its kart: counted.
   bool plan_refused(const proto::Plan& p) {
-    if (p.waypoints_size() > kMaxPlanWaypoints) {
-      ++refused_.plan_too_long;
-      if (bad_log_.allow()) spdlog::warn("rejected plan of kart {}: {} waypoints", p.kart(), p.waypoints_size());
+    const auto problem = sim::check_plan(p, config_, track_);
+    if (problem != sim::PlanProblem::None) {
+      ++(problem == sim::PlanProblem::TooLong         ? refused_.plan_too_long
+         : problem == sim::PlanProblem::BeyondHorizon ? refused_.plan_beyond_horizon
+                                                      : refused_.plan_invalid);
+      if (bad_log_.allow())
+        spdlog::warn("rejected plan of kart {}: {} ({} waypoints)", p.kart(), sim::describe(problem),
+                     p.waypoints_size());
       return true;
     }
     const uint64_t period =
@@ -368,6 +519,7 @@ class Server {
       std::lock_guard lock(mutex_);
       recorder_.published(sim_.tick(), clock::now());
       for (const auto& e : desk_.due_notices(clock::now())) events_writer_.write(e.kart(), e);
+      for (auto& e : claim_notices_.due(clock::now())) send_claim_notice(std::move(e));
     }
     state_writer_.write(0, w);
   }
@@ -423,6 +575,7 @@ class Server {
   void finish(proto::Results& results, clock::time_point wall_start) {
     control_reader_.reset();  // no more callbacks
     for (const auto& e : desk_.drain_notices()) events_writer_.write(e.kart(), e);
+    for (auto& e : claim_notices_.drain()) send_claim_notice(std::move(e));
     fill_rejections(results);
     if (config_.has_name()) results.set_race(config_.name());
     take_plans();
@@ -447,6 +600,9 @@ class Server {
     rej->set_late_announce(refused_.late_announce);
     rej->set_plan_too_long(refused_.plan_too_long);
     rej->set_plan_backlog(refused_.plan_backlog);
+    rej->set_not_owner_plan(refused_.not_owner_plan);
+    rej->set_plan_beyond_horizon(refused_.plan_beyond_horizon);
+    rej->set_plan_invalid(refused_.plan_invalid);
     for (auto& kr : *results.mutable_karts()) {
       const int i = kart_index(config_, kr.kart());
       if (i < 0) continue;
@@ -496,12 +652,17 @@ class Server {
   dds::WaitSet waitset_;
   std::set<uint32_t> joined_;
   std::string join_error_;
+  std::string contested_;             // before the start: karts claimed by two participants
+  bool running_ = false;              // the race started
+  sim::RejectNotices claim_notices_;  // CLAIM_REFUSED, rate-limited per kart (mutex_)
+  Principals plan_principals_;
   Refused refused_;
   RateLimit bad_log_{10, 10000};  // a flood logs a line per 10,000
   google::protobuf::RepeatedPtrField<proto::Event> unsent_events_;
   std::atomic<uint64_t> tick_now_{0};            // the sim's tick, for events raised on the receive thread
   std::mutex mutex_;                             // guards the control path shared with the receive thread
   std::condition_variable arrived_;              // lockstep: every awaited control is in
+  Principals control_principals_;                // of control_reader_'s writers (mutex_)
   std::unique_ptr<dds::Reader> control_reader_;  // last: destroyed first
 };
 

@@ -91,10 +91,12 @@ TEST_CASE("bad input is counted as rejected while the race finishes") {
   REQUIRE(st.ok());
   REQUIRE(r.ok);
   check_classified(r.results, 4);
+  // The injector's participant does not own kart 1: its NaN, garbage and
+  // out-of-range controls for kart 1 are refused for that, before they are
+  // parsed (the checks of the values: tests/unit/test_control_desk.cpp).
   const auto& rej = r.results.rejected();
-  CHECK(rej.non_finite() == 5);
-  CHECK(rej.malformed() == 5);
-  CHECK(rej.out_of_range() == 5);
+  CHECK(rej.not_owner() == 15);
+  CHECK(rej.non_finite() + rej.malformed() + rej.out_of_range() == 0);
   CHECK(rej.unknown_kart() == 5);
 }
 

@@ -164,18 +164,21 @@ TEST_CASE("a refused control raises CONTROL_REJECTED for the kart it claims, wit
   // The injector sends 5 rounds as soon as it matches the server's reader;
   // on a loaded machine the first round was once lost while the server was
   // starting (CI: 4 of 5), so between 1 and 5 of each kind are refused.
-  for (const uint64_t n : {rej.non_finite(), rej.malformed(), rej.out_of_range(), rej.unknown_kart()}) {
-    CHECK(n >= 1);
-    CHECK(n <= 5);
-  }
+  // The injector does not own kart 1: its three bad controls a round for
+  // kart 1 are refused for that (not_owner), its control for kart 999 as unknown.
+  CHECK(rej.not_owner() >= 3);
+  CHECK(rej.not_owner() <= 15);
+  CHECK(rej.unknown_kart() >= 1);
+  CHECK(rej.unknown_kart() <= 5);
   // Every refusal is reported, to the key it claimed (agents' stale controls, if any, to theirs).
   uint64_t total = 0;
   for (const auto& [key, n] : refused) total += n;
-  CHECK(total == rej.malformed() + rej.non_finite() + rej.out_of_range() + rej.unknown_kart() + rej.stale());
-  CHECK(refused[1] >= rej.non_finite() + rej.malformed() + rej.out_of_range());
+  CHECK(total ==
+        rej.malformed() + rej.non_finite() + rej.out_of_range() + rej.unknown_kart() + rej.stale() + rej.not_owner());
+  CHECK(refused[1] >= rej.not_owner());
   CHECK(refused[999] == rej.unknown_kart());
   INFO(reasons[1]);
-  CHECK(reasons[1].find("non-finite control") != std::string::npos);  // the first of a round is sent at once
+  CHECK(reasons[1].find("which does not own it") != std::string::npos);  // the first of a round is sent at once
   CHECK(reasons[999].find("unknown kart") != std::string::npos);
   // Rejections stay out of the replay.
   CHECK(count_kind(replay_events(out + "/race.replay"), proto::Event::CONTROL_REJECTED) == 0);

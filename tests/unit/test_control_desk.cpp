@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 
+#include "common/config.h"
 #include "server/control_desk.h"
 
 using namespace pitwall;
@@ -405,4 +406,61 @@ TEST_CASE("slow_down_control: brake at half force towards a standstill, wheels s
   CHECK(sim::slow_down_control(3, 77, -1.0).throttle() == 0.5);  // rolling backwards: push forwards
   CHECK(sim::slow_down_control(3, 77, 0.15).throttle() == 0.0);  // stopped: never into reverse
   CHECK(sim::slow_down_control(3, 77, -0.15).throttle() == 0.0);
+}
+
+// ---- ownership -------------------------------------------------------------
+
+TEST_CASE("ownership: the first claimant owns a kart; later claimants and a second kart are refused, counted") {
+  using sim::Claim;
+  ControlDesk d(two_karts(proto::MODE_LOCKSTEP));
+  CHECK_FALSE(d.owns(3, "agent-a"));  // nobody owns a kart before its announce
+  CHECK(d.claim(3, "agent-a") == Claim::Taken);
+  CHECK(d.claim(3, "agent-a") == Claim::Again);  // its agent announcing again
+  CHECK(d.claim(3, "intruder") == Claim::Owned);
+  CHECK(d.claim(5, "agent-a") == Claim::SecondKart);  // one agent process drives one kart
+  CHECK_FALSE(d.owner(5).has_value());
+  CHECK(d.claim(5, "agent-b") == Claim::Taken);
+  CHECK(d.claim(5, "intruder") == Claim::Owned);
+  CHECK(d.owns(3, "agent-a"));
+  CHECK_FALSE(d.owns(3, "agent-b"));
+  CHECK(d.owner(5) == std::optional<std::string>("agent-b"));
+  proto::Rejections r;
+  d.fill(r);
+  CHECK(r.claim_taken() == 2);
+  CHECK(r.claim_second_kart() == 1);
+  CHECK(d.refused() == 3);
+}
+
+TEST_CASE("ownership: one participant may own several external karts (pitwall-view drives them)") {
+  auto cfg = two_karts(proto::MODE_REALTIME);
+  for (auto& k : *cfg.mutable_karts()) k.set_controller(kHumanController);
+  ControlDesk d(cfg);
+  CHECK(d.claim(3, "view") == sim::Claim::Taken);
+  CHECK(d.claim(5, "view") == sim::Claim::Taken);
+}
+
+TEST_CASE("ownership: an assigned owner (a keystore's identity) holds the kart against every announcer") {
+  ControlDesk d(two_karts(proto::MODE_LOCKSTEP));
+  d.assign_owner(3, "CN=kart-3");
+  CHECK(d.claim(3, "first-announcer") == sim::Claim::Owned);
+  CHECK(d.claim(3, "CN=kart-3") == sim::Claim::Again);
+  CHECK(d.owns(3, "CN=kart-3"));
+}
+
+TEST_CASE("ownership: a control from a participant that does not own the kart is refused under its own reason") {
+  ControlDesk d(two_karts(proto::MODE_LOCKSTEP));
+  d.claim(3, "agent-a");
+  d.update_racing(0, {true, true});
+  d.open_tick(0);
+  const auto offer = d.refuse_not_owner(3, "intruder", t0, 0);
+  CHECK(offer.verdict == Verdict::NotOwner);
+  REQUIRE(offer.notice.has_value());
+  CHECK(offer.notice->kart() == 3);
+  CHECK(offer.notice->detail().find("intruder") != std::string::npos);
+  CHECK_FALSE(d.karts()[0].pending.has_value());  // nothing taken for kart 3
+  proto::Rejections r;
+  d.fill(r);
+  CHECK(r.not_owner() == 1);
+  CHECK(r.stale() + r.malformed() + r.unknown_kart() == 0);
+  CHECK(d.refused() == 1);
 }
