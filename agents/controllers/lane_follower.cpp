@@ -78,6 +78,7 @@ class LaneFollower : public Tracker {
   double speed_profile_at(double s) const {
     const int n = static_cast<int>(speeds_.size());
     const double x = track_.wrap(s) / step_;
+    if (!(x >= 0.0 && x < n)) return speeds_.front();  // NaN, or a rounding at the wrap: never an index from it
     const int i = static_cast<int>(x) % n;
     const double f = x - std::floor(x);
     return (1.0 - f) * speeds_[static_cast<size_t>(i)] + f * speeds_[static_cast<size_t>((i + 1) % n)];

@@ -201,7 +201,7 @@ class LqngTracker : public Tracker {
   bool planned_target(const proto::KartState& ks, int j, const proto::Plan& plan, double look, lq_game::Kart& k) {
     const plan::Waypoints* wps = j == index_ ? &plan.waypoints() : plan::waypoints_of(plan, ks.kart());
     const proto::Waypoint* wp = wps != nullptr ? plan::next_waypoint(*wps, ks.passed()) : nullptr;
-    if (wp == nullptr || static_cast<int>(wp->lane()) >= track_.num_lanes()) return false;
+    if (wp == nullptr || wp->lane() >= static_cast<uint32_t>(track_.num_lanes())) return false;
     const double offset = track_.lane_offset(static_cast<int>(wp->lane()));
     const Eigen::Vector2d g = track_.point(ks.s() + look, offset);
     k.target_x = g.x();

@@ -69,7 +69,8 @@ class StanleyTracker : public Tracker {
     const auto& me = state.karts(index_);
     if (lane_ < 0) lane_ = track_.lane_at(me.offset());
     const proto::Waypoint* next = plan ? plan::next_waypoint(plan->waypoints(), me.passed()) : nullptr;
-    if (next != nullptr && static_cast<int>(next->lane()) < track_.num_lanes()) lane_ = static_cast<int>(next->lane());
+    if (next != nullptr && next->lane() < static_cast<uint32_t>(track_.num_lanes()))
+      lane_ = static_cast<int>(next->lane());
     const double offset = pursuit::hold_beside(track_, state, index_, physics_, track_.lane_offset(lane_));
     return Controls{throttle(state, next, offset), steer(me, offset)};
   }

@@ -1,5 +1,7 @@
 #include "agents/parts/plan_reader.h"
 
+#include <algorithm>
+
 namespace pitwall::plan {
 
 const proto::Waypoint* waypoint_at(const Waypoints& waypoints, uint32_t passed) {
@@ -14,6 +16,11 @@ const Waypoints* waypoints_of(const proto::Plan& plan, uint32_t kart) {
   for (const auto& kp : plan.others())
     if (kp.kart() == kart) out = &kp.waypoints();
   return out;
+}
+
+double lane_offset(const Track& track, uint32_t lane) {
+  const uint32_t last = static_cast<uint32_t>(std::max(0, track.num_lanes() - 1));
+  return track.lane_offset(static_cast<int>(std::min(lane, last)));
 }
 
 }  // namespace pitwall::plan

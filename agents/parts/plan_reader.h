@@ -9,6 +9,7 @@
 
 #include <cstdint>
 
+#include "common/track.h"
 #include "proto/plan.pb.h"
 
 namespace pitwall::plan {
@@ -26,5 +27,9 @@ inline const proto::Waypoint* next_waypoint(const Waypoints& waypoints, uint32_t
 // The waypoints `plan` holds for kart id `kart` (its own when it is the
 // planning kart, else its predicted moves), or null when it predicts none.
 const Waypoints* waypoints_of(const proto::Plan& plan, uint32_t kart);
+
+// The lateral offset of lane `lane` (a number from a state or a waypoint):
+// the nearest lane of `track` for an index out of range, never a throw.
+double lane_offset(const Track& track, uint32_t lane);
 
 }  // namespace pitwall::plan

@@ -14,12 +14,12 @@ namespace {
 std::vector<Target> plan_targets(const Track& track, const proto::Plan* plan, const proto::KartState& me, int count,
                                  double fallback_speed) {
   std::vector<Target> out(static_cast<size_t>(count));
-  Target held{track.lane_offset(static_cast<int>(me.lane())), fallback_speed};
+  Target held{plan::lane_offset(track, me.lane()), fallback_speed};
   for (int i = 0; i < count; ++i) {
     const uint32_t passed = me.passed() + 1 + static_cast<uint32_t>(i);
     if (plan != nullptr)
       if (const proto::Waypoint* w = plan::waypoint_at(plan->waypoints(), passed))
-        held = Target{track.lane_offset(static_cast<int>(w->lane())), w->speed()};
+        held = Target{plan::lane_offset(track, w->lane()), w->speed()};
     out[static_cast<size_t>(i)] = held;
   }
   return out;
@@ -76,7 +76,7 @@ Target TargetSource::at_passage(const proto::Plan* plan, uint32_t passed, int ch
   switch (kind_) {
     case TargetKind::Plan: {
       const proto::Waypoint* w = plan != nullptr ? plan::waypoint_at(plan->waypoints(), passed) : nullptr;
-      if (w != nullptr) return Target{track_.lane_offset(static_cast<int>(w->lane())), w->speed()};
+      if (w != nullptr) return Target{plan::lane_offset(track_, w->lane()), w->speed()};
       break;
     }
     case TargetKind::RacingLine: {

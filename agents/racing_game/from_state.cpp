@@ -17,8 +17,9 @@ int abs_checkpoint(const proto::KartState& k, int tau) {
 }
 
 double passage_time(const proto::KartState& k) {
-  const int c = static_cast<int>(k.checkpoint());
-  if (c < k.checkpoint_times_size() && k.checkpoint_times(c) >= 0.0) return k.checkpoint_times(c);
+  const uint32_t c = k.checkpoint();  // unsigned: a huge index is out of range, never negative
+  if (c < static_cast<uint32_t>(k.checkpoint_times_size()) && k.checkpoint_times(static_cast<int>(c)) >= 0.0)
+    return k.checkpoint_times(static_cast<int>(c));
   return 0.0;
 }
 
@@ -95,11 +96,12 @@ PlayerState initial_state(const Model& m, const proto::KartState& k, int step) {
   PlayerState p;
   p.step = static_cast<int16_t>(step);
   p.time_cs = static_cast<int32_t>(std::lround((passage_time(k) - m.time0) * 100.0));
-  const double v = std::clamp(k.speed(), 0.0, m.v_max);
+  // Indices from checked numbers only (a NaN speed must not pick a band).
+  const double v = std::isfinite(k.speed()) ? std::clamp(k.speed(), 0.0, m.v_max) : 0.0;
   if (v < params.band_min) {
     p.speed_cms = static_cast<int16_t>(std::lround(v * 100.0));
   } else {
-    const int b = std::min(m.bands - 1, static_cast<int>((v - params.band_min) / params.band_width));
+    const int b = std::clamp(static_cast<int>((v - params.band_min) / params.band_width), 0, m.bands - 1);
     p.speed_cms = m.band_cms[b];
   }
   p.wear = static_cast<int16_t>(std::clamp<long>(std::lround(k.wear() * 10000.0), 0, 10000));
