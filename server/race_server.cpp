@@ -142,6 +142,7 @@ class Server {
     const auto wall_start = clock::now();
     publish_track();
     if (!join()) {
+      publish_waiting();  // the agents that joined learn whom to trust, then that the race is over
       results = sim_.results();
       results.set_completed(false);
       results.set_error(join_error_);
