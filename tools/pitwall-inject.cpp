@@ -4,12 +4,22 @@
 // while the race goes on. With --flood RATE: from the start of the race to
 // its end (at most --flood-seconds), RATE messages a second on random keys,
 // in turn controls, plans and announces (a flood must change nothing).
+// With --attack: an intruder (docs/security.md) that answers every state of
+// the server, from its first running state to its final one, with announces
+// of every kart, a control and a plan for kart --kart, a forged state (in
+// turn PHASE_FINISHED, a huge tick, NaN speeds, huge lanes, NaN arc
+// lengths) and every tenth time forged results. With --squat K,...: before
+// the race, announces those karts from a participant that has nothing else,
+// for --attack-seconds.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cmath>
+#include <fmt/ranges.h>
+
 #include <limits>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -18,6 +28,7 @@
 #include "common/log.h"
 #include "proto/control.pb.h"
 #include "proto/plan.pb.h"
+#include "proto/results.pb.h"
 #include "proto/world.pb.h"
 
 namespace {
@@ -71,6 +82,168 @@ uint64_t flood(dds::Participant& participant, dds::Reader& states, double rate, 
   return sent;
 }
 
+// ---- --attack: an intruder in a running race ------------------------------
+
+// What the intruder sent.
+struct Sent {
+  uint64_t announces = 0, controls = 0, plans = 0, states = 0, results = 0;
+};
+
+// The forged states, in turn, one per state of the server: each must be
+// refused by every agent (agents/state_intake.h).
+pitwall::proto::WorldState forged_state(const pitwall::proto::WorldState& real, uint64_t n) {
+  pitwall::proto::WorldState w = real;
+  w.set_tick(real.tick() + 1);  // newer than the server's, as an agent that follows the highest tick would take it
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  switch (n % 5) {
+    case 0:
+      w.set_phase(pitwall::proto::PHASE_FINISHED);
+      break;
+    case 1:
+      w.set_tick(uint64_t{1} << 50);
+      w.set_time(static_cast<double>(w.tick()) * 0.01);
+      break;
+    case 2:
+      for (auto& k : *w.mutable_karts()) k.set_speed(nan);
+      break;
+    case 3:
+      for (auto& k : *w.mutable_karts()) k.set_lane(4000000000u);
+      break;
+    default:
+      for (auto& k : *w.mutable_karts()) k.set_s(nan);
+      break;
+  }
+  return w;
+}
+
+// Results that end the race with every kart DNF.
+pitwall::proto::Results forged_results(const pitwall::proto::WorldState& real) {
+  pitwall::proto::Results r;
+  r.set_race("forged");
+  r.set_completed(true);
+  for (const auto& k : real.karts()) {
+    auto* kr = r.add_karts();
+    kr->set_kart(k.kart());
+    kr->set_team(k.team());
+    kr->set_controller("intruder");
+  }
+  return r;
+}
+
+// A plan for `victim` that would look far off its lane in the tables.
+pitwall::proto::Plan forged_plan(const pitwall::proto::WorldState& real, uint32_t victim) {
+  pitwall::proto::Plan p;
+  p.set_kart(victim);
+  p.set_tick(real.tick());
+  p.set_effective_tick(real.tick());
+  p.set_planner("intruder");
+  for (const auto& k : real.karts()) {
+    if (k.kart() != victim) continue;
+    for (uint32_t i = 1; i <= 8; ++i) {
+      auto* w = p.add_waypoints();
+      w->set_passed(k.passed() + i);
+      w->set_checkpoint(k.checkpoint());
+      w->set_speed(30);
+      w->set_x(k.x() + 1000.0);
+      w->set_y(k.y() + 1000.0);
+    }
+  }
+  return p;
+}
+
+class Intruder {
+ public:
+  Intruder(dds::Participant& p, bool reliable_state, uint32_t victim)
+      : controls_(p, dds::Topic::Control),
+        plans_(p, dds::Topic::Plan),
+        announces_(p, dds::Topic::Announce),
+        states_(p, dds::Topic::State, reliable_state),
+        results_(p, dds::Topic::Results),
+        victim_(victim) {}
+
+  // Everything an intruder sends for one state of the server.
+  void on_state(const pitwall::proto::WorldState& real) {
+    for (const auto& k : real.karts()) {
+      pitwall::proto::Announce a;
+      a.set_kart(k.kart());
+      a.set_team(k.team());
+      a.set_controller("intruder");
+      sent_.announces += announces_.write(k.kart(), a);
+    }
+    pitwall::proto::Control c;
+    c.set_kart(victim_);
+    c.set_tick(real.tick());
+    c.set_throttle(1.0);
+    c.set_steer(1.0);  // full lock: into the wall
+    sent_.controls += controls_.write(victim_, c);
+    sent_.plans += plans_.write(victim_, forged_plan(real, victim_));
+    sent_.states += states_.write(0, forged_state(real, n_++));
+    if (n_ % 10 == 1) sent_.results += results_.write(0, forged_results(real));
+  }
+  const Sent& sent() const { return sent_; }
+
+ private:
+  dds::Writer controls_, plans_, announces_, states_, results_;
+  uint32_t victim_;
+  uint64_t n_ = 0;
+  Sent sent_;
+};
+
+// From the first running state of the server to its final one: on every
+// state of the server's writer (the intruder's own forged states aside).
+int attack(dds::Participant& participant, dds::Reader& states, dds::WaitSet& ws, bool reliable_state, uint32_t victim,
+           double seconds) {
+  std::optional<dds_instance_handle_t> server;
+  Intruder intruder(participant, reliable_state, victim);
+  const auto start = clock_type::now();
+  bool over = false;
+  uint64_t seen = 0;
+  while (!over && clock_type::now() - start < std::chrono::duration<double>(seconds)) {
+    ws.wait(std::chrono::milliseconds(100));
+    states.take([&](const dds::Sample& s) {
+      pitwall::proto::WorldState w;
+      if (!s.parse(w)) return;
+      if (!server && w.phase() == pitwall::proto::PHASE_RUNNING) server = s.writer;
+      if (!server || s.writer != *server) return;
+      if (w.phase() == pitwall::proto::PHASE_FINISHED) {
+        over = true;
+        return;
+      }
+      ++seen;
+      intruder.on_state(w);
+    });
+  }
+  const Sent& n = intruder.sent();
+  spdlog::info(
+      "attack: {} states of the server answered with {} announces, {} controls and {} plans for kart {}, "
+      "{} forged states, {} forged results",
+      seen, n.announces, n.controls, n.plans, victim, n.states, n.results);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let reliable samples leave
+  return seen > 0 ? 0 : 1;
+}
+
+// ---- --squat: claim karts before their agents start --------------------
+
+// Announces every kart of `karts` from a participant with nothing else (no
+// control writer, no state reader) every 100 ms for `seconds`.
+int squat(uint32_t domain, const std::vector<uint32_t>& karts, double seconds) {
+  dds::Participant participant(domain, "");
+  dds::Writer announces(participant, dds::Topic::Announce);
+  const auto start = clock_type::now();
+  uint64_t sent = 0;
+  while (clock_type::now() - start < std::chrono::duration<double>(seconds)) {
+    for (const uint32_t k : karts) {
+      pitwall::proto::Announce a;
+      a.set_kart(k);
+      a.set_controller("squatter");
+      sent += announces.write(k, a);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  spdlog::info("squat: {} announces of karts {} in {:.0f} s", sent, fmt::join(karts, ","), seconds);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) try {
@@ -87,14 +260,22 @@ int main(int argc, char** argv) try {
   app.add_option("--flood", flood_rate, "messages a second on random keys from the start to the end of the race")
       ->check(CLI::Range(0.0, 1e7));
   app.add_option("--flood-seconds", flood_s, "longest flood")->check(CLI::Range(0.0, 3600.0));
+  bool attack_race = false;
+  std::vector<uint32_t> squat_karts;
+  double attack_s = 300;
+  app.add_flag("--attack", attack_race, "an intruder for the whole race (victim: --kart)");
+  app.add_option("--squat", squat_karts, "announce these karts before their agents start")->delimiter(',');
+  app.add_option("--attack-seconds", attack_s, "longest attack or squat")->check(CLI::Range(0.0, 3600.0));
   CLI11_PARSE(app, argc, argv);
   pitwall::init_logging("inject");
+  if (!squat_karts.empty()) return squat(static_cast<uint32_t>(domain), squat_karts, attack_s);
   if (flood_rate > 0) dds_write_set_batch(true);  // many small samples a packet
   dds::Participant participant(static_cast<uint32_t>(domain), "");
   dds::Reader states(participant, dds::Topic::State, reliable_state);
   dds::Writer controls(participant, dds::Topic::Control);
   dds::WaitSet ws(participant);
   ws.attach(states);
+  if (attack_race) return attack(participant, states, ws, reliable_state, kart, attack_s);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   uint64_t tick = 0;
   bool running = false;
