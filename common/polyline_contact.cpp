@@ -119,4 +119,68 @@ std::optional<Contact> first_contact(const std::vector<std::vector<Vec>>& lines)
   return std::nullopt;
 }
 
+namespace {
+
+// The pass of point i through the circle of radius r around it: the indices
+// reached from i forwards (fwd) and backwards (back) while every point stays
+// inside, at most n - 1 steps in all.
+struct Pass {
+  size_t fwd = 0, back = 0;
+};
+
+Pass pass_of(const std::vector<Vec>& p, size_t i, double r2) {
+  const size_t n = p.size();
+  Pass pass;
+  while (pass.fwd + 1 < n && (p[(i + pass.fwd + 1) % n] - p[i]).squaredNorm() < r2) ++pass.fwd;
+  while (pass.fwd + pass.back + 1 < n && (p[(i + n - pass.back - 1) % n] - p[i]).squaredNorm() < r2) ++pass.back;
+  return pass;
+}
+
+// j lies on the pass of i.
+bool on_pass(const Pass& pass, size_t i, size_t j, size_t n) {
+  const size_t ahead = (j + n - i) % n;
+  return ahead <= pass.fwd || n - ahead <= pass.back;
+}
+
+}  // namespace
+
+std::optional<ClosePair> closest_other_pass(const std::vector<Vec>& points, double radius) {
+  const size_t n = points.size();
+  if (n < 3 || !(radius > 0)) return std::nullopt;
+  double x0 = HUGE_VAL, y0 = HUGE_VAL;
+  for (const Vec& q : points) x0 = std::min(x0, q.x()), y0 = std::min(y0, q.y());
+  const auto cell = [&](const Vec& q) {
+    return std::pair<int64_t, int64_t>{static_cast<int64_t>(std::floor((q.x() - x0) / radius)),
+                                       static_cast<int64_t>(std::floor((q.y() - y0) / radius))};
+  };
+  std::vector<Entry> grid;
+  grid.reserve(n);
+  for (uint32_t k = 0; k < n; ++k) {
+    const auto [cx, cy] = cell(points[k]);
+    grid.push_back({static_cast<uint64_t>(cx) << 32 | static_cast<uint64_t>(cy), k});
+  }
+  std::sort(grid.begin(), grid.end());
+  const double r2 = radius * radius;
+  std::optional<ClosePair> best;
+  for (size_t i = 0; i < n; ++i) {
+    const auto [cx, cy] = cell(points[i]);
+    std::optional<Pass> pass;  // walked only when a near point is found
+    for (int64_t dx = -1; dx <= 1; ++dx)
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        if (cx + dx < 0 || cy + dy < 0) continue;
+        const uint64_t key = static_cast<uint64_t>(cx + dx) << 32 | static_cast<uint64_t>(cy + dy);
+        auto it = std::lower_bound(grid.begin(), grid.end(), Entry{key, 0});
+        for (; it != grid.end() && it->cell == key; ++it) {
+          const size_t j = it->segment;
+          if (j <= i) continue;
+          const double d2 = (points[j] - points[i]).squaredNorm();
+          if (d2 >= r2 || (best && d2 >= best->distance * best->distance)) continue;
+          if (!pass) pass = pass_of(points, i, r2);
+          if (!on_pass(*pass, i, j, n)) best = ClosePair{i, j, std::sqrt(d2)};
+        }
+      }
+  }
+  return best;
+}
+
 }  // namespace pitwall

@@ -32,4 +32,17 @@ struct Contact {
 // spread over the plane: a track's walls).
 std::optional<Contact> first_contact(const std::vector<std::vector<Eigen::Vector2d>>& lines);
 
+// Two points of one closed polyline closer than a radius that lie on
+// different passes of the line through the circle of that radius around the
+// first: the line leaves the circle between them, both ways round.
+struct ClosePair {
+  size_t i = 0, j = 0;  // point indices, i < j
+  double distance = 0.0;
+};
+
+// The closest such pair of `points` (a closed line sampled about evenly),
+// nullopt when there is none. Points are binned in a uniform grid of cell
+// side `radius`; each point's own pass is walked both ways from it.
+std::optional<ClosePair> closest_other_pass(const std::vector<Eigen::Vector2d>& points, double radius);
+
 }  // namespace pitwall

@@ -5,6 +5,7 @@
 #include "common/limits.h"
 #include "common/polyline_contact.h"
 #include "common/textproto.h"
+#include "common/track_author.h"
 
 #include <algorithm>
 #include <cmath>
@@ -87,7 +88,12 @@ void validate_lanes(const proto::Track& spec) {
 }
 
 void validate_straight(const proto::Straight& st, const std::string& f) {
-  if (!st.has_length()) fail(f + ".straight.length: required");
+  if (st.solve()) {
+    if (st.has_length()) fail(f + ".straight: give a length or solve: true, not both");
+    if (st.has_checkpoints() && st.checkpoints() < 1) fail(f + ".straight.checkpoints: must be at least 1");
+    return;
+  }
+  if (!st.has_length()) fail(f + ".straight.length: required (or solve: true)");
   if (!finite(st.length()) || st.length() <= 0) fail(f + ".straight.length: " + fmt(st.length()) + " must be positive");
   if (st.has_checkpoints() && st.checkpoints() < 1) fail(f + ".straight.checkpoints: must be at least 1");
 }
@@ -152,10 +158,15 @@ void validate_sizes(const proto::Track& spec) {
 Track Track::from_proto(const proto::Track& spec) {
   validate_header(spec);
   validate_lanes(spec);
-  validate_segments(spec);
-  validate_sizes(spec);
+  if (spec.centre_points_size() == 0) {
+    validate_segments(spec);
+    validate_sizes(spec);  // solved straights counted as 0 m
+  }
+  proto::Track closed = close_track(spec);
+  validate_segments(closed);
+  validate_sizes(closed);
   Track t;
-  t.spec_ = spec;
+  t.spec_ = std::move(closed);
   if (spec.lane_offsets_size() == 0)
     t.lane_offsets_ = kDefaultLanes;
   else
@@ -163,13 +174,16 @@ Track Track::from_proto(const proto::Track& spec) {
   const Pose end = t.build_centre_line();
   t.check_closure(end);
   t.check_walls();
+  t.check_clearance();
   return t;
 }
 
 Track::Pose Track::build_centre_line() {
   Pose pose{{spec_.start_x(), spec_.start_y()}, spec_.start_heading_deg() * kPi / 180.0, 0.0};
+  const std::vector<bool> lane_straight = straight_for_lanes(spec_);
   double s = 0.0;
-  for (const proto::Segment& seg : spec_.segments()) {
+  for (int i = 0; i < spec_.segments_size(); ++i) {
+    const proto::Segment& seg = spec_.segments(i);
     Piece piece;
     piece.s0 = s;
     piece.p0 = pose.p;
@@ -185,7 +199,8 @@ Track::Pose Track::build_centre_line() {
       piece.curvature = (angle > 0 ? 1.0 : -1.0) / radius;
     }
     pieces_.push_back(piece);
-    add_checkpoints(piece, sections_of(seg, spec_.checkpoint_spacing()), angle, radius);
+    add_checkpoints(piece, sections_of(seg, spec_.checkpoint_spacing()), angle, radius,
+                    lane_straight[static_cast<size_t>(i)]);
     // Advance to the end of the piece.
     if (seg.has_straight()) {
       pose.p += piece.length * dir(pose.heading);
@@ -208,14 +223,14 @@ Track::Pose Track::build_centre_line() {
   return pose;
 }
 
-void Track::add_checkpoints(const Piece& piece, int n, double angle, double radius) {
+void Track::add_checkpoints(const Piece& piece, int n, double angle, double radius, bool lane_straight) {
   const bool straight = piece.curvature == 0.0;
   const double sec_len = piece.length / n;
   for (int k = 0; k < n; ++k) {
     Checkpoint cp;
     cp.index = static_cast<int>(checkpoints_.size());
     cp.s = piece.s0 + k * sec_len;
-    cp.type = straight ? SectionType::Straight : SectionType::Curve;
+    cp.type = lane_straight ? SectionType::Straight : SectionType::Curve;
     cp.length = sec_len;
     cp.angle = angle / n;
     cp.radius = radius;
@@ -246,19 +261,42 @@ void Track::check_walls() const {
   const std::vector<std::vector<Eigen::Vector2d>> walls{polyline(half, kWallSpacing), polyline(-half, kWallSpacing)};
   const auto contact = first_contact(walls);
   if (!contact) return;
-  // s of each sample point, in the order polyline produces them.
-  std::vector<double> s;
-  s.reserve(walls[0].size());
-  for (const Piece& pc : pieces_) {
-    const int m = std::max(1, static_cast<int>(std::ceil(pc.length / kWallSpacing)));
-    for (int k = 0; k < m; ++k) s.push_back(pc.s0 + pc.length * k / m);
-  }
+  const std::vector<double> s = sample_s(kWallSpacing);
   const char* wall[] = {"left wall", "right wall"};
   const std::string what = contact->a.line == contact->b.line
                                ? std::string(wall[contact->a.line]) + " crosses itself"
                                : std::string(wall[contact->a.line]) + " crosses the " + wall[contact->b.line];
   fail("segments: " + what + " near s = " + fmt(s[contact->a.index]) + " and s = " + fmt(s[contact->b.index]) +
        " (the track overlaps itself)");
+}
+
+std::vector<double> Track::sample_s(double ds) const {
+  std::vector<double> s;
+  for (const Piece& pc : pieces_) {
+    const int m = std::max(1, static_cast<int>(std::ceil(pc.length / ds)));
+    for (int k = 0; k < m; ++k) s.push_back(pc.s0 + pc.length * k / m);
+  }
+  return s;
+}
+
+int Track::piece_index(double s) const { return static_cast<int>(&piece_at(s) - pieces_.data()); }
+
+// Two parts of the track closer than width + min_clearance centre to centre
+// (common/polyline_contact: closest_other_pass on the centre line sampled
+// every kClearanceSpacing metres): refused, naming both places.
+void Track::check_clearance() const {
+  const double need = width() + spec_.min_clearance();
+  const std::vector<double> s = sample_s(kClearanceSpacing);
+  std::vector<Eigen::Vector2d> c;
+  c.reserve(s.size());
+  for (double v : s) c.push_back(centre(v));
+  const auto pair = closest_other_pass(c, need);
+  if (!pair) return;
+  const double a = s[pair->i], b = s[pair->j];
+  fail("segments: two parts of the track are too close: near s = " + fmt(a) + " (segments[" +
+       std::to_string(piece_index(a)) + "]) and s = " + fmt(b) + " (segments[" + std::to_string(piece_index(b)) +
+       "]) the centre lines are " + fmt(pair->distance) + " m apart, " + fmt(pair->distance - width()) +
+       " m between the walls; min_clearance is " + fmt(spec_.min_clearance()) + " m");
 }
 
 Track Track::load(const std::string& path) {

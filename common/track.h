@@ -27,21 +27,26 @@ inline constexpr double kMaxTrackLength = 50'000.0;  // centre line, metres
 inline constexpr int kMaxCheckpoints = 10'000;
 // The walls' sample spacing along the centre line (Box2D's wall chains).
 inline constexpr double kWallSpacing = 0.5;
+// The centre line's sample spacing of the clearance check.
+inline constexpr double kClearanceSpacing = 1.0;
 
 enum class SectionType { Straight, Curve };
 
 // The paper's checkpoint c_k and the section from it to c_{k+1}.
 struct Checkpoint {
   int index = 0;
-  double s = 0.0;                            // arc length of the checkpoint on the centre line
-  Eigen::Vector2d centre{0, 0};              // centre-line point
-  Eigen::Vector2d tangent{1, 0};             // unit direction of travel
-  Eigen::Vector2d normal{0, 1};              // unit, to the left
-  SectionType type = SectionType::Straight;  // y(k): type of the section [c_k, c_{k+1})
-  double length = 0.0;                       // centre-line length of that section (upsilon_{k,k+1} on straights)
-  double angle = 0.0;                        // signed central angle of the section (theta_k), 0 on straights
-  double radius = 0.0;                       // centre-line radius of the section, 0 on straights
-  std::vector<double> lane_radius;           // radius of each lane on the section, 0 on straights
+  double s = 0.0;                 // arc length of the checkpoint on the centre line
+  Eigen::Vector2d centre{0, 0};   // centre-line point
+  Eigen::Vector2d tangent{1, 0};  // unit direction of travel
+  Eigen::Vector2d normal{0, 1};   // unit, to the left
+  // y(k): type of the section [c_k, c_{k+1}) for the rules: Straight on
+  // straights and on gentle bends (track_author.h: straight_for_lanes); the
+  // geometry below stays the arc's.
+  SectionType type = SectionType::Straight;
+  double length = 0.0;              // centre-line length of that section (upsilon_{k,k+1} on straights)
+  double angle = 0.0;               // signed central angle of the section (theta_k), 0 on straight pieces
+  double radius = 0.0;              // centre-line radius of the section, 0 on straight pieces
+  std::vector<double> lane_radius;  // radius of each lane on the section, 0 on straight pieces
 };
 
 // A point expressed in track coordinates.
@@ -53,9 +58,14 @@ struct TrackPoint {
 
 class Track {
  public:
+  // Resolves the authoring forms (track_author.h), builds and validates:
+  // the loop closes, the walls do not touch, two parts of the track keep
+  // min_clearance between their walls.
   static Track from_proto(const proto::Track& spec);  // throws TrackError
   static Track load(const std::string& path);         // text format; throws TrackError
 
+  // The closed spec: plain segments only (solved lengths filled in, the
+  // centre_points polygon replaced by its segments); loads to this track.
   const proto::Track& spec() const { return spec_; }
   const std::string& name() const { return spec_.name(); }
   double length() const { return length_; }
@@ -118,10 +128,15 @@ class Track {
   };
   // Construction from a validated spec_ and lane_offsets_: pieces and checkpoints.
   Pose build_centre_line();
-  void add_checkpoints(const Piece& piece, int n, double angle, double radius);
-  // Validation of the geometry built: the centre line closes, the walls do not touch.
+  void add_checkpoints(const Piece& piece, int n, double angle, double radius, bool lane_straight);
+  // Validation of the geometry built: the centre line closes, the walls do
+  // not touch, other parts of the track stay min_clearance away.
   void check_closure(const Pose& end) const;
   void check_walls() const;
+  void check_clearance() const;
+  // Arc length of each sample of polyline(offset, ds), in its order.
+  std::vector<double> sample_s(double ds) const;
+  int piece_index(double s) const;  // the segment of the closed spec at s
 
   proto::Track spec_;
   std::vector<Piece> pieces_;
