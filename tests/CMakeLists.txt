@@ -3,6 +3,8 @@
 include(doctest)
 # Tests of lower layers link only those layers, so each builds on its own.
 set(LIBS_test_track pitwall_common)
+set(LIBS_test_track_author pitwall_common)
+set(LIBS_test_track_generator pitwall_common)
 set(LIBS_test_polyline_contact pitwall_common)
 set(LIBS_test_rules pitwall_common)
 set(LIBS_test_physics pitwall_physics)

@@ -7,6 +7,7 @@ target_link_libraries(pitwall_tools PUBLIC pitwall_common)
 add_subdirectory(tournament)
 add_subdirectory(train)
 add_subdirectory(view)
+add_subdirectory(track)
 
 file(GLOB TOOL_MAINS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pitwall-*.cpp)
 foreach(src ${TOOL_MAINS})

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/config.h"
+#include "common/raceline.h"
 #include "common/replay.h"
 #include "common/textproto.h"
 #include "common/track.h"
@@ -268,6 +269,44 @@ std::string render_replay_svg(const std::string& replay_path, const RenderOption
   draw_race(svg, race, colour, f);
   draw_legend(svg, race, track, colour, opt);
   svg << "</svg>\n";
+  return svg.str();
+}
+
+std::string render_track_svg(const Track& track, const TrackPictureOptions& opt) {
+  const double half = track.width() / 2.0;
+  const auto left = track.polyline(half, 1.0), right = track.polyline(-half, 1.0);
+  RenderOptions frame_opt;
+  frame_opt.width_px = opt.width_px;
+  double height = 0;
+  const Frame f = frame_of(left, right, frame_opt, height);
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << fmt(opt.width_px) << "\" height=\"" << fmt(height)
+      << "\" viewBox=\"0 0 " << fmt(opt.width_px) << " " << fmt(height) << "\" font-family=\"sans-serif\">\n";
+  svg << "<rect width=\"100%\" height=\"100%\" fill=\"#f4f6f0\"/>\n";
+  draw_track(svg, track, left, right, f);
+  if (opt.line != nullptr && opt.line->size() > 0) {
+    std::vector<Eigen::Vector2d> pts;
+    for (const auto& st : opt.line->stations()) pts.emplace_back(st.x, st.y);
+    svg << "<path d=\"" << path_of(pts, f, true) << "\" fill=\"none\" stroke=\"#c0392b\" stroke-width=\"1.5\"/>\n";
+  }
+  const double lx = opt.width_px - kLegendWidth + 10;
+  double ly = 30;
+  svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"16\" font-weight=\"bold\">"
+      << escape(opt.title.empty() ? track.name() : opt.title) << "</text>\n";
+  ly += 20;
+  for (const std::string& note : opt.notes) {
+    svg << "<text x=\"" << fmt(lx) << "\" y=\"" << fmt(ly) << "\" font-size=\"11\" fill=\"#333\">" << escape(note)
+        << "</text>\n";
+    ly += 15;
+  }
+  svg << "<g font-size=\"10\"><line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly + 8) << "\" x2=\"" << fmt(lx + 10)
+      << "\" y2=\"" << fmt(ly + 8) << "\" stroke=\"#e67e22\"/><text x=\"" << fmt(lx + 16) << "\" y=\"" << fmt(ly + 11)
+      << "\">curve checkpoint (grey: straight for the lane rule)</text>\n";
+  if (opt.line != nullptr && opt.line->size() > 0)
+    svg << "<line x1=\"" << fmt(lx) << "\" y1=\"" << fmt(ly + 24) << "\" x2=\"" << fmt(lx + 10) << "\" y2=\""
+        << fmt(ly + 24) << "\" stroke=\"#c0392b\" stroke-width=\"1.5\"/><text x=\"" << fmt(lx + 16) << "\" y=\""
+        << fmt(ly + 27) << "\">racing line</text>\n";
+  svg << "</g></svg>\n";
   return svg.str();
 }
 
