@@ -14,7 +14,6 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <fstream>
-#include <random>
 #include <sstream>
 
 #include "common/cli.h"
@@ -56,31 +55,26 @@ int main(int argc, char** argv) {
      << " --seeds " << seeds << "`\n\nInitial tyre wear drawn from U(" << wear_min << ", " << wear_max
      << ") with the seed.\n\n| seed | initial wear | finished | time (s) | checkpoints | wall contacts "
         "|\n|---|---|---|---|---|---|\n";
-  for (int s = first_seed; s < first_seed + seeds; ++s) {
-    std::mt19937_64 rng(static_cast<uint64_t>(s));
-    const double wear = std::uniform_real_distribution<double>(wear_min, wear_max)(rng);
-    proto::RaceConfig c;
-    c.set_name(controller + " solo seed " + std::to_string(s));
-    c.set_track(fs::absolute(track).string());
-    c.set_laps(static_cast<uint32_t>(laps));
-    c.set_time_limit_s(time_limit);
-    c.set_seed(static_cast<uint64_t>(s));
-    c.set_mode(proto::MODE_LOCKSTEP);
-    c.mutable_transport()->set_domain(static_cast<uint32_t>(domain));
-    c.mutable_physics()->set_initial_wear(wear);
-    auto* k = c.add_karts();
-    k->set_id(1);
-    k->set_team(1);
-    k->set_controller(controller);
-    k->set_name(controller);
-    for (const auto& kv : params) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos) {
-        spdlog::error("--param {}: expected key=value", kv);
-        return 2;
-      }
-      (*k->mutable_params())[kv.substr(0, eq)] = kv.substr(eq + 1);
+  SoloRace race;
+  race.controller = controller;
+  race.track = track;
+  race.laps = laps;
+  race.time_limit_s = time_limit;
+  race.domain = domain;
+  race.wear_min = wear_min;
+  race.wear_max = wear_max;
+  for (const auto& kv : params) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos) {
+      spdlog::error("--param {}: expected key=value", kv);
+      return 2;
     }
+    race.params[kv.substr(0, eq)] = kv.substr(eq + 1);
+  }
+  for (int s = first_seed; s < first_seed + seeds; ++s) {
+    race.seed = static_cast<uint64_t>(s);
+    double wear = 0.0;
+    const proto::RaceConfig c = solo_config(race, wear);
     const std::string dir = (fs::path(out) / ("seed-" + std::to_string(s))).string();
     fs::create_directories(dir);
     const std::string cfg = (fs::path(dir) / "race.race").string();

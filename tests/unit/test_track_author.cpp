@@ -286,3 +286,17 @@ TEST_CASE("clearance: a hairpin whose legs run close together") {
   CHECK(error_of(loop(6.2)) == "");
   CHECK(contains(error_of(loop(5.5)), "the centre lines are 11 m apart, 1 m between the walls"));
 }
+
+TEST_CASE("examples: the files of docs/tracks.md load as described") {
+  const std::string dir = std::string(PITWALL_SOURCE_DIR) + "/tracks/examples/";
+  const Track hand = Track::load(dir + "hairpin-490.track");
+  CHECK(hand.length() == doctest::Approx(488.811).epsilon(1e-5));
+  CHECK(hand.spec().segments(7).straight().length() == doctest::Approx(23.47).epsilon(1e-3));
+  CHECK(hand.spec().segments(15).straight().length() == doctest::Approx(25.60).epsilon(1e-3));
+  check_closes(hand);
+  const Track points = Track::load(dir + "stadium-points.track");
+  check_closes(points);
+  REQUIRE(points.spec().segments(7).has_arc());
+  CHECK(points.spec().segments(7).arc().angle_deg() == doctest::Approx(-20.8).epsilon(1e-2));
+  CHECK(pitwall::straight_for_lanes(points.spec())[7]);
+}

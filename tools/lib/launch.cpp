@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -213,6 +214,27 @@ LaunchResult launch_race(const LaunchOptions& opt) {
   }
   result.ok = result.error.empty();
   return result;
+}
+
+proto::RaceConfig solo_config(const SoloRace& race, double& wear) {
+  std::mt19937_64 rng(race.seed);
+  wear = std::uniform_real_distribution<double>(race.wear_min, race.wear_max)(rng);
+  proto::RaceConfig c;
+  c.set_name(race.controller + " solo seed " + std::to_string(race.seed));
+  c.set_track(std::filesystem::absolute(race.track).string());
+  c.set_laps(static_cast<uint32_t>(race.laps));
+  c.set_time_limit_s(race.time_limit_s);
+  c.set_seed(race.seed);
+  c.set_mode(proto::MODE_LOCKSTEP);
+  c.mutable_transport()->set_domain(static_cast<uint32_t>(race.domain));
+  c.mutable_physics()->set_initial_wear(wear);
+  auto* k = c.add_karts();
+  k->set_id(1);
+  k->set_team(1);
+  k->set_controller(race.controller);
+  k->set_name(race.controller);
+  for (const auto& [key, value] : race.params) (*k->mutable_params())[key] = value;
+  return c;
 }
 
 }  // namespace pitwall

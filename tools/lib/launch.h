@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 
 #include "proto/config.pb.h"
@@ -35,6 +36,23 @@ LaunchResult launch_race(const LaunchOptions& options);
 // owner would run for each (the example agent's, examples/c-agent, with the
 // race's Cyclone configuration, in `bin_dir`); empty when every kart is started.
 std::string external_karts_notice(const proto::RaceConfig& config, uint32_t domain, const std::string& bin_dir);
+
+// One controller alone on a track (pitwall-solo, pitwall-generalise): a
+// lockstep race of kart 1, team 1, whose initial tyre wear is drawn from
+// U(wear_min, wear_max) with the seed (so deterministic controllers meet
+// different grip too).
+struct SoloRace {
+  std::string controller;
+  std::map<std::string, std::string> params;
+  std::string track;  // made absolute
+  int laps = 3;
+  double time_limit_s = 150.0;
+  uint64_t seed = 1;
+  int domain = 160;
+  double wear_min = 0.0, wear_max = 0.6;
+};
+// The race's config; `wear` receives the drawn initial wear.
+proto::RaceConfig solo_config(const SoloRace& race, double& wear);
 
 // Results files (protobuf JSON mapping).
 // Throws DamagedFile when it does not parse or its digest does not match.

@@ -1,0 +1,229 @@
+// pitwall-generalise: the generalisation benchmark. Each controller alone on
+// held-out generated tracks and on the complex track, in lockstep (real races:
+// server + one agent over DDS, as pitwall-solo), over a few seeds; reports the
+// finish rate, the lap time against the racing line's (its speed profile's
+// lap time) and the wall contacts.
+//
+//   pitwall-generalise --out out/generalise                       # 10 tracks (seeds 9001-9010), 5 seeds, 3 laps
+//   pitwall-generalise --out out/g --tracks 4 --seeds 1 --laps 1 --controllers fixed-lqng,e2e
+//   pitwall-generalise --out out/g --param e2e:stuck_s=0          # a controller's parameter (reflex off)
+//
+// The held-out tracks are pitwall-track --generate --seed 9001.. (seeds the
+// training configs never use: docs/tracks.md), written with their racing lines
+// to OUT/tracks/. Writes OUT/report.md, OUT/results.csv and each race's folder
+// under OUT/races/CONTROLLER/TRACK/seed-N.
+#include <google/protobuf/text_format.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "common/cli.h"
+#include "common/log.h"
+#include "common/raceline.h"
+#include "common/textproto.h"
+#include "common/track.h"
+#include "common/track_generator.h"
+#include "tools/lib/launch.h"
+
+using namespace pitwall;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Bench {
+  std::string out;
+  std::vector<std::string> controllers{"mcts-rl", "mcts-lqng", "e2e", "fixed-rl", "fixed-lqng"};
+  std::map<std::string, std::map<std::string, std::string>> params;  // controller -> key -> value
+  uint64_t first_track = 9001;
+  int tracks = 10, seeds = 5, laps = 3, domain = 170;
+  std::string length = "400:900", complex = "tracks/complex.track", log_level = "warn";
+};
+
+struct TrackEntry {
+  std::string name, path;
+  double line_lap = 0.0;  // the racing line's lap time, s
+  bool held_out = true;
+};
+
+struct Outcome {
+  std::string controller, track;
+  uint64_t seed = 0;
+  bool ran = false, finished = false;
+  double time = 0.0, lap = 0.0, ratio = 0.0, wear = 0.0;
+  uint32_t walls = 0, checkpoints = 0;
+};
+
+// The held-out tracks (generated, with their racing lines) and the complex track.
+std::vector<TrackEntry> make_tracks(const Bench& b) {
+  GeneratorOptions g;
+  const auto colon = b.length.find(':');
+  g.min_length = std::stod(b.length.substr(0, colon));
+  g.max_length = std::stod(b.length.substr(colon + 1));
+  std::vector<TrackEntry> out;
+  fs::create_directories(fs::path(b.out) / "tracks");
+  for (int i = 0; i < b.tracks; ++i) {
+    const Track t = Track::from_proto(generate_track(b.first_track + static_cast<uint64_t>(i), g));
+    const std::string path = (fs::path(b.out) / "tracks" / (t.name() + ".track")).string();
+    std::ofstream(path) << "# pitwall-track --generate --seed " << b.first_track + static_cast<uint64_t>(i)
+                        << " --length " << b.length << "\n"
+                        << to_text(t.spec());
+    const RacingLine line = optimise_racing_line(t);
+    save_racing_line(line, racing_line_path(path));
+    out.push_back({t.name(), path, line.lap_time(), true});
+  }
+  const Track complex = Track::load(b.complex);
+  out.push_back({complex.name(), b.complex, load_racing_line(racing_line_path(b.complex)).lap_time(), false});
+  return out;
+}
+
+Outcome race_one(const Bench& b, const std::string& controller, const TrackEntry& t, uint64_t seed) {
+  SoloRace r;
+  r.controller = controller;
+  if (b.params.count(controller)) r.params = b.params.at(controller);
+  r.track = t.path;
+  r.laps = b.laps;
+  r.time_limit_s = 30.0 + 4.0 * b.laps * t.line_lap;
+  r.seed = seed;
+  r.domain = b.domain;
+  Outcome o{controller, t.name, seed};
+  const proto::RaceConfig c = solo_config(r, o.wear);
+  const std::string dir = (fs::path(b.out) / "races" / controller / t.name / ("seed-" + std::to_string(seed))).string();
+  fs::create_directories(dir);
+  const std::string cfg = (fs::path(dir) / "race.race").string();
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(c, &text);
+  std::ofstream(cfg) << text;
+  LaunchOptions lo;
+  lo.config_path = cfg;
+  lo.out_dir = dir;
+  lo.log_level = b.log_level;
+  const LaunchResult res = launch_race(lo);
+  if (!res.ok || res.results.karts_size() != 1) {
+    spdlog::error("{} on {} seed {}: {}", controller, t.name, seed, res.error.empty() ? "no result" : res.error);
+    return o;
+  }
+  const auto& k = res.results.karts(0);
+  o.ran = true;
+  o.finished = k.finished();
+  o.time = k.finished() ? k.finish_time() : res.results.race_time();
+  o.lap = o.time / b.laps;
+  o.ratio = o.lap / t.line_lap;
+  o.walls = k.track_limits();
+  o.checkpoints = k.checkpoints();
+  return o;
+}
+
+std::string num(double v, int d = 2) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", d, v);
+  return buf;
+}
+
+// Finish rate, lap time ratio (finished races) and wall contacts per lap of
+// one controller over the races `pick` selects.
+std::string summary_row(const std::vector<Outcome>& all, const std::string& controller, bool held_out,
+                        const std::map<std::string, bool>& is_held_out) {
+  int races = 0, finished = 0;
+  double ratio = 0.0, ratio_min = 1e9, ratio_max = 0.0, walls = 0.0;
+  for (const Outcome& o : all) {
+    if (o.controller != controller || is_held_out.at(o.track) != held_out || !o.ran) continue;
+    ++races;
+    walls += o.walls;
+    if (!o.finished) continue;
+    ++finished;
+    ratio += o.ratio;
+    ratio_min = std::min(ratio_min, o.ratio), ratio_max = std::max(ratio_max, o.ratio);
+  }
+  std::string row = "| " + controller + " | " + std::to_string(finished) + " of " + std::to_string(races) + " | ";
+  row += finished ? num(ratio / finished) + " (" + num(ratio_min) + "-" + num(ratio_max) + ")" : std::string("-");
+  return row + " | " + (races ? num(walls / races, 1) : std::string("-")) + " |\n";
+}
+
+std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const std::vector<Outcome>& all) {
+  std::map<std::string, bool> held;
+  for (const auto& t : tracks) held[t.name] = t.held_out;
+  std::ostringstream md;
+  md << "# Generalisation: each controller alone on " << b.tracks
+     << " held-out generated tracks and the complex track\n\n"
+     << b.laps << " laps, " << b.seeds << " seeds per track (the seed draws the initial tyre wear from U(0, 0.6) and "
+     << "drives the planners), lockstep. Lap time: race time / laps (standing start) against the racing line's "
+     << "speed-profile lap.\n\n";
+  for (const bool h : {true, false}) {
+    md << "## " << (h ? "Held-out generated tracks" : "The complex track") << "\n\n"
+       << "| controller | finished | lap time / racing line (min-max) | wall contacts per race "
+          "|\n|---|---:|---|---:|\n";
+    for (const auto& c : b.controllers) md << summary_row(all, c, h, held);
+    md << "\n";
+  }
+  md << "## Tracks\n\n| track | racing-line lap (s) |\n|---|---:|\n";
+  for (const auto& t : tracks) md << "| " << t.name << " | " << num(t.line_lap) << " |\n";
+  md << "\n## Races\n\n| controller | track | seed | wear | finished | time (s) | lap / line | checkpoints | walls |\n"
+     << "|---|---|---:|---:|---|---:|---:|---:|---:|\n";
+  for (const Outcome& o : all)
+    md << "| " << o.controller << " | " << o.track << " | " << o.seed << " | " << num(o.wear) << " | "
+       << (o.ran ? (o.finished ? "yes" : "no") : "race failed") << " | " << num(o.time) << " | " << num(o.ratio)
+       << " | " << o.checkpoints << " | " << o.walls << " |\n";
+  return md.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"pitwall-generalise: each controller alone on held-out generated tracks and the complex track"};
+  Bench b;
+  std::vector<std::string> params;
+  std::string controllers;
+  app.add_option("--out", b.out, "output folder")->required();
+  app.add_option("--controllers", controllers, "comma-separated controllers (default: the paper's five)");
+  app.add_option("--param", params, "CONTROLLER:key=value, a controller's parameter (repeatable)");
+  app.add_option("--first-track", b.first_track, "generator seed of the first held-out track");
+  app.add_option("--tracks", b.tracks, "held-out tracks")->check(CLI::Range(0, 1000));
+  app.add_option("--length", b.length, "their lap length range MIN:MAX, metres");
+  app.add_option("--seeds", b.seeds, "races per controller and track")->check(CLI::Range(1, 1000));
+  app.add_option("--laps", b.laps, "laps per race")->check(CLI::Range(1, 100));
+  app.add_option("--complex", b.complex, "the complex track (its racing line beside it)");
+  pitwall::cli::add_domain(app, b.domain, "DDS domain id of the races");
+  pitwall::cli::add_log_level(app, b.log_level, "log level of the children");
+  CLI11_PARSE(app, argc, argv);
+  init_logging("generalise", "info");
+  if (!controllers.empty()) {
+    b.controllers.clear();
+    std::stringstream ss(controllers);
+    for (std::string c; std::getline(ss, c, ',');) b.controllers.push_back(c);
+  }
+  for (const auto& p : params) {
+    const auto colon = p.find(':'), eq = p.find('=');
+    if (colon == std::string::npos || eq == std::string::npos || eq < colon) {
+      spdlog::error("--param {}: expected CONTROLLER:key=value", p);
+      return 2;
+    }
+    b.params[p.substr(0, colon)][p.substr(colon + 1, eq - colon - 1)] = p.substr(eq + 1);
+  }
+  try {
+    const std::vector<TrackEntry> tracks = make_tracks(b);
+    std::vector<Outcome> all;
+    std::ofstream csv(fs::path(b.out) / "results.csv");
+    csv << "controller,track,seed,wear,finished,time_s,lap_over_line,checkpoints,wall_contacts\n";
+    for (const auto& c : b.controllers)
+      for (const auto& t : tracks)
+        for (int s = 1; s <= b.seeds; ++s) {
+          const Outcome o = race_one(b, c, t, static_cast<uint64_t>(s));
+          spdlog::info("{} on {} seed {}: {} {:.2f} s (lap {:.2f} of line), {} wall contacts", c, t.name, s,
+                       o.ran ? (o.finished ? "finished" : "DNF") : "failed", o.time, o.ratio, o.walls);
+          csv << c << "," << t.name << "," << s << "," << num(o.wear) << "," << (o.finished ? 1 : 0) << ","
+              << num(o.time) << "," << num(o.ratio, 3) << "," << o.checkpoints << "," << o.walls << "\n"
+              << std::flush;
+          all.push_back(o);
+          std::ofstream(fs::path(b.out) / "report.md") << report(b, tracks, all);
+        }
+    spdlog::info("wrote {}/report.md", b.out);
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}
