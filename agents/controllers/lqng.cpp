@@ -13,7 +13,9 @@
 //  mcts-lqng   the ego's waypoint is the point `lookahead` ahead at the
 //              lateral offset of the planned lane of its next planned
 //              checkpoint, speed = min(planned speed + plan_speed_bonus (4),
-//              top speed) (the authors' value); the others' come from their
+//              top speed) (the authors' value); when the plan chose the
+//              racing line there, fixed-lqng's waypoint and speed capped at
+//              that planned speed + bonus; the others' come from their
 //              predicted moves in the plan (Plan.others), or the racing line
 //              when the plan has none for them. Without a plan in force (the
 //              first planner period) it drives like fixed-lqng.
@@ -202,11 +204,19 @@ class LqngTracker : public Tracker {
     const plan::Waypoints* wps = j == index_ ? &plan.waypoints() : plan::waypoints_of(plan, ks.kart());
     const proto::Waypoint* wp = wps != nullptr ? plan::next_waypoint(*wps, ks.passed()) : nullptr;
     if (wp == nullptr || wp->lane() >= static_cast<uint32_t>(track_.num_lanes())) return false;
-    const double offset = track_.lane_offset(static_cast<int>(wp->lane()));
+    const double wanted = std::min(wp->speed() + plan_bonus_, physics_.top_speed());
+    if (wp->racing_line()) {
+      // On the racing line: fixed-lqng's reference, capped by the planned speed.
+      const Eigen::Vector2d g = line_.point_at(ks.s() + look);
+      k.target_x = g.x();
+      k.target_y = g.y();
+      k.target_speed = std::min(wanted, profile_at(ks.s() + 1.0));
+      return true;
+    }
+    const double offset = plan::target_offset(*wp, track_);
     const Eigen::Vector2d g = track_.point(ks.s() + look, offset);
     k.target_x = g.x();
     k.target_y = g.y();
-    const double wanted = std::min(wp->speed() + plan_bonus_, physics_.top_speed());
     // Grip limit of the tighter of the two paths (planned lane, current offset): a lane
     // change towards the inside of a corner runs on a tighter arc than either lane.
     k.target_speed = std::min({wanted, lane_grip_speed(ks.s(), offset, ks.lateral_limit()),

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "agents/controllers/sources.h"
+#include "agents/parts/plan_reader.h"
 #include "agents/racing_game/from_state.h"
 
 namespace pitwall {
@@ -35,7 +37,14 @@ const PartSpec& mcts_planner_part() {
        // mid-manoeuvre) stays legal, and the referee never reads an
        // intermediate lane of a multi-lane jump as an extra change.
        {"lane_change_reserve", "1", "plan with at most L - this many changes per straight"},
-       {"max_lane_step", "1", "at most this many lanes sideways per section (0: any)"}}};
+       {"max_lane_step", "1", "at most this many lanes sideways per section (0: any)"},
+       // What the kart can drive (docs/mcts.md, "Time model"): the game's
+       // neutral values are the paper's (full grip and brake, no entry limit).
+       {"racing_line_choice", "1", "1: the racing line is a lateral choice beside the lanes (needs a racing line)"},
+       {"entry_limit", "1", "1: a checkpoint's speed is at most the v* of the section after it too"},
+       {"plan_grip_margin", "tracker's grip_margin, else 1", "fraction of the lateral limit the game's v* uses"},
+       {"plan_brake_margin", "tracker's brake_margin, else 1", "fraction of the braking limit the game uses"},
+       {"lane_change_margin_s", "0.1", "a change of lateral choice must gain more than this, s (hysteresis)"}}};
   return part;
 }
 
@@ -47,16 +56,42 @@ MctsPlanner::MctsPlanner(ControllerContext& ctx, std::string name)
       game_(game_params(ctx, name_)),
       planner_(search_params(ctx, name_)) {
   seed_ = static_cast<uint64_t>(ctx.params.integer("seed", static_cast<long>(ctx.config.seed())));
+  if (ctx.params.integer("racing_line_choice") != 0 && ctx.params.declares("raceline"))
+    line_ = racing_line_for(ctx, name_);
+  period_s_ = 1.0 / ctx.config.timing().planner_hz();
+}
+
+racing::EgoStart MctsPlanner::ego_start(const proto::WorldState& state) const {
+  racing::EgoStart start;
+  const auto& me = state.karts(index_);
+  if (last_.waypoints_size() == 0 || last_.kart() != me.kart()) return start;
+  const int line_choice = track_.num_lanes();
+  const auto choice_of = [&](const proto::Waypoint& w) {
+    return w.racing_line() && line_ ? line_choice : static_cast<int>(w.lane());
+  };
+  // The choice the kart drove into its last checkpoint, when it is where the plan said.
+  if (const proto::Waypoint* w = plan::waypoint_at(last_.waypoints(), me.passed()))
+    if (w->lane() == me.lane()) start.choice = choice_of(*w);
+  // The moves to the checkpoints the kart reaches before this plan is in force.
+  const double in_force = state.time() + period_s_;
+  for (uint32_t step = 0;; ++step) {
+    const proto::Waypoint* w = plan::waypoint_at(last_.waypoints(), me.passed() + 1 + step);
+    if (w == nullptr || w->time() >= in_force) break;
+    start.forced.push_back(choice_of(*w));
+  }
+  return start;
 }
 
 proto::Plan MctsPlanner::plan(const proto::WorldState& state) {
   const auto& me = state.karts(index_);
   if (me.finished() || me.dnf()) return proto::Plan{};
-  const racing::RacingGame game = racing::make_game(state, track_, config_, index_, game_);
+  const RacingLine* line = line_ ? &*line_ : nullptr;
+  const racing::RacingGame game = racing::make_game(state, track_, config_, index_, game_, line, ego_start(state));
   if (game.terminal()) return proto::Plan{};
   uint64_t mix = seed_ ^ (state.tick() * 0x9e3779b97f4a7c15ULL) ^ (static_cast<uint64_t>(index_) << 56);
   const racing::TacticalPlan tp = planner_.plan(game, mcts::splitmix64(mix));
-  return racing::to_proto(tp, game, track_, state, name_.c_str());
+  last_ = racing::to_proto(tp, game, track_, state, name_.c_str(), line);
+  return last_;
 }
 
 racing::GameParams MctsPlanner::game_params(ControllerContext& ctx, const std::string& name) {
@@ -75,6 +110,13 @@ racing::GameParams MctsPlanner::game_params(ControllerContext& ctx, const std::s
   g.wear_curve = p.number("wear_curve");
   g.lane_change_reserve = static_cast<int>(p.integer("lane_change_reserve"));
   g.max_lane_step = static_cast<int>(p.integer("max_lane_step"));
+  g.entry_limit = p.integer("entry_limit") != 0;
+  g.grip_margin = p.number("plan_grip_margin", p.declares("grip_margin") ? p.number("grip_margin") : 1.0);
+  g.brake_margin = p.number("plan_brake_margin", p.declares("brake_margin") ? p.number("brake_margin") : 1.0);
+  g.lane_change_margin_s = p.number("lane_change_margin_s");
+  if (!(g.grip_margin > 0.0 && g.grip_margin <= 1.0) || !(g.brake_margin > 0.0 && g.brake_margin <= 1.0))
+    throw ConfigError(name + ": plan_grip_margin and plan_brake_margin must be in (0, 1]");
+  if (g.lane_change_margin_s < 0.0) throw ConfigError(name + ": lane_change_margin_s must be >= 0");
   if (g.zeta < 0.0 || g.zeta > 1.0) throw ConfigError(name + ": zeta must be in [0, 1]");
   if (g.horizon < 1 || g.horizon > 24) throw ConfigError(name + ": horizon must be in [1, 24]");
   return g;

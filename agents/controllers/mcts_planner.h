@@ -7,9 +7,11 @@
 // where the table says the planner departs from them).
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "agents/controller.h"
+#include "agents/racing_game/from_state.h"
 #include "agents/racing_game/planner.h"
 
 namespace pitwall {
@@ -23,6 +25,9 @@ class MctsPlanner : public Planner {
   proto::Plan plan(const proto::WorldState& state) override;
 
  private:
+  // What the plan in force (the previous one) commits the ego to before the
+  // new plan takes over, one planner period after `state`.
+  racing::EgoStart ego_start(const proto::WorldState& state) const;
   static racing::SearchParams search_params(ControllerContext& ctx, const std::string& name);
   static racing::GameParams game_params(ControllerContext& ctx, const std::string& name);
 
@@ -31,6 +36,9 @@ class MctsPlanner : public Planner {
   int index_;
   std::string name_;
   racing::GameParams game_;
+  std::optional<RacingLine> line_;  // the racing line as a lateral choice (when the controller has one)
+  double period_s_ = 0.5;           // planner period: a plan is in force this long after its state
+  proto::Plan last_;                // the previous plan (in force until this one takes over)
   uint64_t seed_ = 1;
   racing::TacticalPlanner planner_;
 };

@@ -92,7 +92,7 @@ class WaypointTracker : public Tracker {
     double start_offset = plan::lane_offset(track_, me.lane());
     if (!have_plan_) start_offset = track_.lane_offset(hold_lane_);
     if (const proto::Waypoint* w = plan::waypoint_at(plan_.waypoints(), me.passed()))
-      start_offset = plan::lane_offset(track_, w->lane());
+      start_offset = plan::target_offset(*w, track_);
     knots_.push_back({-track_.forward_distance(track_.checkpoint(cp).s, me.s()), start_offset, -1.0});
     double x = 0.0;
     double prev_s = me.s();
@@ -103,7 +103,7 @@ class WaypointTracker : public Tracker {
       const double s = track_.checkpoint(static_cast<int>(w->checkpoint())).s;
       x += track_.forward_distance(prev_s, s);
       prev_s = s;
-      knots_.push_back({x, plan::lane_offset(track_, w->lane()), w->speed()});
+      knots_.push_back({x, plan::target_offset(*w, track_), w->speed()});
     }
   }
 

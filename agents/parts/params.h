@@ -50,6 +50,8 @@ class Params {
   long integer(const std::string& key, long fallback) const;
   std::string text(const std::string& key, const std::string& fallback) const;
   bool has(const std::string& key) const { return values_.count(key) != 0; }
+  // Whether one of the controller's parts declares `key`.
+  bool declares(const std::string& key) const { return declared_.count(key) != 0; }
   const std::string& owner() const { return owner_; }
 
  private:

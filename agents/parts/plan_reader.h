@@ -32,4 +32,9 @@ const Waypoints* waypoints_of(const proto::Plan& plan, uint32_t kart);
 // the nearest lane of `track` for an index out of range, never a throw.
 double lane_offset(const Track& track, uint32_t lane);
 
+// The lateral offset a waypoint asks for at its checkpoint: the racing line's
+// offset there (Waypoint.racing_line, kept within the track), else its lane's
+// centre (lane_offset).
+double target_offset(const proto::Waypoint& w, const Track& track);
+
 }  // namespace pitwall::plan

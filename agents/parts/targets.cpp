@@ -19,7 +19,7 @@ std::vector<Target> plan_targets(const Track& track, const proto::Plan* plan, co
     const uint32_t passed = me.passed() + 1 + static_cast<uint32_t>(i);
     if (plan != nullptr)
       if (const proto::Waypoint* w = plan::waypoint_at(plan->waypoints(), passed))
-        held = Target{plan::lane_offset(track, w->lane()), w->speed()};
+        held = Target{plan::target_offset(*w, track), w->speed()};
     out[static_cast<size_t>(i)] = held;
   }
   return out;
@@ -76,7 +76,7 @@ Target TargetSource::at_passage(const proto::Plan* plan, uint32_t passed, int ch
   switch (kind_) {
     case TargetKind::Plan: {
       const proto::Waypoint* w = plan != nullptr ? plan::waypoint_at(plan->waypoints(), passed) : nullptr;
-      if (w != nullptr) return Target{plan::lane_offset(track_, w->lane()), w->speed()};
+      if (w != nullptr) return Target{plan::target_offset(*w, track_), w->speed()};
       break;
     }
     case TargetKind::RacingLine: {

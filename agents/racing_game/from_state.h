@@ -2,7 +2,10 @@
 // (proto::WorldState, proto::RaceConfig) to the pure game (game.h).
 #pragma once
 
+#include <vector>
+
 #include "agents/racing_game/game.h"
+#include "common/raceline.h"
 #include "common/track.h"
 #include "proto/config.pb.h"
 #include "proto/world.pb.h"
@@ -20,7 +23,18 @@ namespace pitwall::racing {
 // checkpoint both passed. The final checkpoint is the ego's + horizon, or
 // the finish line if that comes first. The lane-change limit is the race's
 // (common/rules.h) less params.lane_change_reserve.
+//
+// With a racing line, the lateral choices are the lanes and the line (choice
+// index = the number of lanes): its offset, referee lane (Track::lane_at) at
+// each checkpoint, length and tightest radius per section come from the line.
+// `start` holds what the plan in force commits the ego to before this plan
+// takes over: its choice at its last checkpoint (-1: the measured lane) and,
+// per step from it, the choice of the ego's move there (-1: free).
+struct EgoStart {
+  int choice = -1;
+  std::vector<int> forced;
+};
 RacingGame make_game(const proto::WorldState& state, const Track& track, const proto::RaceConfig& config, int ego,
-                     const GameParams& params = {});
+                     const GameParams& params = {}, const RacingLine* line = nullptr, const EgoStart& start = {});
 
 }  // namespace pitwall::racing

@@ -117,7 +117,23 @@ void RacingGame::update_turn() {
   to_move_ = static_cast<int8_t>(best);
 }
 
-bool RacingGame::lane_allowed(const PlayerState& p, const Section& s, int lane, int8_t* l_out) const {
+RacingGame::Limits RacingGame::limits(const PlayerState& p, const Section& s, int c) const {
+  const Model& m = *model_;
+  const double wear = p.wear / 10000.0;
+  // The paper reads the current lane's radius; the drivable model the tighter
+  // of the two paths (a change towards the inside runs on a tighter arc).
+  const bool drivable = m.params.entry_limit;
+  const double r = s.straight ? 0.0 : drivable ? std::min(s.radius[p.choice], s.radius[c]) : s.radius[p.choice];
+  Limits lim;
+  lim.vs = v_star(s.straight, r, wear, m.a_max, m.a_min, m.v_max);
+  lim.v1_max = lim.vs;
+  if (drivable && !s.next_straight)
+    lim.v1_max = std::min(lim.v1_max, v_star(false, s.next_radius[c], wear, m.a_max, m.a_min, m.v_max));
+  return lim;
+}
+
+bool RacingGame::lane_allowed(const PlayerState& p, const Section& s, int c, int8_t* l_out) const {
+  const int lane = s.end_lane[c];
   const int l = next_lane_changes(p.lane_changes, s.straight, s.next_straight, p.lane, lane);
   *l_out = static_cast<int8_t>(std::min(l, 100));
   const int step = model_->params.max_lane_step;
@@ -129,27 +145,42 @@ Outcome RacingGame::evaluate(int player, int32_t action) const {
   const Model& m = *model_;
   const PlayerState& p = players_[static_cast<size_t>(player)];
   const Section& s = m.section(p.step);
-  const int lane = action / m.bands;
+  const int c = action / m.bands;
   const int band = action % m.bands;
   Outcome o;
   int8_t l_next = 0;
-  if (!lane_allowed(p, s, lane, &l_next)) {
+  if (!lane_allowed(p, s, c, &l_next)) {
     o.verdict = Verdict::LaneChangeLimit;
     return o;
   }
-  const double vs = v_star(s.straight, s.radius[p.lane], p.wear / 10000.0, m.a_max, m.a_min, m.v_max);
-  return evaluate_lane(player, lane, band, vs, l_next);
+  return evaluate_lane(player, c, band, limits(p, s, c), l_next);
 }
 
-Outcome RacingGame::evaluate_lane(int player, int lane, int band, double vs, int8_t l_next) const {
+// The state after a move to choice c at speed v1 taking dt.
+static PlayerState moved(const PlayerState& p, const Section& s, int c, double dt, int16_t speed_cms, double wear_delta,
+                         int8_t l_next) {
+  PlayerState n;
+  n.time_cs = p.time_cs + static_cast<int32_t>(std::lround(dt * 100.0));
+  n.step = static_cast<int16_t>(p.step + 1);
+  n.speed_cms = speed_cms;
+  n.wear = static_cast<int16_t>(std::min<long>(10000, p.wear + std::lround(wear_delta * 10000.0)));
+  n.lane = s.end_lane[c];
+  n.lane_changes = l_next;
+  n.choice = static_cast<int8_t>(c);
+  n.choice_changes = static_cast<int8_t>(std::min(100, p.choice_changes + (c != p.choice ? 1 : 0)));
+  return n;
+}
+
+Outcome RacingGame::evaluate_lane(int player, int c, int band, const Limits& lim, int8_t l_next) const {
   const Model& m = *model_;
   const PlayerState& p = players_[static_cast<size_t>(player)];
   const Section& s = m.section(p.step);
   Outcome o;
   const double v0 = p.speed_cms / 100.0;
   const double v1 = m.band_v[band];
-  const double d = s.distance[p.lane][lane];
-  const TimeUpdate tu = time_update(d, v0, v1, vs, m.accel, m.brake);
+  const double d = s.distance[p.choice][c];
+  TimeUpdate tu = time_update(d, v0, v1, lim.vs, m.accel, m.brake);
+  if (tu.legal() && v1 > lim.v1_max) tu.kind = TimeCase::AboveVStar;
   o.time_case = tu.kind;
   if (!tu.legal()) {
     o.verdict = tu.kind == TimeCase::AboveVStar    ? Verdict::AboveVStar
@@ -160,6 +191,7 @@ Outcome RacingGame::evaluate_lane(int player, int lane, int band, double vs, int
   o.dt = tu.dt;
   const int32_t t_next = p.time_cs + static_cast<int32_t>(std::lround(tu.dt * 100.0));
   const int step_next = p.step + 1;
+  const int lane = s.end_lane[c];
   for (int j = 0; j < n_; ++j) {
     if (j == player) continue;
     const PlayerState& q = players_[static_cast<size_t>(j)];
@@ -168,13 +200,8 @@ Outcome RacingGame::evaluate_lane(int player, int lane, int band, double vs, int
       return o;
     }
   }
-  o.wear_delta = s.wear_fixed[p.lane][lane] + s.wear_per_v2[p.lane][lane] * v1 * v1;
-  o.next.time_cs = t_next;
-  o.next.step = static_cast<int16_t>(step_next);
-  o.next.speed_cms = m.band_cms[band];
-  o.next.wear = static_cast<int16_t>(std::min<long>(10000, p.wear + std::lround(o.wear_delta * 10000.0)));
-  o.next.lane = static_cast<int8_t>(lane);
-  o.next.lane_changes = l_next;
+  o.wear_delta = s.wear_fixed[p.choice][c] + s.wear_per_v2[p.choice][c] * v1 * v1;
+  o.next = moved(p, s, c, tu.dt, m.band_cms[band], o.wear_delta, l_next);
   return o;
 }
 
@@ -182,25 +209,20 @@ Outcome RacingGame::fallback(int player, int32_t action) const {
   const Model& m = *model_;
   const PlayerState& p = players_[static_cast<size_t>(player)];
   const Section& s = m.section(p.step);
-  int lane = action / m.bands;
+  int c = action / m.bands;
   int8_t l_next = 0;
-  if (!lane_allowed(p, s, lane, &l_next)) {
-    lane = p.lane;
-    lane_allowed(p, s, lane, &l_next);
+  if (!lane_allowed(p, s, c, &l_next)) {
+    c = p.choice;
+    lane_allowed(p, s, c, &l_next);
   }
-  const double vs = v_star(s.straight, s.radius[p.lane], p.wear / 10000.0, m.a_max, m.a_min, m.v_max);
-  const double v = std::max(std::min(m.band_cms[0] / 100.0, vs), 1.0);
-  const double d = s.distance[p.lane][lane];
+  const Limits lim = limits(p, s, c);
+  const double v = std::max(std::min(m.band_cms[0] / 100.0, lim.v1_max), 1.0);
+  const double d = s.distance[p.choice][c];
   Outcome o;
   o.verdict = Verdict::Legal;
   o.dt = d / v;
-  o.wear_delta = s.wear_fixed[p.lane][lane] + s.wear_per_v2[p.lane][lane] * v * v;
-  o.next.time_cs = p.time_cs + static_cast<int32_t>(std::lround(o.dt * 100.0));
-  o.next.step = static_cast<int16_t>(p.step + 1);
-  o.next.speed_cms = static_cast<int16_t>(std::lround(v * 100.0));
-  o.next.wear = static_cast<int16_t>(std::min<long>(10000, p.wear + std::lround(o.wear_delta * 10000.0)));
-  o.next.lane = static_cast<int8_t>(lane);
-  o.next.lane_changes = l_next;
+  o.wear_delta = s.wear_fixed[p.choice][c] + s.wear_per_v2[p.choice][c] * v * v;
+  o.next = moved(p, s, c, o.dt, static_cast<int16_t>(std::lround(v * 100.0)), o.wear_delta, l_next);
   return o;
 }
 
@@ -208,18 +230,22 @@ int RacingGame::legal_actions(int32_t* out) const {
   const Model& m = *model_;
   const PlayerState& p = players_[static_cast<size_t>(current_player())];
   const Section& s = m.section(p.step);
-  const double vs = v_star(s.straight, s.radius[p.lane], p.wear / 10000.0, m.a_max, m.a_min, m.v_max);
+  const int forced = m.forced_choice(current_player(), p.step);
   int n = 0;
-  for (int lane = 0; lane < m.lanes; ++lane) {
-    int8_t l = 0;
-    if (!lane_allowed(p, s, lane, &l)) continue;
-    for (int band = 0; band < m.bands; ++band)
-      if (evaluate_lane(to_move_, lane, band, vs, l).legal()) out[n++] = lane * m.bands + band;
+  // A committed choice first; when it has no legal move, every choice.
+  for (int pass = forced >= 0 ? 0 : 1; pass < 2 && n == 0; ++pass) {
+    for (int c = 0; c < m.choices; ++c) {
+      int8_t l = 0;
+      if ((pass == 0 && c != forced) || !lane_allowed(p, s, c, &l)) continue;
+      const Limits lim = limits(p, s, c);
+      for (int band = 0; band < m.bands; ++band)
+        if (evaluate_lane(to_move_, c, band, lim, l).legal()) out[n++] = c * m.bands + band;
+    }
   }
   if (n > 0) return n;
-  for (int lane = 0; lane < m.lanes; ++lane) {
+  for (int c = 0; c < m.choices; ++c) {
     int8_t l = 0;
-    if (lane_allowed(p, s, lane, &l)) out[n++] = lane * m.bands;
+    if (lane_allowed(p, s, c, &l)) out[n++] = c * m.bands;
   }
   return n;
 }
@@ -232,16 +258,21 @@ void RacingGame::apply(int32_t action) {
   update_turn();
 }
 
+double RacingGame::objective_time(int i) const {
+  const PlayerState& p = players_[static_cast<size_t>(i)];
+  return p.time_cs / 100.0 + model_->params.lane_change_margin_s * p.choice_changes;
+}
+
 double RacingGame::score(int player) const {
   double times[kMaxPlayers];
-  for (int j = 0; j < n_; ++j) times[j] = players_[static_cast<size_t>(j)].time_cs / 100.0;
+  for (int j = 0; j < n_; ++j) times[j] = objective_time(j);
   return team_score(player, times, model_->team, n_, model_->params.zeta);
 }
 
 void RacingGame::returns(double* out) const {
   const Model& m = *model_;
   double times[kMaxPlayers];
-  for (int j = 0; j < n_; ++j) times[j] = players_[static_cast<size_t>(j)].time_cs / 100.0;
+  for (int j = 0; j < n_; ++j) times[j] = objective_time(j);
   for (int i = 0; i < n_; ++i) {
     int team_size = 0;
     for (int j = 0; j < n_; ++j) team_size += m.team[j] == m.team[i];

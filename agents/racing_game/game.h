@@ -44,6 +44,9 @@ namespace pitwall::racing {
 
 inline constexpr int kMaxPlayers = 8;
 inline constexpr int kMaxLanes = 6;
+// Lateral choices: the track's lanes and, when the game has one, the racing
+// line (choice index = the number of lanes).
+inline constexpr int kMaxChoices = kMaxLanes + 1;
 inline constexpr int kMaxBands = 16;
 inline constexpr int kMaxSteps = 32;  // game sections: horizon + the others' spread
 
@@ -63,6 +66,17 @@ struct GameParams {
   // parameter table (agents/controllers/mcts_planner.cpp).
   int lane_change_reserve = 0;  // plan with at most L - reserve changes per straight (tracking margin)
   int max_lane_step = 0;        // > 0: at most this many lanes sideways per section (0: any)
+  // What the low level can drive (the game's neutral values are the paper's):
+  // the fraction of the lateral grip limit and of the braking limit its speed
+  // targets use, and the entry limit: the speed at a checkpoint is at most the
+  // v* of the section it starts as well as of the one it ends (a kart cannot
+  // enter a corner faster than it can drive it and brake inside).
+  double grip_margin = 1.0;
+  double brake_margin = 1.0;
+  bool entry_limit = false;
+  // Hysteresis: each change of lateral choice costs this many seconds in the
+  // objective, so a change must gain more than it over keeping the lane.
+  double lane_change_margin_s = 0.0;
 };
 
 // ---- The equations (SI units, doubles). ----
@@ -104,30 +118,37 @@ double team_score(int i, const double* times, const int* teams, int n, double ze
 // ---- The game. ----
 
 struct PlayerState {
-  int32_t time_cs = 0;      // t_k, centiseconds from the ego's passage of its last checkpoint
-  int16_t step = 0;         // checkpoints passed relative to the ego's last one (0 = ego's)
-  int16_t speed_cms = 0;    // v_k, cm/s (a band's midpoint, or the measured speed below the bands)
-  int16_t wear = 0;         // e_k x 10000
-  int8_t lane = 0;          // a_k
-  int8_t lane_changes = 0;  // l_k
+  int32_t time_cs = 0;        // t_k, centiseconds from the ego's passage of its last checkpoint
+  int16_t step = 0;           // checkpoints passed relative to the ego's last one (0 = ego's)
+  int16_t speed_cms = 0;      // v_k, cm/s (a band's midpoint, or the measured speed below the bands)
+  int16_t wear = 0;           // e_k x 10000
+  int8_t lane = 0;            // a_k: the referee's lane at the checkpoint (Track::lane_at of the offset)
+  int8_t lane_changes = 0;    // l_k
+  int8_t choice = 0;          // lateral choice: a lane, or the racing line (Model::racing_line)
+  int8_t choice_changes = 0;  // changes of choice so far (hysteresis, GameParams::lane_change_margin_s)
 };
-static_assert(sizeof(PlayerState) == 12);
+static_assert(sizeof(PlayerState) <= 16);
 
-// One section of the game: from game checkpoint `step` to step + 1.
+// One section of the game: from game checkpoint `step` to step + 1. Arrays
+// are indexed by lateral choice (lanes, then the racing line when present).
 struct Section {
-  int checkpoint = 0;                             // track index k
-  bool straight = true;                           // y(k)
-  bool next_straight = true;                      // y(k + 1)
-  double radius[kMaxLanes] = {};                  // r_k of each lane (0 on straights)
-  double distance[kMaxLanes][kMaxLanes] = {};     // d from lane a to lane b
-  double wear_per_v2[kMaxLanes][kMaxLanes] = {};  // curve: 2 d L_curve / (r_k + r_{k+1}); straight: 0
-  double wear_fixed[kMaxLanes][kMaxLanes] = {};   // straight: d L_straight; curve: 0
+  int checkpoint = 0;                    // track index k
+  bool straight = true;                  // y(k)
+  bool next_straight = true;             // y(k + 1)
+  double radius[kMaxChoices] = {};       // r_k of each choice (0 on straights; the line: its mean-speed radius)
+  double next_radius[kMaxChoices] = {};  // the entry radius on section k + 1 (the entry limit; lanes: r_{k+1})
+  int8_t end_lane[kMaxChoices] = {};     // the referee's lane of each choice at checkpoint k + 1
+  double distance[kMaxChoices][kMaxChoices] = {};     // d from choice a to choice b
+  double wear_per_v2[kMaxChoices][kMaxChoices] = {};  // curve: 2 d L_curve / (r_k + r_{k+1}); straight: 0
+  double wear_fixed[kMaxChoices][kMaxChoices] = {};   // straight: d L_straight; curve: 0
 };
 
 struct Model {
   GameParams params;
   int num_players = 0;
   int lanes = 0;
+  int choices = 0;       // lanes, + 1 with the racing line
+  int racing_line = -1;  // the racing line's choice index (= lanes), -1 without one
   int bands = 0;
   int actions = 0;
   int16_t band_cms[kMaxBands] = {};  // band midpoints, cm/s
@@ -139,6 +160,10 @@ struct Model {
   int first_step = 0;           // smallest starting step of any player (<= 0)
   int final_step = 8;           // the final checkpoint, relative to the ego's
   Section sections[kMaxSteps];  // indexed by step - first_step
+  // The ego's committed choices: committed[step] = 1 + the choice of the
+  // ego's move from `step` (the plan in force until this plan takes over
+  // already drives it there); 0 is free.
+  int8_t committed[kMaxSteps] = {};
   int team[kMaxPlayers] = {};
   int kart[kMaxPlayers] = {};  // index into WorldState.karts / config.karts
   // Where the game sits in the race (for plans): the ego's lap-aware
@@ -150,6 +175,9 @@ struct Model {
   int tau = 1;
 
   const Section& section(int step) const { return sections[step - first_step]; }
+  int forced_choice(int player, int step) const {
+    return player == 0 && step >= 0 && step < kMaxSteps ? committed[step] - 1 : -1;
+  }
   double band_speed(int band) const { return band_cms[band] / 100.0; }
 };
 
@@ -167,7 +195,7 @@ struct Outcome {
 
 class RacingGame {
  public:
-  static constexpr int kMaxActions = kMaxLanes * kMaxBands;
+  static constexpr int kMaxActions = kMaxChoices * kMaxBands;
 
   RacingGame() = default;
   // Players' starting states; teams and the rest are in the model.
@@ -194,37 +222,38 @@ class RacingGame {
     const Model& m = *model_;
     const PlayerState& p = players_[static_cast<size_t>(current_player())];
     const Section& s = m.section(p.step);
-    const double vs = v_star(s.straight, s.radius[p.lane], p.wear / 10000.0, m.a_max, m.a_min, m.v_max);
+    const int forced = m.forced_choice(current_player(), p.step);
     const double v0 = p.speed_cms / 100.0;
-    int lo[kMaxLanes], count[kMaxLanes], total = 0;
-    for (int lane = 0; lane < m.lanes; ++lane) {
+    int lo[kMaxChoices], count[kMaxChoices], total = 0;
+    for (int c = 0; c < m.choices; ++c) {
       int8_t l = 0;
-      lo[lane] = 0;
-      count[lane] = 0;
-      if (!lane_allowed(p, s, lane, &l)) continue;
-      const double d = s.distance[p.lane][lane];
+      lo[c] = 0;
+      count[c] = 0;
+      if ((forced >= 0 && c != forced) || !lane_allowed(p, s, c, &l)) continue;
+      const Limits lim = limits(p, s, c);
+      const double d = s.distance[p.choice][c];
       const double up2 = v0 * v0 + 2.0 * m.accel * d + 1e-6, down2 = v0 * v0 - 2.0 * m.brake * d - 1e-6;
       int first = -1, last = -2;
       for (int b = 0; b < m.bands; ++b) {
-        if (m.band_v[b] > vs + 1e-9 || m.band_v2[b] > up2 || m.band_v2[b] < down2) continue;
+        if (m.band_v[b] > lim.v1_max + 1e-9 || m.band_v2[b] > up2 || m.band_v2[b] < down2) continue;
         if (first < 0) first = b;
         last = b;
       }
       if (first >= 0) {
-        lo[lane] = first;
-        count[lane] = last - first + 1;
-        total += count[lane];
+        lo[c] = first;
+        count[c] = last - first + 1;
+        total += count[c];
       }
     }
     if (total > 0) {
       for (int tries = 0; tries < 16; ++tries) {
         int k = static_cast<int>(rng.below(static_cast<uint32_t>(total)));
-        int lane = 0;
-        while (k >= count[lane]) k -= count[lane++];
-        const int32_t a = lane * m.bands + lo[lane] + k;
+        int c = 0;
+        while (k >= count[c]) k -= count[c++];
+        const int32_t a = c * m.bands + lo[c] + k;
         int8_t l = 0;
-        lane_allowed(p, s, lane, &l);
-        const Outcome o = evaluate_lane(to_move_, lane, lo[lane] + k, vs, l);
+        lane_allowed(p, s, c, &l);
+        const Outcome o = evaluate_lane(to_move_, c, lo[c] + k, limits(p, s, c), l);
         if (o.legal()) {
           cached_action_ = a;  // apply(a) reuses it
           cached_ = o;
@@ -246,13 +275,25 @@ class RacingGame {
 
   const PlayerState& player(int i) const { return players_[static_cast<size_t>(i)]; }
   const Model& model() const { return *model_; }
+  // The action's lateral choice (a lane, or Model::racing_line).
   int lane_of(int32_t action) const { return action / model_->bands; }
   int band_of(int32_t action) const { return action % model_->bands; }
 
  private:
-  bool lane_allowed(const PlayerState& p, const Section& s, int lane, int8_t* l_out) const;
-  // evaluate() after the lane rule passed, with v* of the player's state.
-  Outcome evaluate_lane(int player, int lane, int band, double vs, int8_t l_next) const;
+  // The speed limits of a move from p's choice to choice c on section s: v*
+  // of the section (the tighter of the two paths in a curve), and the highest
+  // speed at its end (v*, and with the entry limit the next section's v*).
+  struct Limits {
+    double vs = 0.0;
+    double v1_max = 0.0;
+  };
+  Limits limits(const PlayerState& p, const Section& s, int c) const;
+  // The lane-change rule on the referee's lanes (and max_lane_step).
+  bool lane_allowed(const PlayerState& p, const Section& s, int c, int8_t* l_out) const;
+  // evaluate() after the lane rule passed.
+  Outcome evaluate_lane(int player, int c, int band, const Limits& lim, int8_t l_next) const;
+  // The player's time in the objective: its game time plus the hysteresis charge.
+  double objective_time(int i) const;
   void update_turn();
 
   std::shared_ptr<const Model> model_;

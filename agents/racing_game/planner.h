@@ -1,9 +1,12 @@
 // The high-level tactical planner: the racing game solved by MCTS (max^n
 // UCT), its principal variation turned into waypoints (proto::Plan).
 //
-// The tree rarely reaches the horizon within a real-time budget, so the line
-// is completed beyond the principal variation (cut where a move has fewer
-// than min_pv_visits visits) by a deterministic
+// The line follows the tree's most visited children (the principal
+// variation); where the ego changes its lateral choice without gaining more
+// than lane_change_margin_s over keeping it, the line keeping it replaces
+// the rest (hysteresis, see keep_unless_better). The tree rarely reaches the horizon
+// within a real-time budget, so the line is completed beyond the tree (cut
+// where a move has fewer than min_pv_visits visits) by a deterministic
 // continuation: each player keeps its lane at the fastest legal band (or,
 // when its lane has no legal band, takes the fastest legal action, nearest
 // lane first). Plans therefore always cover every player to the final
@@ -15,6 +18,7 @@
 
 #include "agents/mcts/uct.h"
 #include "agents/racing_game/game.h"
+#include "common/raceline.h"
 #include "common/track.h"
 #include "proto/plan.pb.h"
 #include "proto/world.pb.h"
@@ -68,14 +72,22 @@ class TacticalPlanner {
   const SearchParams& params() const { return params_; }
 
  private:
+  // Hysteresis on the line: at each ego move that changes its lateral
+  // choice, the line that keeps the choice there (its fastest band, then the
+  // continuation) replaces it unless the change gains more than the
+  // objective's lane_change_margin_s charge. `end` is the line's end state.
+  static void keep_unless_better(const RacingGame& root, std::vector<PlannedMove>& line, RacingGame& end);
+
   SearchParams params_;
   RacingSearch search_;
 };
 
 // The line as a proto::Plan: the ego's (player 0's) waypoints and the
 // others' predicted moves (KartPlan per player, kart = its id). Positions are
-// track.point(checkpoint s, lane offset); times are race times.
+// track.point(checkpoint s, target offset); times are race times. A move on
+// the racing line (Model::racing_line) gets racing_line = true, the line's
+// offset at its checkpoint and the referee's lane of that offset.
 proto::Plan to_proto(const TacticalPlan& plan, const RacingGame& root, const Track& track,
-                     const proto::WorldState& state, const char* planner_name);
+                     const proto::WorldState& state, const char* planner_name, const RacingLine* line = nullptr);
 
 }  // namespace pitwall::racing
