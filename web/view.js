@@ -6,7 +6,7 @@
 
 const TEAM_COLOURS = ['#3b82f6', '#ef4444', '#22c55e', '#f59e0b', '#a855f7', '#14b8a6', '#ec4899', '#eab308'];
 const SHOWN_EVENTS = new Set(['LAP', 'COLLISION', 'ILLEGAL_LANE_CHANGE', 'TRACK_LIMIT', 'FINISH', 'DNF',
-  'CONTROL_REJECTED']);
+  'CONTROL_REJECTED', 'CLAIM_REFUSED']);
 const MAX_EVENT_ROWS = 300;
 const num = (v) => Number(v ?? 0);
 const $ = (id) => document.getElementById(id);
@@ -54,6 +54,7 @@ function describeEvent(e) {
     case 'FINISH': return [`${who} finished P${num(e.position)}`, 'good'];
     case 'DNF': return [`${who} did not finish`, 'bad'];
     case 'CONTROL_REJECTED': return [`control of ${who} rejected: ${e.detail ?? ''}`, 'bad'];
+    case 'CLAIM_REFUSED': return [`claim of ${who} refused: ${e.detail ?? ''}`, 'bad'];
     default: return [`${e.kind} ${who}`, ''];
   }
 }

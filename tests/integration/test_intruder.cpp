@@ -16,7 +16,9 @@
 #include <thread>
 
 #include "common/config.h"
+#include "common/dds.h"
 #include "common/replay.h"
+#include "proto/event.pb.h"
 #include "race_harness.h"
 #include "tools/lib/process.h"
 
@@ -92,6 +94,8 @@ TEST_CASE("open race: an intruder's controls, plans, announces, states and resul
   REQUIRE(calm.ok);
   check_all_finished(calm.results);
 
+  dds::Participant watcher(kDomain, "");
+  dds::Reader events(watcher, dds::Topic::Events);  // keeps every event until taken
   ChildProcess intruder({bin_dir() + "/pitwall-inject", "--domain", std::to_string(kDomain), "--attack", "--kart", "1",
                          "--attack-seconds", "200"},
                         dir + "/intruder.log");
@@ -124,6 +128,20 @@ TEST_CASE("open race: an intruder's controls, plans, announces, states and resul
   const std::string server_log = read_file(dir + "/attacked/logs/server.log");
   CHECK(server_log.find("which does not own it") != std::string::npos);
   CHECK(server_log.find("refused: participant") != std::string::npos);
+  // ... and told the events topic: refused claims, kart 1's refused controls.
+  uint64_t claims = 0, kart1_refused = 0;
+  events.take([&](const dds::Sample& s) {
+    proto::Event e;
+    if (!s.parse(e)) return;
+    if (e.kind() == proto::Event::CLAIM_REFUSED && e.detail().find("refused: participant") != std::string::npos)
+      ++claims;
+    if (e.kind() == proto::Event::CONTROL_REJECTED && e.kart() == 1 &&
+        e.detail().find("which does not own it") != std::string::npos)
+      kart1_refused += e.count();
+  });
+  MESSAGE("events: " << claims << " CLAIM_REFUSED, CONTROL_REJECTED for kart 1 standing for " << kart1_refused);
+  CHECK(claims > 0);
+  CHECK(kart1_refused == rej.not_owner());
 
   // Every agent refused the forged states (they come from another writer)
   // and the forged results.

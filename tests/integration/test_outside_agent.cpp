@@ -150,10 +150,11 @@ TEST_CASE("a slow reader (sleeping after every state) misses states in real time
   CHECK(t.states < published / 2);
   CHECK(summary_of(out + "/c-agent-2.log").states > t.states);
   // Three rounds of a non-finite, an out-of-range and a malformed control for
-  // kart 4: it heard of each refusal (an event may stand for several).
+  // kart 4 from the injector, which does not own kart 4: it heard of each
+  // refusal (an event may stand for several), each for that reason.
   CHECK(t.rejected >= 9);
   CHECK(read_file(slow).find("CONTROL_REJECTED") != std::string::npos);
-  CHECK(read_file(slow).find("non-finite control") != std::string::npos);
+  CHECK(read_file(slow).find("which does not own it") != std::string::npos);
   CHECK(summary_of(out + "/c-agent-2.log").rejected == 0);
 }
 
