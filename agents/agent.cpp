@@ -42,7 +42,8 @@ class Agent {
   Agent(const proto::RaceConfig& config, const Track& track, int index)
       : config_(config),
         kart_(config.karts(index)),
-        participant_(config.transport().domain(), config.transport().cyclone_config()),
+        participant_(config.transport().domain(), config.transport().cyclone_config(),
+                     dds::race_identity(config, dds::kart_partition(kart_.id()))),
         results_(participant_, dds::Topic::Results),
         controls_(participant_, dds::Topic::Control),
         plans_(participant_, dds::Topic::Plan),

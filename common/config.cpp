@@ -15,6 +15,19 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw ConfigError(what);
 }
 
+// transport.keystore made absolute like the track, and checked to be a
+// keystore (pitwall-keys made it) before any process starts.
+void resolve_keystore(proto::RaceConfig& config, const std::string& path) {
+  namespace fs = std::filesystem;
+  fs::path ks(config.transport().keystore());
+  require(!ks.empty(), path + ": transport.keystore: empty (leave it out for an open race)");
+  if (ks.is_relative()) ks = fs::absolute(fs::path(path).parent_path() / ks);
+  config.mutable_transport()->set_keystore(ks.lexically_normal().string());
+  for (const char* f : {"ca.cert.pem", "governance.p7s", "keystore.txt"})
+    require(fs::is_regular_file(ks / f), path + ": transport.keystore: " + ks.string() + " is no keystore (no " + f +
+                                             "; make one with pitwall-keys create)");
+}
+
 }  // namespace
 
 // Ranges of single fields are declared in the schema and checked by
@@ -60,6 +73,7 @@ proto::RaceConfig load_race_config(const std::string& path) {
   config.set_track(track.lexically_normal().string());
   // A device or a directory is refused here, before any process reads it.
   if (auto bad = unreadable(config.track())) throw ConfigError(path + ": track: " + *bad);
+  if (config.transport().has_keystore()) resolve_keystore(config, path);
   return config;
 }
 

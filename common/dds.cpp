@@ -8,14 +8,37 @@
 #include <stdexcept>
 #include <thread>
 
+#include "common/log.h"
 #include "frame.h"
 
 namespace pitwall::dds {
 namespace {
 
-dds_entity_t check(dds_entity_t e, const char* what) {
-  if (e < 0) throw std::runtime_error(std::string("DDS: ") + what + ": " + dds_strretcode(-e));
+dds_entity_t check(dds_entity_t e, const std::string& what) {
+  if (e < 0) throw std::runtime_error("DDS: " + what + ": " + dds_strretcode(-e));
   return e;
+}
+
+// A publisher or subscriber in one partition.
+template <class Create>
+dds_entity_t in_partition(dds_entity_t participant, const std::string& partition, Create create) {
+  dds_qos_t* qos = dds_create_qos();
+  const char* name = partition.c_str();
+  dds_qset_partition(qos, 1, &name);
+  const dds_entity_t e = create(participant, qos, nullptr);
+  dds_delete_qos(qos);
+  return check(e, "create publisher/subscriber in partition " + partition);
+}
+
+// The single partition of a matched writer, as a kart.
+std::optional<uint32_t> partition_kart_of(const dds_builtintopic_endpoint_t& ep) {
+  uint32_t n = 0;
+  char** names = nullptr;
+  if (ep.qos == nullptr || !dds_qget_partition(ep.qos, &n, &names)) return std::nullopt;
+  std::optional<uint32_t> kart = n == 1 ? partition_kart(names[0]) : std::nullopt;
+  for (uint32_t i = 0; i < n; ++i) dds_free(names[i]);
+  dds_free(names);
+  return kart;
 }
 
 enum class Side { Writer, Reader };
@@ -94,6 +117,8 @@ const char* topic_name(Topic t) {
   return "pitwall_unknown";
 }
 
+bool is_kart_topic(Topic t) { return t == Topic::Control || t == Topic::Plan || t == Topic::Announce; }
+
 std::string loopback_config() {
   return "<CycloneDDS><Domain id=\"any\">"
          "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces></General>"
@@ -101,10 +126,38 @@ std::string loopback_config() {
          "</Domain></CycloneDDS>";
 }
 
-Participant::Participant(uint32_t domain, const std::string& cyclone_config) : domain_id_(domain) {
+std::string interface_config(const std::string& interface, const std::string& peers) {
+  std::string peer_xml;
+  std::string address;
+  for (const char c : peers + ",") {
+    if (c != ',' && c != ' ') {
+      address += c;
+    } else if (!address.empty()) {
+      peer_xml += "<Peer address=\"" + address + "\"/>";
+      address.clear();
+    }
+  }
+  const bool multicast = peer_xml.empty();
+  const std::string attr = interface.find_first_not_of("0123456789.:") == std::string::npos ? "address" : "name";
+  return "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface " + attr + "=\"" + interface +
+         "\"/></Interfaces><AllowMulticast>" + (multicast ? "true" : "false") +
+         "</AllowMulticast></General><Discovery>" +
+         (multicast ? "" : "<ParticipantIndex>auto</ParticipantIndex><Peers>" + peer_xml + "</Peers>") +
+         "<MaxAutoParticipantIndex>99</MaxAutoParticipantIndex></Discovery></Domain></CycloneDDS>";
+}
+
+std::string default_config() {
+  const char* interface = std::getenv("PITWALL_DDS_INTERFACE");
+  if (interface == nullptr || *interface == '\0') return loopback_config();
+  const char* peers = std::getenv("PITWALL_DDS_PEERS");
+  return interface_config(interface, peers == nullptr ? "" : peers);
+}
+
+Participant::Participant(uint32_t domain, const std::string& cyclone_config, const Identity& identity)
+    : domain_id_(domain), identity_(identity) {
   std::string config = cyclone_config;
   const char* env = std::getenv("CYCLONEDDS_URI");
-  if (config.empty() && (env == nullptr || *env == '\0')) config = loopback_config();
+  if (config.empty() && (env == nullptr || *env == '\0')) config = default_config();
   if (!config.empty()) {
     const dds_entity_t d = dds_create_domain(domain, config.c_str());
     if (d >= 0)
@@ -112,7 +165,25 @@ Participant::Participant(uint32_t domain, const std::string& cyclone_config) : d
     else if (d != DDS_RETCODE_PRECONDITION_NOT_MET)  // already created in this process
       check(d, "create domain");
   }
-  participant_ = check(dds_create_participant(domain, nullptr, nullptr), "create participant");
+  if (!identity.secured()) {
+    participant_ = check(dds_create_participant(domain, nullptr, nullptr), "create participant");
+    return;
+  }
+  dds_qos_t* qos = secure_participant_qos(identity);
+  participant_ = dds_create_participant(domain, qos, nullptr);
+  dds_delete_qos(qos);
+  check(participant_, "create participant with identity " + identity.name + " of keystore " + identity.keystore);
+  kart_subscriber_ = in_partition(participant_, "kart.*", dds_create_subscriber);
+  if (const auto kart = identity.kart())
+    kart_publisher_ = in_partition(participant_, kart_partition(*kart), dds_create_publisher);
+}
+
+dds_entity_t Participant::publisher(Topic t) {
+  return is_kart_topic(t) && kart_publisher_ > 0 ? kart_publisher_ : participant_;
+}
+
+dds_entity_t Participant::subscriber(Topic t) {
+  return is_kart_topic(t) && kart_subscriber_ > 0 ? kart_subscriber_ : participant_;
 }
 
 Participant::~Participant() {
@@ -147,7 +218,9 @@ TopicQos TopicQos::for_topic(Topic t, bool reliable_state) {
 
 Writer::Writer(Participant& p, Topic t, bool reliable_state) {
   Qos qos(TopicQos::for_topic(t, reliable_state), Side::Writer);
-  writer_ = check(dds_create_writer(p.handle(), p.topic(t), qos.qos, nullptr), "create writer");
+  writer_ = check(dds_create_writer(p.publisher(t), p.topic(t), qos.qos, nullptr),
+                  std::string("create writer of ") + topic_name(t) +
+                      (p.identity().secured() ? " as " + p.identity().name : std::string()));
 }
 
 Writer::~Writer() {
@@ -204,28 +277,36 @@ bool Writer::wait_for_acks(std::chrono::milliseconds timeout) const {
   return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
 }
 
+void Reader::init_partitioned(Participant& p, Topic t) {
+  topic_ = topic_name(t);
+  partitioned_ = p.identity().secured() && is_kart_topic(t);
+}
+
 Reader::Reader(Participant& p, Topic t, bool reliable_state) {
+  init_partitioned(p, t);
   Qos qos(TopicQos::for_topic(t, reliable_state), Side::Reader);
-  reader_ = check(dds_create_reader(p.handle(), p.topic(t), qos.qos, nullptr), "create reader");
+  reader_ = check(dds_create_reader(p.subscriber(t), p.topic(t), qos.qos, nullptr), "create reader");
 }
 
 Reader::Reader(Participant& p, Topic t, bool reliable_state, OnData on_data) : on_data_(std::move(on_data)) {
+  init_partitioned(p, t);
   Qos qos(TopicQos::for_topic(t, reliable_state), Side::Reader);
   dds_listener_t* listener = dds_create_listener(this);
   dds_lset_data_available(listener, &Reader::on_data_available);
-  reader_ = dds_create_reader(p.handle(), p.topic(t), qos.qos, listener);
+  reader_ = dds_create_reader(p.subscriber(t), p.topic(t), qos.qos, listener);
   dds_delete_listener(listener);
   check(reader_, "create reader");
 }
 
 Reader::Reader(Participant& p, Topic t, OnData on_data, OnLiveliness on_liveliness)
     : on_data_(std::move(on_data)), on_liveliness_(std::move(on_liveliness)) {
+  init_partitioned(p, t);
   Qos qos(TopicQos::for_topic(t, false), Side::Reader);
   dds_listener_t* listener = dds_create_listener(this);
   dds_lset_data_available(listener, &Reader::on_data_available);
   dds_lset_liveliness_changed(listener, &Reader::on_liveliness_changed);
   dds_lset_subscription_matched(listener, &Reader::on_subscription_matched);
-  reader_ = dds_create_reader(p.handle(), p.topic(t), qos.qos, listener);
+  reader_ = dds_create_reader(p.subscriber(t), p.topic(t), qos.qos, listener);
   dds_delete_listener(listener);
   check(reader_, "create reader");
 }
@@ -270,7 +351,9 @@ size_t Reader::take(const std::function<void(const Sample&)>& on_sample, size_t 
     for (int i = 0; i < n; ++i) {
       if (!infos[i].valid_data) continue;
       const auto* f = static_cast<const pitwall_Frame*>(samples[i]);
-      on_sample(Sample{f->kart, f->seq, infos[i].publication_handle, f->payload._buffer, f->payload._length});
+      const Sample sample{f->kart, f->seq, infos[i].publication_handle, f->payload._buffer, f->payload._length};
+      if (partitioned_ && !from_its_kart(sample)) continue;
+      on_sample(sample);
       ++total;
     }
     dds_return_loan(reader_, samples, n);
@@ -278,6 +361,30 @@ size_t Reader::take(const std::function<void(const Sample&)>& on_sample, size_t 
     if (static_cast<size_t>(n) < want) break;
   }
   return total;
+}
+
+std::optional<uint32_t> Reader::writer_kart(dds_instance_handle_t writer) {
+  for (const auto& [h, kart] : writer_karts_)
+    if (h == writer) return kart;
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader_, writer);
+  if (ep == nullptr) return std::nullopt;  // gone: not kept
+  const auto kart = partition_kart_of(*ep);
+  dds_builtintopic_free_endpoint(ep);
+  if (writer_karts_.size() >= 1024) writer_karts_.clear();  // bounded: writers come and go
+  writer_karts_.emplace_back(writer, kart);
+  return kart;
+}
+
+bool Reader::from_its_kart(const Sample& s) {
+  std::lock_guard lock(kart_mutex_);
+  const auto kart = writer_kart(s.writer);
+  if (kart && *kart == s.kart) return true;
+  ++foreign_;
+  if (refuse_log_.allow())
+    spdlog::warn(
+        "{}: refused a sample for kart {} from a writer in {} (a sample in partition kart.K must be for kart K)",
+        topic_, s.kart, kart ? "partition " + kart_partition(*kart) : std::string("no kart's partition"));
+  return false;
 }
 
 std::optional<Guid> Reader::writer_participant(dds_instance_handle_t writer) const {

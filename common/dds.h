@@ -18,6 +18,9 @@
 
 #include <google/protobuf/message_lite.h>
 
+#include "common/dds_security.h"
+#include "common/log.h"
+
 namespace pitwall::dds {
 
 enum class Topic {
@@ -42,6 +45,9 @@ constexpr std::chrono::milliseconds kLivelinessLease{500};
 using Guid = std::array<uint8_t, 16>;
 
 const char* topic_name(Topic t);
+// Control, plan and announce: written by the karts' agents (with a keystore,
+// each in its kart's partition, common/dds_security.h).
+bool is_kart_topic(Topic t);
 
 // The default Cyclone configuration: loopback only, unicast discovery with
 // room for 100 processes on a host (participant indices 0..99: a 64-kart race
@@ -49,22 +55,41 @@ const char* topic_name(Topic t);
 // apart from the next one's).
 std::string loopback_config();
 
+// The configuration for a network interface, for races across hosts:
+// `interface` is a name or an address; with no `peers` discovery is by
+// multicast, with peers (addresses, comma or space separated) it is unicast
+// to them and multicast is off (networks without multicast).
+std::string interface_config(const std::string& interface, const std::string& peers);
+
+// interface_config($PITWALL_DDS_INTERFACE, $PITWALL_DDS_PEERS) when
+// PITWALL_DDS_INTERFACE is set, else loopback_config().
+std::string default_config();
+
 // A participant on one domain. `cyclone_config` is Cyclone XML; empty means
-// $CYCLONEDDS_URI when set, otherwise loopback_config().
+// $CYCLONEDDS_URI when set, otherwise default_config(). With a secured
+// identity, DDS Security (common/dds_security.h) and the kart partitions.
 class Participant {
  public:
-  Participant(uint32_t domain, const std::string& cyclone_config);
+  Participant(uint32_t domain, const std::string& cyclone_config, const Identity& identity = {});
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
   dds_entity_t handle() const { return participant_; }
   dds_entity_t topic(Topic t);
   uint32_t domain() const { return domain_id_; }
+  const Identity& identity() const { return identity_; }
+  // Where a writer / reader of topic t goes: the participant itself, or with
+  // a keystore a publisher in its kart's partition / a subscriber of every
+  // kart's partition (kart topics).
+  dds_entity_t publisher(Topic t);
+  dds_entity_t subscriber(Topic t);
 
  private:
   uint32_t domain_id_;
+  Identity identity_;
   dds_entity_t domain_ = 0;
   dds_entity_t participant_ = 0;
+  dds_entity_t kart_publisher_ = 0, kart_subscriber_ = 0;
   dds_entity_t topics_[kNumTopics] = {};
 };
 
@@ -149,14 +174,28 @@ class Reader {
   // The handles of the matched writers.
   std::vector<dds_instance_handle_t> matched_writers() const;
   dds_entity_t handle() const { return reader_; }
+  // With a keystore, on a kart topic: samples dropped because their key is
+  // not the kart of their writer's partition (identity).
+  uint64_t foreign() const { return foreign_.load(); }
 
  private:
+  // Secured kart topics: is this sample's key its writer's kart? (counted
+  // and logged when not).
+  bool from_its_kart(const Sample& s);
+  void init_partitioned(Participant& p, Topic t);
+  std::optional<uint32_t> writer_kart(dds_instance_handle_t writer);
   static void on_data_available(dds_entity_t reader, void* arg);
   static void on_liveliness_changed(dds_entity_t reader, const dds_liveliness_changed_status_t status, void* arg);
   static void on_subscription_matched(dds_entity_t reader, const dds_subscription_matched_status_t status, void* arg);
   std::atomic<dds_entity_t> reader_{0};
   OnData on_data_;
   OnLiveliness on_liveliness_;
+  bool partitioned_ = false;
+  const char* topic_ = "";
+  std::atomic<uint64_t> foreign_{0};
+  std::mutex kart_mutex_;
+  std::vector<std::pair<dds_instance_handle_t, std::optional<uint32_t>>> writer_karts_;  // kart_mutex_
+  RateLimit refuse_log_{10, 10000};                                                      // kart_mutex_
 };
 
 // Waits for data on any attached reader, or a wake() from another thread.

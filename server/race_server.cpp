@@ -110,7 +110,8 @@ class Server {
         desk_(config_),
         watch_(static_cast<size_t>(config.karts_size()), host_name()),
         recorder_(config_, track, options),
-        participant_(config.transport().domain(), config.transport().cyclone_config()),
+        participant_(config.transport().domain(), config.transport().cyclone_config(),
+                     dds::race_identity(config, dds::kServerIdentity)),
         state_writer_(participant_, dds::Topic::State, lockstep_),
         results_writer_(participant_, dds::Topic::Results),
         track_writer_(participant_, dds::Topic::Track),
@@ -140,6 +141,10 @@ class Server {
 
   ServerExit run(proto::Results& results) {
     const auto wall_start = clock::now();
+    if (participant_.identity().secured())
+      spdlog::info("security: {}", dds::security_summary(config_));
+    else
+      spdlog::warn("security: {}", dds::security_summary(config_));
     publish_track();
     if (!join()) {
       publish_waiting();  // the agents that joined learn whom to trust, then that the race is over
@@ -574,6 +579,7 @@ class Server {
 
   // ---- the end -----------------------------------------------------------
   void finish(proto::Results& results, clock::time_point wall_start) {
+    const uint64_t foreign_controls = control_reader_->foreign();
     control_reader_.reset();  // no more callbacks
     for (const auto& e : desk_.drain_notices()) events_writer_.write(e.kart(), e);
     for (auto& e : claim_notices_.drain()) send_claim_notice(std::move(e));
@@ -583,6 +589,7 @@ class Server {
     desk_.end(sim_.tick());
     recorder_.flush_plans(UINT64_MAX, desk_.karts());
     recorder_.close(results, seconds_since(wall_start));
+    set_security(results, foreign_controls);  // after the replay's record: these depend on who else is there
     publish_final(results);
     recorder_.write_results_json(results);
     wait_for_acks();
@@ -611,6 +618,14 @@ class Server {
       kr.set_late_controls(static_cast<uint32_t>(k.late));
       kr.set_agent_lost(static_cast<uint32_t>(k.lost));
     }
+  }
+
+  void set_security(proto::Results& results, uint64_t foreign_controls) const {
+    results.set_security(dds::security_summary(config_));
+    auto* rej = results.mutable_rejected();
+    rej->set_foreign_control(foreign_controls);
+    rej->set_foreign_plan(plan_reader_.foreign());
+    rej->set_foreign_announce(announce_reader_.foreign());
   }
 
   // Tell the agents, then the world.

@@ -11,6 +11,7 @@ set(LIBS_test_physics pitwall_physics)
 set(LIBS_test_referee pitwall_sim)
 set(LIBS_test_track_info pitwall_common)
 set(LIBS_test_integrity pitwall_common)
+set(LIBS_test_dds_security pitwall_common)
 set(LIBS_test_fuzz_inputs pitwall_fuzz_targets)  # it brings the whole agent side once
 set(LIBS_test_reject_notices pitwall_sim)
 set(LIBS_test_control_desk pitwall_sim)

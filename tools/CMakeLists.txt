@@ -23,3 +23,6 @@ file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cp
 target_sources(pitwall-bench PRIVATE ${BENCH_SOURCES})
 target_compile_definitions(pitwall-bench PRIVATE PITWALL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(pitwall-bench PRIVATE pitwall_tournament)
+
+# pitwall-keys (tools/keys/): a race's DDS Security keystore, beside the binaries.
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/keys/pitwall-keys ${CMAKE_BINARY_DIR}/bin/pitwall-keys COPYONLY)

@@ -17,6 +17,8 @@ PACKAGES=(
   chromium nodejs     # the browser test of the page (tests/browser/)
   libprotobuf-c-dev protobuf-c-compiler  # the C example agent (examples/c-agent/)
   libssl-dev          # SHA-256 of replays and records (common/integrity.h)
+  openssl             # tools/keys/pitwall-keys: DDS Security keystores
+  iproute2            # tools/netns.sh: races across network namespaces
   time                # /usr/bin/time: tools/bad-files.sh measures each refusal
   clang libclang-rt-dev  # the libFuzzer targets (tests/fuzz/, tools/fuzz.sh)
   ${EXTRA_PACKAGES:-}

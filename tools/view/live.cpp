@@ -16,12 +16,24 @@
 #include "tools/view/page_data.h"
 
 namespace pitwall::view {
+namespace {
+
+// With a keystore the viewer watches as a spectator, or drives one kart
+// with that kart's identity (one participant, one identity).
+dds::Identity viewer_identity(const proto::RaceConfig& config, const std::vector<uint32_t>& drive) {
+  if (!config.transport().has_keystore()) return {};
+  if (drive.size() > 1)
+    throw std::invalid_argument("a race with a keystore: one viewer drives at most one kart (its kart's identity)");
+  return dds::race_identity(config, drive.empty() ? dds::kSpectatorIdentity : dds::kart_partition(drive[0]));
+}
+
+}  // namespace
 
 LiveView::LiveView(const proto::RaceConfig& config, std::vector<uint32_t> drive, SseHub& hub)
     : config_(config),
       drive_(std::move(drive)),
       hub_(hub),
-      participant_(config.transport().domain(), config.transport().cyclone_config()) {
+      participant_(config.transport().domain(), config.transport().cyclone_config(), viewer_identity(config, drive_)) {
   if (!drive_.empty() && config_.mode() != proto::MODE_REALTIME)
     throw std::invalid_argument("karts are driven from the page in real-time races only (mode: MODE_REALTIME)");
   char host[256] = {0};
