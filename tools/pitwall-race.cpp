@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   pitwall::cli::add_domain(app, opt.domain);
   app.add_option("--bin-dir", opt.bin_dir, "folder of pitwall-server and pitwall-agent (default: beside this program)");
   app.add_option("--timeout", opt.timeout_s, "wall-clock limit for the whole race, seconds");
+  app.add_option("--netns", opt.netns,
+                 "across rehearsed hosts: server in namespace NETNS-h0, agent i in NETNS-h(i+1) (tools/netns.sh up)");
   pitwall::cli::add_log_level(app, opt.log_level, "log level of the children");
   CLI11_PARSE(app, argc, argv);
   pitwall::init_logging("race");

@@ -1,6 +1,7 @@
 #include "tools/lib/launch.h"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -99,7 +100,7 @@ std::string cyclone_env(const proto::RaceConfig& config) {
   const char* env = std::getenv("CYCLONEDDS_URI");
   if (config.transport().cyclone_config().empty() && env != nullptr && *env != '\0') return "";
   const std::string xml =
-      config.transport().cyclone_config().empty() ? dds::loopback_config() : config.transport().cyclone_config();
+      config.transport().cyclone_config().empty() ? dds::default_config() : config.transport().cyclone_config();
   return "CYCLONEDDS_URI=" + shell_quote(xml) + " ";
 }
 
@@ -133,6 +134,25 @@ std::string child_failure(const std::string& name, const ExitStatus& status, con
   return name + " failed (" + status.describe() + "); its log ends:\n" + tail_file(child.log_path(), 15);
 }
 
+// iproute2's `ip`, from $PATH or the sbin folders (not always on a user's PATH).
+std::string ip_command() {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(std::string(path == nullptr ? "" : path) + ":/usr/sbin:/sbin:/usr/bin:/bin");
+  for (std::string dir; std::getline(dirs, dir, ':');)
+    if (!dir.empty() && access((dir + "/ip").c_str(), X_OK) == 0) return dir + "/ip";
+  throw std::runtime_error("--netns: no `ip` command (Debian package iproute2)");
+}
+
+// The command run on host `host` of tools/netns.sh's namespaces NETNS-h*.
+std::vector<std::string> on_host(const std::string& netns, int host, std::vector<std::string> command) {
+  if (netns.empty()) return command;
+  std::vector<std::string> out{ip_command(), "netns",
+                               "exec",       netns + "-h" + std::to_string(host),
+                               "env",        "PITWALL_DDS_INTERFACE=" + netns + "v"};
+  out.insert(out.end(), command.begin(), command.end());
+  return out;
+}
+
 }  // namespace
 
 LaunchResult launch_race(const LaunchOptions& opt) {
@@ -148,15 +168,16 @@ LaunchResult launch_race(const LaunchOptions& opt) {
 
   std::vector<ChildProcess> agents;
   std::vector<std::string> names;
-  ChildProcess server({bin + "/pitwall-server", "--config", opt.config_path, "--out", opt.out_dir, "--domain", domain,
-                       "--log-level", opt.log_level},
+  ChildProcess server(on_host(opt.netns, 0,
+                              {bin + "/pitwall-server", "--config", opt.config_path, "--out", opt.out_dir, "--domain",
+                               domain, "--log-level", opt.log_level}),
                       logs + "/server.log");
   for (const auto& k : config.karts()) {
     if (is_external(k)) continue;
-    agents.emplace_back(
-        std::vector<std::string>{bin + "/pitwall-agent", "--config", opt.config_path, "--kart", std::to_string(k.id()),
-                                 "--domain", domain, "--log-level", opt.log_level},
-        logs + "/kart" + std::to_string(k.id()) + ".log");
+    agents.emplace_back(on_host(opt.netns, static_cast<int>(agents.size()) + 1,
+                                {bin + "/pitwall-agent", "--config", opt.config_path, "--kart", std::to_string(k.id()),
+                                 "--domain", domain, "--log-level", opt.log_level}),
+                        logs + "/kart" + std::to_string(k.id()) + ".log");
     names.push_back("agent of kart " + std::to_string(k.id()));
   }
   spdlog::info("started server (pid {}) and {} agents on DDS domain {}; logs in {}", server.pid(), agents.size(),

@@ -19,6 +19,10 @@ struct LaunchOptions {
   std::string log_level = "info";
   double timeout_s = 0;  // wall-clock guard for the whole race; 0: derived from the config
   bool render = true;    // write race.svg
+  // Across (rehearsed) hosts: the server in namespace NETNS-h0, the agent of
+  // the i-th started kart in NETNS-h(i+1), each on interface NETNSv
+  // (tools/netns.sh up makes them; $PITWALL_DDS_PEERS passes through).
+  std::string netns;
 };
 
 struct LaunchResult {
