@@ -10,7 +10,11 @@
 // turn PHASE_FINISHED, a huge tick, NaN speeds, huge lanes, NaN arc
 // lengths) and every tenth time forged results. With --squat K,...: before
 // the race, announces those karts from a participant that has nothing else,
-// for --attack-seconds.
+// for --attack-seconds. --keystore/--identity join with an identity of a
+// race's keystore (pitwall-keys): the intruder's writers that the
+// identity's permissions refuse are reported and skipped, and an intruder
+// that sees no state of the server (no credentials) forges blind, on a
+// made-up state of kart --kart every 100 ms.
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -19,6 +23,7 @@
 #include <fmt/ranges.h>
 
 #include <limits>
+#include <memory>
 #include <optional>
 #include <random>
 #include <thread>
@@ -151,55 +156,87 @@ pitwall::proto::Plan forged_plan(const pitwall::proto::WorldState& real, uint32_
   return p;
 }
 
+// A writer, or nothing when DDS (access control) refuses to make it.
+std::unique_ptr<dds::Writer> try_writer(dds::Participant& participant, dds::Topic t, bool reliable, int& refused) {
+  try {
+    return std::make_unique<dds::Writer>(participant, t, reliable);
+  } catch (const std::runtime_error& e) {
+    ++refused;
+    spdlog::warn("{}", e.what());
+    return nullptr;
+  }
+}
+
+// Writes when the writer exists: 1 when written.
+uint64_t send(const std::unique_ptr<dds::Writer>& w, uint32_t key, const google::protobuf::MessageLite& msg) {
+  return w && w->write(key, msg) ? 1 : 0;
+}
+
 class Intruder {
  public:
   Intruder(dds::Participant& p, bool reliable_state, uint32_t victim)
-      : controls_(p, dds::Topic::Control),
-        plans_(p, dds::Topic::Plan),
-        announces_(p, dds::Topic::Announce),
-        states_(p, dds::Topic::State, reliable_state),
-        results_(p, dds::Topic::Results),
-        victim_(victim) {}
+      : controls_(try_writer(p, dds::Topic::Control, false, refused_)),
+        plans_(try_writer(p, dds::Topic::Plan, false, refused_)),
+        announces_(try_writer(p, dds::Topic::Announce, false, refused_)),
+        states_(try_writer(p, dds::Topic::State, reliable_state, refused_)),
+        results_(try_writer(p, dds::Topic::Results, false, refused_)),
+        victim_(victim),
+        own_(p.identity().kart()) {}
 
   // Everything an intruder sends for one state of the server.
   void on_state(const pitwall::proto::WorldState& real) {
     for (const auto& k : real.karts()) {
+      if (own_ && k.kart() == *own_) continue;  // with kart K's identity: kart K is its own, not an attack
       pitwall::proto::Announce a;
       a.set_kart(k.kart());
       a.set_team(k.team());
       a.set_controller("intruder");
-      sent_.announces += announces_.write(k.kart(), a);
+      sent_.announces += send(announces_, k.kart(), a);
     }
     pitwall::proto::Control c;
     c.set_kart(victim_);
     c.set_tick(real.tick());
     c.set_throttle(1.0);
     c.set_steer(1.0);  // full lock: into the wall
-    sent_.controls += controls_.write(victim_, c);
-    sent_.plans += plans_.write(victim_, forged_plan(real, victim_));
-    sent_.states += states_.write(0, forged_state(real, n_++));
-    if (n_ % 10 == 1) sent_.results += results_.write(0, forged_results(real));
+    sent_.controls += send(controls_, victim_, c);
+    sent_.plans += send(plans_, victim_, forged_plan(real, victim_));
+    sent_.states += send(states_, 0, forged_state(real, n_++));
+    if (n_ % 10 == 1) sent_.results += send(results_, 0, forged_results(real));
   }
   const Sent& sent() const { return sent_; }
+  int refused() const { return refused_; }
 
  private:
-  dds::Writer controls_, plans_, announces_, states_, results_;
+  int refused_ = 0;
+  std::unique_ptr<dds::Writer> controls_, plans_, announces_, states_, results_;
   uint32_t victim_;
+  std::optional<uint32_t> own_;
   uint64_t n_ = 0;
   Sent sent_;
 };
 
 // From the first running state of the server to its final one: on every
 // state of the server's writer (the intruder's own forged states aside).
+// With no state of the server within `blind_after` seconds: on a made-up
+// state of the victim every 100 ms instead (an intruder without credentials).
 int attack(dds::Participant& participant, dds::Reader& states, dds::WaitSet& ws, bool reliable_state, uint32_t victim,
-           double seconds) {
+           double seconds, double blind_after) {
   std::optional<dds_instance_handle_t> server;
   Intruder intruder(participant, reliable_state, victim);
   const auto start = clock_type::now();
-  bool over = false;
+  bool over = false, blind = false;
   uint64_t seen = 0;
+  pitwall::proto::WorldState made_up;
+  made_up.set_phase(pitwall::proto::PHASE_RUNNING);
+  made_up.add_karts()->set_kart(victim);
   while (!over && clock_type::now() - start < std::chrono::duration<double>(seconds)) {
     ws.wait(std::chrono::milliseconds(100));
+    if (!server && clock_type::now() - start > std::chrono::duration<double>(blind_after)) {
+      if (!blind) spdlog::warn("no state of a server seen in {:.0f} s: forging blind", blind_after);
+      blind = true;
+      made_up.set_tick(made_up.tick() + 5);
+      intruder.on_state(made_up);
+    }
     states.take([&](const dds::Sample& s) {
       pitwall::proto::WorldState w;
       if (!s.parse(w)) return;
@@ -216,18 +253,19 @@ int attack(dds::Participant& participant, dds::Reader& states, dds::WaitSet& ws,
   const Sent& n = intruder.sent();
   spdlog::info(
       "attack: {} states of the server answered with {} announces, {} controls and {} plans for kart {}, "
-      "{} forged states, {} forged results",
-      seen, n.announces, n.controls, n.plans, victim, n.states, n.results);
+      "{} forged states, {} forged results; as {}: {} writers refused by DDS",
+      seen, n.announces, n.controls, n.plans, victim, n.states, n.results,
+      participant.identity().secured() ? participant.identity().name : "an open participant", intruder.refused());
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let reliable samples leave
-  return seen > 0 ? 0 : 1;
+  return seen > 0 || blind ? 0 : 1;
 }
 
 // ---- --squat: claim karts before their agents start --------------------
 
 // Announces every kart of `karts` from a participant with nothing else (no
 // control writer, no state reader) every 100 ms for `seconds`.
-int squat(uint32_t domain, const std::vector<uint32_t>& karts, double seconds) {
-  dds::Participant participant(domain, "");
+int squat(uint32_t domain, const dds::Identity& identity, const std::vector<uint32_t>& karts, double seconds) {
+  dds::Participant participant(domain, "", identity);
   dds::Writer announces(participant, dds::Topic::Announce);
   const auto start = clock_type::now();
   uint64_t sent = 0;
@@ -266,16 +304,21 @@ int main(int argc, char** argv) try {
   app.add_flag("--attack", attack_race, "an intruder for the whole race (victim: --kart)");
   app.add_option("--squat", squat_karts, "announce these karts before their agents start")->delimiter(',');
   app.add_option("--attack-seconds", attack_s, "longest attack or squat")->check(CLI::Range(0.0, 3600.0));
+  dds::Identity identity;
+  app.add_option("--keystore", identity.keystore, "join with an identity of this keystore (pitwall-keys)");
+  app.add_option("--identity", identity.name, "that identity: server, kart.K, spectator (default)")
+      ->needs("--keystore");
   CLI11_PARSE(app, argc, argv);
   pitwall::init_logging("inject");
-  if (!squat_karts.empty()) return squat(static_cast<uint32_t>(domain), squat_karts, attack_s);
+  if (identity.secured() && identity.name.empty()) identity.name = dds::kSpectatorIdentity;
+  if (!squat_karts.empty()) return squat(static_cast<uint32_t>(domain), identity, squat_karts, attack_s);
   if (flood_rate > 0) dds_write_set_batch(true);  // many small samples a packet
-  dds::Participant participant(static_cast<uint32_t>(domain), "");
+  dds::Participant participant(static_cast<uint32_t>(domain), "", identity);
   dds::Reader states(participant, dds::Topic::State, reliable_state);
-  dds::Writer controls(participant, dds::Topic::Control);
   dds::WaitSet ws(participant);
   ws.attach(states);
-  if (attack_race) return attack(participant, states, ws, reliable_state, kart, attack_s);
+  if (attack_race) return attack(participant, states, ws, reliable_state, kart, attack_s, wait_s);
+  dds::Writer controls(participant, dds::Topic::Control);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
   uint64_t tick = 0;
   bool running = false;
