@@ -16,6 +16,11 @@
 # Kubernetes 1.29+, drop it and maxFailedIndexes on older clusters). One race = one server + 4 agent
 # processes in the pod, on a DDS domain of its own (loopback inside the pod).
 #
+# DDS Security: `make_keystore: "encrypt"` in the spec (as below) makes one
+# keystore for the run in /out/keystore (the first pod makes it, the others
+# use it; docs/security.md); `keystore: "/keys"` with a Secret mounted there
+# takes a given one instead.
+#
 # The image of docker/Dockerfile builds pitwall-server, pitwall-agent,
 # pitwall-race and pitwall-render; the command below builds pitwall-tournament
 # in the pod when the image lacks it (once per pod, a minute or two). Adding
@@ -27,6 +32,7 @@ metadata:
 data:
   tournament.txtpb: |
     name: "k8s"
+    make_keystore: "encrypt"
     teams { name: "cautious" controller: "lane-follower" params { key: "max_speed" value: "10" } params { key: "grip_margin" value: "0.7" } }
     teams { name: "aggressive" controller: "lane-follower" params { key: "grip_margin" value: "0.95" } params { key: "follow_gap" value: "3" } }
     teams { name: "mcts-pursuit" controller: "mcts-pursuit" }

@@ -246,3 +246,17 @@ TEST_CASE("an external team: its karts are external in every race config, its co
   CHECK(c.karts(3).controller() == "their C agent");
   CHECK_NOTHROW(check_controllers(c, {"lane-follower"}));
 }
+
+TEST_CASE("a keystore: given (made absolute) or made per run; every race config names it") {
+  const auto given = spec_of(std::string(kThreeTeams) + "keystore: \"../keys/race\"");
+  CHECK(given.keystore() == std::filesystem::path(std::string(PITWALL_SOURCE_DIR) + "/keys/race").lexically_normal());
+  const auto schedule = make_schedule(given);
+  const auto c = race_config(given, schedule.races(0), 150);
+  CHECK(c.transport().keystore() == given.keystore());
+  CHECK_FALSE(race_config(spec_of(kThreeTeams), schedule.races(0), 150).transport().has_keystore());
+  CHECK_NOTHROW(spec_of(std::string(kThreeTeams) + "make_keystore: \"sign\""));
+  CHECK_THROWS_WITH(spec_of(std::string(kThreeTeams) + "make_keystore: \"none\""),
+                    doctest::Contains("make_keystore: \"encrypt\" or \"sign\""));
+  CHECK_THROWS_WITH(spec_of(std::string(kThreeTeams) + "keystore: \"k\" make_keystore: \"sign\""),
+                    doctest::Contains("one or the other"));
+}

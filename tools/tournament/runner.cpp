@@ -274,7 +274,33 @@ std::string RunSummary::line() const {
   return out;
 }
 
-proto::Schedule prepare_schedule(const proto::TournamentSpec& spec, const std::string& out_dir) {
+namespace {
+
+// OUT/keystore for make_keystore, made once: in a folder of its own, then
+// renamed into place (concurrent pods: the first one's stays).
+std::string run_keystore(const proto::TournamentSpec& spec, const std::string& out_dir) {
+  const std::string ks = fs::absolute(out_dir + "/keystore").lexically_normal().string();
+  if (fs::exists(ks + "/keystore.txt")) return ks;
+  const std::string tmp = ks + ".tmp." + std::to_string(getpid());
+  fs::remove_all(tmp);
+  const uint32_t karts = 2 * spec.teams(0).karts();
+  ChildProcess keys({executable_dir() + "/pitwall-keys", "create", tmp, "--karts", "1-" + std::to_string(karts),
+                     "--protect", spec.make_keystore()},
+                    out_dir + "/keystore.log");
+  if (!keys.wait().ok()) throw std::runtime_error("pitwall-keys failed: " + tail_file(out_dir + "/keystore.log", 5));
+  std::error_code ec;
+  fs::rename(tmp, ks, ec);
+  fs::remove_all(tmp);
+  if (!fs::exists(ks + "/keystore.txt")) throw std::runtime_error("could not make " + ks + ": " + ec.message());
+  tlog().info("races run with the keystore {} ({})", ks, spec.make_keystore());
+  return ks;
+}
+
+}  // namespace
+
+proto::Schedule prepare_schedule(const proto::TournamentSpec& given, const std::string& out_dir) {
+  proto::TournamentSpec spec = given;
+  if (spec.has_make_keystore()) spec.set_keystore(run_keystore(spec, out_dir));
   const proto::Schedule schedule = make_schedule(spec);
   fs::create_directories(out_dir + "/races");
   const std::string path = out_dir + "/schedule.json";

@@ -91,6 +91,14 @@ proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::stri
   if (spec.domain_span() < 1 || spec.domain_base() + spec.domain_span() > 233)
     fail("domain_base + domain_span must stay within DDS domains 0..232");
   if (!spec.has_name()) spec.set_name("tournament");
+  if (spec.has_keystore() && spec.has_make_keystore()) fail("keystore, make_keystore: one or the other");
+  if (spec.has_make_keystore() && spec.make_keystore() != "encrypt" && spec.make_keystore() != "sign")
+    fail("make_keystore: \"encrypt\" or \"sign\", not \"" + spec.make_keystore() + "\"");
+  if (spec.has_keystore()) {
+    fs::path p(spec.keystore());
+    if (p.is_relative()) p = fs::path(base_dir) / p;
+    spec.set_keystore(fs::absolute(p).lexically_normal().string());
+  }
   return spec;
 }
 
@@ -182,6 +190,7 @@ proto::RaceConfig race_config(const proto::TournamentSpec& spec, const proto::Sc
   if (spec.has_rules()) *c.mutable_rules() = spec.rules();
   if (spec.has_physics()) *c.mutable_physics() = spec.physics();
   c.mutable_transport()->set_domain(domain);
+  if (spec.has_keystore()) c.mutable_transport()->set_keystore(spec.keystore());
   uint32_t id = 1;
   for (int t = 0; t < 2; ++t)
     for (uint32_t j = 0; j < teams[t]->karts(); ++j, ++id) {
