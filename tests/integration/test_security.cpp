@@ -142,21 +142,16 @@ TEST_CASE("with a keystore, impostors change nothing: no identity, another kart'
   REQUIRE(reference.ok);
   CHECK(reference.results.security().rfind("keystore " + ks + " (sign)", 0) == 0);
 
-  // Kart 1 is the target. Each impostor answers every state it sees with a
-  // full-throttle control for kart 1, sends plans and announces for it, and
-  // forged states (finished, huge tick, NaN) and results.
-  // The one without credentials never sees the race: it forges blind for 40 s.
+  // Kart 1 is the target. Each impostor (pitwall-inject --attack) answers
+  // every state of the server with announces of the karts (kart 2's identity:
+  // of the others), a full-lock control and a plan for kart 1, a forged state
+  // (finished, huge tick, NaN speeds, huge lanes, NaN arc lengths) and every
+  // tenth time forged results. The one without credentials never sees the
+  // race: it forges blind, every 100 ms for 40 s.
   const auto impostor = [&](const std::string& name, std::vector<std::string> identity) {
-    std::vector<std::string> argv{bin_dir() + "/pitwall-inject",
-                                  "--domain",
-                                  "152",
-                                  "--kart",
-                                  "1",
-                                  "--impersonate",
-                                  "--wait",
-                                  identity.empty() ? "3" : "20",
-                                  "--flood-seconds",
-                                  identity.empty() ? "40" : "150"};
+    const bool open = identity.empty();
+    std::vector<std::string> argv{bin_dir() + "/pitwall-inject", "--domain", "152", "--kart", "1", "--attack"};
+    for (const char* a : {"--wait", open ? "3" : "30", "--attack-seconds", open ? "40" : "200"}) argv.push_back(a);
     argv.insert(argv.end(), identity.begin(), identity.end());
     return ChildProcess(argv, dir + "/" + name + ".log");
   };
@@ -193,8 +188,8 @@ TEST_CASE("with a keystore, impostors change nothing: no identity, another kart'
             .find("refused a sample for kart 1 from a writer in partition "
                   "kart.2") != std::string::npos);
   // The impostors were told: the writers beyond their permissions were refused.
-  CHECK(kart2_log.find("2 writers refused by DDS") != std::string::npos);  // state, results
-  CHECK(spectator_log.find("5 writers refused by DDS") != std::string::npos);
+  CHECK(kart2_log.find("as kart.2: 2 writers refused by DDS") != std::string::npos);  // state, results
+  CHECK(spectator_log.find("as spectator: 5 writers refused by DDS") != std::string::npos);
   CHECK(open_log.find("forging blind") != std::string::npos);  // it never saw the race
-  CHECK(open_log.find("0 writers refused by DDS") != std::string::npos);
+  CHECK(open_log.find("as an open participant: 0 writers refused by DDS") != std::string::npos);
 }
