@@ -211,6 +211,10 @@ class LqngTracker : public Tracker {
       k.target_x = g.x();
       k.target_y = g.y();
       k.target_speed = std::min(wanted, profile_at(ks.s() + 1.0));
+      // Still on the way to the line (more than a metre off it): the grip
+      // limit of the path at the kart's own offset too.
+      if (std::abs(ks.offset() - line_.offset_at(ks.s())) > 1.0)
+        k.target_speed = std::min(k.target_speed, lane_grip_speed(ks.s(), ks.offset(), ks.lateral_limit()));
       return true;
     }
     const double offset = plan::target_offset(*wp, track_);

@@ -157,6 +157,11 @@ TEST_CASE(
     set_param(c.mutable_karts(0), "zeta", zeta);
     set_param(c.mutable_karts(0), "iterations", "100000");
     set_param(c.mutable_karts(0), "lane_change_reserve", "0");
+    // The paper's game: no hysteresis charge, full grip and brake, no entry limit.
+    set_param(c.mutable_karts(0), "lane_change_margin_s", "0");
+    set_param(c.mutable_karts(0), "entry_limit", "0");
+    set_param(c.mutable_karts(0), "plan_grip_margin", "1");
+    set_param(c.mutable_karts(0), "plan_brake_margin", "1");
     Controller ctl = make_controller(track, c, 0);
     return ctl.planner->plan(state);
   };
