@@ -28,10 +28,14 @@
 
 namespace pitwall {
 
+// Generator seeds from this one up are held out for evaluation
+// (pitwall-generalise); training refuses them.
+inline constexpr uint64_t kFirstHeldOutSeed = 9001;
+
 struct GeneratorOptions {
   double min_length = 400.0;  // centre-line lap length range, metres
   double max_length = 900.0;
-  int max_attempts = 2000;    // before giving up (std::runtime_error)
+  int max_attempts = 2000;  // before giving up (std::runtime_error)
 };
 
 // The track of `seed`, named "gen-<seed>". Throws std::invalid_argument for

@@ -38,7 +38,7 @@ struct Bench {
   std::string out;
   std::vector<std::string> controllers{"mcts-rl", "mcts-lqng", "e2e", "fixed-rl", "fixed-lqng"};
   std::map<std::string, std::map<std::string, std::string>> params;  // controller -> key -> value
-  uint64_t first_track = 9001;
+  uint64_t first_track = kFirstHeldOutSeed;
   int tracks = 10, seeds = 5, laps = 3, domain = 170;
   std::string length = "400:900", complex = "tracks/complex.track", log_level = "warn";
 };

@@ -12,6 +12,7 @@
 #include "agents/controllers/lane_follower.h"
 #include "common/config.h"
 #include "common/rules.h"
+#include "common/track_generator.h"
 #include "common/textproto.h"
 
 namespace pitwall::train {
@@ -21,8 +22,38 @@ constexpr int kKarts = 4;
 
 }  // namespace
 
+namespace {
+
+// generated_tracks: the generator's circuits, held-out seeds refused.
+void add_generated(const proto::GeneratedTracks& g, std::vector<TrainingTrack>& out) {
+  if (g.count() == 0) return;
+  if (g.first_seed() + g.count() > kFirstHeldOutSeed)
+    throw ConfigError("generated_tracks: seeds " + std::to_string(g.first_seed()) + ".." +
+                      std::to_string(g.first_seed() + g.count() - 1) + " reach the held-out seeds (from " +
+                      std::to_string(kFirstHeldOutSeed) + ")");
+  GeneratorOptions opt;
+  opt.min_length = g.min_length();
+  opt.max_length = g.max_length();
+  for (uint64_t seed = g.first_seed(); seed < g.first_seed() + g.count(); ++seed) {
+    proto::Track spec;
+    try {
+      spec = generate_track(seed, opt);
+    } catch (const std::exception& e) {
+      throw ConfigError(std::string("generated_tracks: ") + e.what());
+    }
+    TrainingTrack t{"generated:" + std::to_string(seed), Track::from_proto(spec), {}};
+    t.line = optimise_racing_line(t.track);
+    out.push_back(std::move(t));
+  }
+  spdlog::info("{} generated training tracks (seeds {}..{})", g.count(), g.first_seed(),
+               g.first_seed() + g.count() - 1);
+}
+
+}  // namespace
+
 std::vector<TrainingTrack> load_training_tracks(const proto::TrainConfig& config, const std::string& base_dir) {
-  if (config.tracks_size() == 0) throw ConfigError("tracks: at least one training track is required");
+  if (config.tracks_size() == 0 && config.generated_tracks().count() == 0)
+    throw ConfigError("tracks: at least one training track is required");
   std::vector<TrainingTrack> out;
   for (const auto& rel : config.tracks()) {
     const std::string path = (std::filesystem::path(base_dir) / rel).lexically_normal().string();
@@ -36,6 +67,7 @@ std::vector<TrainingTrack> load_training_tracks(const proto::TrainConfig& config
     }
     out.push_back(std::move(t));
   }
+  add_generated(config.generated_tracks(), out);
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "agents/policy/driver.h"
+#include "common/config.h"
 #include "common/textproto.h"
 #include "tools/train/racing_env.h"
 
@@ -224,4 +225,23 @@ TEST_CASE("the committed policies carry the driver spec their training config tr
   }
   proto::Policy bare;
   CHECK_THROWS_AS(policy::driver_spec(bare), std::runtime_error);
+}
+
+TEST_CASE("generated training tracks: added to the files, held-out seeds refused") {
+  proto::TrainConfig c = config(proto::TrainConfig::TARGETS_RACING_LINE);
+  c.mutable_generated_tracks()->set_first_seed(5);
+  c.mutable_generated_tracks()->set_count(2);
+  const auto t = load_training_tracks(c, PITWALL_SOURCE_DIR);
+  REQUIRE(t.size() == 4);
+  CHECK(t[2].path == "generated:5");
+  CHECK(t[2].track.name() == "gen-5");
+  CHECK(t[3].track.name() == "gen-6");
+  CHECK(t[2].line.size() > 0);
+  CHECK(t[2].track.length() >= 400.0);
+  CHECK(t[2].track.length() <= 900.0);
+  // A race steps on a generated track: its envs draw from all four.
+  RacingEnv env(c, t);
+  env.reset(1);
+  c.mutable_generated_tracks()->set_first_seed(9000);  // 9000 and 9001: the second is held out
+  CHECK_THROWS_AS(load_training_tracks(c, PITWALL_SOURCE_DIR), pitwall::ConfigError);
 }
