@@ -480,9 +480,10 @@ TEST_CASE("every shipped track loads, closes and round-trips project") {
         CHECK(t.checkpoint_at(a.s) == t.checkpoint_at(s));
       }
     }
-    // Ovals 14 (tight), 20 (small), 24 or 36 (large), 100 (long) checkpoints, complex 41.
+    // Ovals 14 (tight), 20 (small), 24 or 36 (large), 100 (long) checkpoints, complex 41,
+    // long-straight 42.
     const int n = t.num_checkpoints();
-    CHECK((n == 14 || n == 20 || n == 24 || n == 36 || n == 41 || n == 100));
+    CHECK((n == 14 || n == 20 || n == 24 || n == 36 || n == 41 || n == 42 || n == 100));
   }
 }
 
