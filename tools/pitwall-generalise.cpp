@@ -12,7 +12,6 @@
 // training configs never use: docs/tracks.md), written with their racing lines
 // to OUT/tracks/. Writes OUT/report.md, OUT/results.csv and each race's folder
 // under OUT/races/CONTROLLER/TRACK/seed-N.
-#include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -92,16 +91,7 @@ Outcome race_one(const Bench& b, const std::string& controller, const TrackEntry
   Outcome o{controller, t.name, seed};
   const proto::RaceConfig c = solo_config(r, o.wear);
   const std::string dir = (fs::path(b.out) / "races" / controller / t.name / ("seed-" + std::to_string(seed))).string();
-  fs::create_directories(dir);
-  const std::string cfg = (fs::path(dir) / "race.race").string();
-  std::string text;
-  google::protobuf::TextFormat::PrintToString(c, &text);
-  std::ofstream(cfg) << text;
-  LaunchOptions lo;
-  lo.config_path = cfg;
-  lo.out_dir = dir;
-  lo.log_level = b.log_level;
-  const LaunchResult res = launch_race(lo);
+  const LaunchResult res = launch_in(c, dir, b.log_level);
   if (!res.ok || res.results.karts_size() != 1) {
     spdlog::error("{} on {} seed {}: {}", controller, t.name, seed, res.error.empty() ? "no result" : res.error);
     return o;

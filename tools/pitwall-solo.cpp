@@ -8,7 +8,6 @@
 //
 // Prints one line per seed and "finished k of n"; writes OUT/solo.md and
 // each race's folder (results.json, race.svg, logs).
-#include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -76,16 +75,7 @@ int main(int argc, char** argv) {
     double wear = 0.0;
     const proto::RaceConfig c = solo_config(race, wear);
     const std::string dir = (fs::path(out) / ("seed-" + std::to_string(s))).string();
-    fs::create_directories(dir);
-    const std::string cfg = (fs::path(dir) / "race.race").string();
-    std::string text;
-    google::protobuf::TextFormat::PrintToString(c, &text);
-    std::ofstream(cfg) << text;
-    LaunchOptions lo;
-    lo.config_path = cfg;
-    lo.out_dir = dir;
-    lo.log_level = log_level;
-    const LaunchResult r = launch_race(lo);
+    const LaunchResult r = launch_in(c, dir, log_level);
     if (!r.ok || r.results.karts_size() != 1) {
       spdlog::error("seed {}: {}", s, r.error.empty() ? "no result" : r.error);
       char w[32];

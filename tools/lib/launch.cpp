@@ -1,5 +1,6 @@
 #include "tools/lib/launch.h"
 
+#include <google/protobuf/text_format.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -235,6 +236,18 @@ LaunchResult launch_race(const LaunchOptions& opt) {
   }
   result.ok = result.error.empty();
   return result;
+}
+
+LaunchResult launch_in(const proto::RaceConfig& config, const std::string& dir, const std::string& log_level) {
+  std::filesystem::create_directories(dir);
+  LaunchOptions lo;
+  lo.config_path = (std::filesystem::path(dir) / "race.race").string();
+  lo.out_dir = dir;
+  lo.log_level = log_level;
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(config, &text);
+  std::ofstream(lo.config_path) << text;
+  return launch_race(lo);
 }
 
 proto::RaceConfig solo_config(const SoloRace& race, double& wear) {

@@ -57,6 +57,9 @@ struct SoloRace {
 };
 // The race's config; `wear` receives the drawn initial wear.
 proto::RaceConfig solo_config(const SoloRace& race, double& wear);
+// Writes `config` to DIR/race.race (DIR created) and races it there: logs,
+// replay and results in DIR.
+LaunchResult launch_in(const proto::RaceConfig& config, const std::string& dir, const std::string& log_level);
 
 // Results files (protobuf JSON mapping).
 // Throws DamagedFile when it does not parse or its digest does not match.
