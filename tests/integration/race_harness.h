@@ -2,11 +2,15 @@
 // launched as real processes (server + agents over DDS on loopback).
 #pragma once
 
+#include <doctest/doctest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "common/config.h"
+#include "common/replay.h"
 #include "common/textproto.h"
 #include "tools/lib/launch.h"
 
@@ -36,6 +40,20 @@ inline LaunchResult race(const std::string& config_path, const std::string& out,
   opt.bin_dir = bin_dir();
   opt.timeout_s = 240;
   return launch_race(opt);
+}
+
+// Every record of a replay, with the counts of refused messages cleared
+// (bad input is counted there; everything else must be the same).
+inline std::vector<std::string> records_without_rejections(const std::string& path) {
+  std::vector<std::string> out;
+  ReplayReader reader(path);
+  proto::ReplayRecord rec;
+  while (reader.next(rec)) {
+    if (rec.has_results()) rec.mutable_results()->mutable_rejected()->Clear();
+    out.push_back(rec.SerializeAsString());
+  }
+  CHECK_FALSE(reader.damaged());
+  return out;
 }
 
 }  // namespace pitwall::testing

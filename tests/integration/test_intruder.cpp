@@ -42,19 +42,6 @@ std::string race_config(const std::string& dir) {
   return write_config(c, dir);
 }
 
-// Every record of a replay, the counts of refused messages cleared.
-std::vector<std::string> records_without_rejections(const std::string& path) {
-  std::vector<std::string> out;
-  ReplayReader reader(path);
-  proto::ReplayRecord rec;
-  while (reader.next(rec)) {
-    if (rec.has_results()) rec.mutable_results()->mutable_rejected()->Clear();
-    out.push_back(rec.SerializeAsString());
-  }
-  CHECK_FALSE(reader.damaged());
-  return out;
-}
-
 uint64_t plans_in(const std::string& path) {
   ReplayReader reader(path);
   proto::ReplayRecord rec;

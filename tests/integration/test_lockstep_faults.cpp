@@ -90,20 +90,6 @@ proto::Results run_plain(const std::string& config, const std::string& out, int 
   return r.finish();
 }
 
-// Every record of a replay, with the counts of refused messages cleared (a
-// flood is counted there; everything else must be the same).
-std::vector<std::string> records_without_rejections(const std::string& path) {
-  std::vector<std::string> out;
-  ReplayReader reader(path);
-  proto::ReplayRecord rec;
-  while (reader.next(rec)) {
-    if (rec.has_results()) rec.mutable_results()->mutable_rejected()->Clear();
-    out.push_back(rec.SerializeAsString());
-  }
-  CHECK_FALSE(reader.damaged());
-  return out;
-}
-
 void check_clean(const proto::Results& r) {
   CHECK(r.completed());
   for (const auto& k : r.karts()) {
