@@ -7,6 +7,8 @@
 #include <map>
 #include <string>
 
+#include "tools/lib/launch.h"
+
 namespace pitwall::bench {
 
 struct Args {
@@ -24,6 +26,19 @@ struct Entry {
 };
 
 std::map<std::string, Entry>& registry();
+
+// How a benchmark launches a race: the programs of a.bin_dir on DDS domain
+// `domain` (one per benchmark, so they never meet), warnings only.
+inline LaunchOptions race_options(const Args& a, const std::string& config_path, const std::string& out_dir,
+                                  int domain) {
+  LaunchOptions opt;
+  opt.config_path = config_path;
+  opt.out_dir = out_dir;
+  opt.domain = domain;
+  opt.bin_dir = a.bin_dir;
+  opt.log_level = "warn";
+  return opt;
+}
 
 struct Register {
   Register(const std::string& name, const std::string& description, Fn fn) {

@@ -110,12 +110,7 @@ int bench_latency(const Args& a) {
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/race.race";
   std::ofstream(path) << to_text(config);
-  LaunchOptions opt;
-  opt.config_path = path;
-  opt.out_dir = dir;
-  opt.domain = 151;
-  opt.bin_dir = a.bin_dir;
-  opt.log_level = "warn";
+  auto opt = race_options(a, path, dir, 151);
   opt.render = false;
   const auto r = launch_race(opt);
   if (r.results.control_latency().samples() == 0) {
@@ -132,12 +127,7 @@ int bench_latency(const Args& a) {
 }
 
 int bench_lockstep_race(const Args& a) {
-  LaunchOptions opt;
-  opt.config_path = a.source_dir + "/configs/race-2v2-complex.race";
-  opt.out_dir = a.work_dir + "/race";
-  opt.domain = 152;
-  opt.bin_dir = a.bin_dir;
-  opt.log_level = "warn";
+  const auto opt = race_options(a, a.source_dir + "/configs/race-2v2-complex.race", a.work_dir + "/race", 152);
   const int runs = a.quick ? 1 : 3;
   for (int i = 0; i < runs; ++i) {
     const auto t0 = clock::now();

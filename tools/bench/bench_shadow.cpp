@@ -20,12 +20,7 @@ namespace {
 using clock = std::chrono::steady_clock;
 
 int bench_shadow(const Args& a) {
-  LaunchOptions opt;
-  opt.config_path = a.source_dir + "/configs/race-2v2-lqng.race";
-  opt.out_dir = a.work_dir + "/shadow";
-  opt.domain = 153;
-  opt.bin_dir = a.bin_dir;
-  opt.log_level = "warn";
+  auto opt = race_options(a, a.source_dir + "/configs/race-2v2-lqng.race", a.work_dir + "/shadow", 153);
   opt.render = false;
   const auto r = launch_race(opt);
   if (!r.ok) {
