@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "common/config.h"
@@ -43,6 +44,19 @@ proto::Control slow_down_control(uint32_t kart, uint64_t tick, double speed) {
 }
 
 namespace {
+
+// The field of Results.rejected that counts each verdict of refuse().
+using RejectionField = void (proto::Rejections::*)(uint64_t);
+const std::array<std::pair<Verdict, RejectionField>, 8> kRejectionFields{{
+    {Verdict::Malformed, &proto::Rejections::set_malformed},
+    {Verdict::NonFinite, &proto::Rejections::set_non_finite},
+    {Verdict::OutOfRange, &proto::Rejections::set_out_of_range},
+    {Verdict::UnknownKart, &proto::Rejections::set_unknown_kart},
+    {Verdict::Stale, &proto::Rejections::set_stale},
+    {Verdict::FutureTick, &proto::Rejections::set_future_tick},
+    {Verdict::TooOld, &proto::Rejections::set_too_old},
+    {Verdict::NotOwner, &proto::Rejections::set_not_owner},
+}};
 
 Verdict verdict_of(ControlProblem p) {
   switch (p) {
@@ -184,32 +198,7 @@ void ControlDesk::take(KartSlot& k, const proto::Control& c, time_point now, Off
 }
 
 Offer ControlDesk::refuse(Verdict v, std::string reason, uint32_t key, time_point now, uint64_t race_tick) {
-  switch (v) {
-    case Verdict::Malformed:
-      ++malformed_;
-      break;
-    case Verdict::UnknownKart:
-      ++unknown_kart_;
-      break;
-    case Verdict::NonFinite:
-      ++non_finite_;
-      break;
-    case Verdict::OutOfRange:
-      ++out_of_range_;
-      break;
-    case Verdict::FutureTick:
-      ++future_;
-      break;
-    case Verdict::TooOld:
-      ++too_old_;
-      break;
-    case Verdict::NotOwner:
-      ++not_owner_;
-      break;
-    default:
-      ++stale_;
-      break;
-  }
+  ++refusals_[v];
   if (bad_log_.allow()) spdlog::warn("rejected {} (key {})", reason, key);
   Offer offer{v, std::move(reason), false, std::nullopt};
   offer.notice = notices_.refuse(key, offer.reason, now, race_tick, static_cast<double>(race_tick) * dt_);
@@ -311,21 +300,19 @@ void ControlDesk::fall_silent(KartSlot& k, const char* why) {
 }
 
 void ControlDesk::fill(proto::Rejections& out) const {
-  out.set_malformed(malformed_);
-  out.set_non_finite(non_finite_);
-  out.set_out_of_range(out_of_range_);
-  out.set_unknown_kart(unknown_kart_);
-  out.set_stale(stale_);
-  out.set_future_tick(future_);
-  out.set_too_old(too_old_);
-  out.set_not_owner(not_owner_);
+  for (const auto& [verdict, set] : kRejectionFields) {
+    const auto it = refusals_.find(verdict);
+    (out.*set)(it == refusals_.end() ? 0 : it->second);
+  }
   out.set_claim_taken(claim_taken_);
   out.set_claim_second_kart(claim_second_kart_);
 }
 
 uint64_t ControlDesk::refused() const {
-  return malformed_ + non_finite_ + out_of_range_ + unknown_kart_ + future_ + too_old_ + not_owner_ + claim_taken_ +
-         claim_second_kart_;
+  uint64_t n = claim_taken_ + claim_second_kart_;
+  for (const auto& [verdict, count] : refusals_)
+    if (verdict != Verdict::Stale) n += count;  // a stale control is late, not bad
+  return n;
 }
 
 }  // namespace pitwall::sim

@@ -28,6 +28,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -199,8 +200,8 @@ class ControlDesk {
   KartSlot* slot_of(uint32_t key);
   const KartSlot* slot_of(uint32_t key) const;
 
-  uint64_t malformed_ = 0, non_finite_ = 0, out_of_range_ = 0, unknown_kart_ = 0, stale_ = 0, future_ = 0, too_old_ = 0;
-  uint64_t not_owner_ = 0, claim_taken_ = 0, claim_second_kart_ = 0;
+  std::map<Verdict, uint64_t> refusals_;  // controls refused, by verdict
+  uint64_t claim_taken_ = 0, claim_second_kart_ = 0;
   RejectNotices notices_;
   RateLimit bad_log_{10, 10000}, late_log_;  // a flood logs a line per 10,000
 };
