@@ -26,11 +26,8 @@ class LaneFollower : public Tracker {
       : track_(ctx.track),
         physics_(ctx.config.physics()),
         index_(ctx.kart_index),
-        lane_(static_cast<int>(ctx.params.integer("lane", -1))),
-        profile_(pursuit::Profile::read(ctx.params, physics_)) {
-    if (lane_ >= track_.num_lanes())
-      throw ConfigError("lane-follower: lane " + std::to_string(lane_) + " does not exist");
-  }
+        lane_(pursuit::held_lane(ctx.params, track_, "lane-follower")),
+        profile_(pursuit::Profile::read(ctx.params, physics_)) {}
 
   Controls control(const proto::WorldState& state, const proto::Plan*) override {
     const auto& me = state.karts(index_);

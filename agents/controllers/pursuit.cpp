@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/config.h"
+
 namespace pitwall::pursuit {
 
 double steer_to(const proto::KartState& me, const Eigen::Vector2d& target, double min_turn_radius) {
@@ -86,6 +88,13 @@ const ParamSpec& profile_param(std::string_view name) {
   for (const auto& p : profile_params())
     if (p.name == name) return p;
   throw std::logic_error("no profile parameter " + std::string(name));
+}
+
+int held_lane(const Params& params, const Track& track, std::string_view part) {
+  const auto lane = static_cast<int>(params.integer("lane", -1));
+  if (lane >= track.num_lanes())
+    throw ConfigError(std::string(part) + ": lane " + std::to_string(lane) + " does not exist");
+  return lane;
 }
 
 Profile Profile::read(const Params& p, const proto::Physics& physics) {

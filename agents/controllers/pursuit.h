@@ -23,6 +23,11 @@ const std::vector<ParamSpec>& profile_params();
 // The profile parameter `name`, for a part that declares only some of them.
 const ParamSpec& profile_param(std::string_view name);
 
+// The `lane` parameter of a tracker that holds a lane: -1 (not given) for the
+// lane the kart is in at its first state; a lane the track lacks is a
+// ConfigError naming `part`.
+int held_lane(const Params& params, const Track& track, std::string_view part);
+
 // Those parameters' values, read once from a tracker's Params.
 struct Profile {
   double grip_margin, brake_margin, lookahead_base, lookahead_gain, speed_gain, max_speed, follow_gap;
