@@ -2,7 +2,6 @@
 // shipped track files and the validation errors. Expected values are worked
 // out by hand in the comments.
 #include <doctest/doctest.h>
-#include <google/protobuf/text_format.h>
 
 #include <cmath>
 #include <filesystem>
@@ -11,6 +10,7 @@
 #include <string>
 
 #include "common/track.h"
+#include "tests/unit/track_text.h"
 
 using pitwall::SectionType;
 using pitwall::Track;
@@ -18,28 +18,15 @@ using pitwall::TrackError;
 
 namespace {
 
+using pitwall::test::contains;
+using pitwall::test::notch_track;
+using pitwall::test::parse_track;
+using pitwall::test::track_error;
+
 constexpr double kPi = std::numbers::pi;
 const std::string kTracks = std::string(PITWALL_SOURCE_DIR) + "/tracks/";
 
 Track load(const std::string& name) { return Track::load(kTracks + name + ".track"); }
-
-pitwall::proto::Track parse(const std::string& text) {
-  pitwall::proto::Track spec;
-  google::protobuf::TextFormat::Parser parser;
-  parser.AllowPartialMessage(true);
-  REQUIRE(parser.ParseFromString(text, &spec));
-  return spec;
-}
-
-// The message of the TrackError thrown by from_proto(text), or "" if none.
-std::string error_of(const std::string& text) {
-  try {
-    Track::from_proto(parse(text));
-  } catch (const TrackError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 std::string error_of_file(const std::string& text) {
   const auto path = std::filesystem::temp_directory_path() / "pitwall_test_track_bad.track";
@@ -56,8 +43,6 @@ std::string error_of_file(const std::string& text) {
   std::filesystem::remove(path);
   return msg;
 }
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 // A small CCW oval written inline: straights 60/20, left corners of centre radius 20.
 std::string oval_text(double first_straight = 60.0, const std::string& extra = "") {
@@ -489,36 +474,37 @@ TEST_CASE("every shipped track loads, closes and round-trips project") {
 
 TEST_CASE("errors name the field") {
   // Baseline: the inline oval is valid.
-  CHECK(error_of(oval_text()) == "");
+  CHECK(track_error(oval_text()) == "");
 
-  CHECK(error_of("segments { straight { length: 10 } }") == "name: required");
-  CHECK(contains(error_of("name: \"\"\n" + oval_text().substr(10)), "name: required"));
+  CHECK(track_error("segments { straight { length: 10 } }") == "name: required");
+  CHECK(contains(track_error("name: \"\"\n" + oval_text().substr(10)), "name: required"));
 
   // Radius 4 on a 10 m wide track.
   std::string bad = oval_text();
   bad.replace(bad.find("radius: 20"), 10, "radius: 4");
-  CHECK(error_of(bad) == "segments[1].arc.radius: 4 must exceed half the track width (5)");
+  CHECK(track_error(bad) == "segments[1].arc.radius: 4 must exceed half the track width (5)");
 
   // First straight 63 m instead of 60: the loop ends 3 m past the start.
-  CHECK(error_of(oval_text(63.0)) == "segments: centre line does not close: ends 3 m from the start");
+  CHECK(track_error(oval_text(63.0)) == "segments: centre line does not close: ends 3 m from the start");
 
   // Lanes outside the width / not increasing.
-  CHECK(contains(error_of(oval_text(60, "lane_offsets: [-3, 6]\n")), "lane_offsets[1]: 6"));
-  CHECK(contains(error_of(oval_text(60, "lane_offsets: [-6, 1]\n")), "lane_offsets[0]: -6"));
-  CHECK(contains(error_of(oval_text(60, "lane_offsets: [-1, 2, 2]\n")), "lane_offsets[2]: 2 must be greater"));
-  CHECK(error_of(oval_text(60, "lane_offsets: [-2, 2]\n")) == "");
+  CHECK(contains(track_error(oval_text(60, "lane_offsets: [-3, 6]\n")), "lane_offsets[1]: 6"));
+  CHECK(contains(track_error(oval_text(60, "lane_offsets: [-6, 1]\n")), "lane_offsets[0]: -6"));
+  CHECK(contains(track_error(oval_text(60, "lane_offsets: [-1, 2, 2]\n")), "lane_offsets[2]: 2 must be greater"));
+  CHECK(track_error(oval_text(60, "lane_offsets: [-2, 2]\n")) == "");
 
-  CHECK(contains(error_of(oval_text(60, "width: -1\n")), "width: -1"));
-  CHECK(contains(error_of("name: \"x\"\nsegments { straight { length: -5 } }"), "segments[0].straight.length: -5"));
-  CHECK(contains(error_of("name: \"x\"\nsegments { }"), "segments[0]: must be a straight or an arc"));
-  CHECK(contains(error_of("name: \"x\"\nsegments { arc { angle_deg: 90 } }"), "segments[0].arc.radius: required"));
-  CHECK(contains(error_of("name: \"x\"\nsegments { arc { radius: 20 angle_deg: 0 } }"), "segments[0].arc.angle_deg"));
-  CHECK(contains(error_of("name: \"x\""), "segments:"));
+  CHECK(contains(track_error(oval_text(60, "width: -1\n")), "width: -1"));
+  CHECK(contains(track_error("name: \"x\"\nsegments { straight { length: -5 } }"), "segments[0].straight.length: -5"));
+  CHECK(contains(track_error("name: \"x\"\nsegments { }"), "segments[0]: must be a straight or an arc"));
+  CHECK(contains(track_error("name: \"x\"\nsegments { arc { angle_deg: 90 } }"), "segments[0].arc.radius: required"));
+  CHECK(
+      contains(track_error("name: \"x\"\nsegments { arc { radius: 20 angle_deg: 0 } }"), "segments[0].arc.angle_deg"));
+  CHECK(contains(track_error("name: \"x\""), "segments:"));
 
   // Heading closes but position does not when the corners are wrong: four 90 deg
   // corners of radius 20 with one straight shortened is already covered; here the
   // heading is off by 90 deg.
-  CHECK(contains(error_of("name: \"x\"\nsegments { arc { radius: 20 angle_deg: 270 } }\n"),
+  CHECK(contains(track_error("name: \"x\"\nsegments { arc { radius: 20 angle_deg: 270 } }\n"),
                  "segments: centre line does not close"));
 }
 
@@ -528,33 +514,11 @@ TEST_CASE("errors: walls that cross") {
   //  (10,0) -> (100,0) -> (110,10) -> (110,50) -> (100,60) -> (80,60) -> (70,50)
   //  -> (70,15) -> hairpin around (60,15) -> (50,15) -> (50,50) -> (40,60) -> (10,60)
   //  -> (0,50) -> (0,10) -> (10,0). Net turning 6 * 90 - 2 * 90 = 360.
-  const std::string notch = R"(name: "notch"
-start_x: 10
-segments { straight { length: 90 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: 40 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: 20 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: DEPTH } }
-segments { arc { radius: 10 angle_deg: -180 } }
-segments { straight { length: DEPTH } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: 30 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: 40 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-)";
-  auto with_depth = [&](const std::string& d) {
-    std::string s = notch;
-    for (size_t at; (at = s.find("DEPTH")) != std::string::npos;) s.replace(at, 5, d);
-    return s;
-  };
-  const std::string err = error_of(with_depth("35"));
+  const std::string err = track_error(notch_track("35"));
   CHECK(contains(err, "segments: "));
   CHECK(contains(err, "crosses"));
   // A shallow notch (hairpin bottom at y = 25) is fine.
-  CHECK(error_of(with_depth("15")) == "");
+  CHECK(track_error(notch_track("15")) == "");
 }
 
 TEST_CASE("load: file errors name the path, syntax errors the line") {

@@ -2,7 +2,6 @@
 // straights, the centre-point polygon, gentle bends that count as straight
 // for the lane-change rule, and the clearance between parts of the track.
 #include <doctest/doctest.h>
-#include <google/protobuf/text_format.h>
 
 #include <cmath>
 #include <numbers>
@@ -11,6 +10,7 @@
 #include "common/rules.h"
 #include "common/track.h"
 #include "common/track_author.h"
+#include "tests/unit/track_text.h"
 
 using pitwall::SectionType;
 using pitwall::Track;
@@ -18,26 +18,12 @@ using pitwall::TrackError;
 
 namespace {
 
+using pitwall::test::contains;
+using pitwall::test::notch_track;
+using pitwall::test::parse_track;
+using pitwall::test::track_error;
+
 constexpr double kPi = std::numbers::pi;
-
-pitwall::proto::Track parse(const std::string& text) {
-  pitwall::proto::Track spec;
-  google::protobuf::TextFormat::Parser parser;
-  parser.AllowPartialMessage(true);
-  REQUIRE(parser.ParseFromString(text, &spec));
-  return spec;
-}
-
-std::string error_of(const std::string& text) {
-  try {
-    Track::from_proto(parse(text));
-  } catch (const TrackError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
 // The centre line's end meets its start: the point just before s = length
 // is the start point, the heading there the start heading.
@@ -85,7 +71,7 @@ std::string oval_with(const std::string& text) {
 }  // namespace
 
 TEST_CASE("solve: one straight of a symmetric layout takes the missing length") {
-  const Track t = Track::from_proto(parse(oval_with("{ solve: true }")));
+  const Track t = Track::from_proto(parse_track(oval_with("{ solve: true }")));
   CHECK(t.spec().segments(4).straight().length() == doctest::Approx(60.0).epsilon(1e-12));
   CHECK_FALSE(t.spec().segments(4).straight().has_solve());
   CHECK(t.length() == doctest::Approx(160.0 + 40.0 * kPi));
@@ -94,7 +80,7 @@ TEST_CASE("solve: one straight of a symmetric layout takes the missing length") 
 }
 
 TEST_CASE("solve: the issue's circuit closes with two straights of irrational length") {
-  const Track t = Track::from_proto(parse(kHand));
+  const Track t = Track::from_proto(parse_track(kHand));
   const double a = t.spec().segments(7).straight().length(), b = t.spec().segments(15).straight().length();
   CHECK(a > 10.0);
   CHECK(b > 10.0);
@@ -117,32 +103,34 @@ TEST_CASE("solve: refusals say what to change") {
   // A heading that cannot close: 90 + 90 + 90 + 80 = 350 degrees.
   std::string bad = oval_with("{ solve: true }");
   bad.replace(bad.rfind("angle_deg: 90"), 13, "angle_deg: 80");
-  CHECK(contains(error_of(bad), "the corners turn 350 deg in all, a closed track turns +360 or -360 (10 deg off)"));
+  CHECK(contains(track_error(bad), "the corners turn 350 deg in all, a closed track turns +360 or -360 (10 deg off)"));
   // One solved straight cannot take up a gap across it: the 20 m side made 25.
   std::string across = oval_with("{ solve: true }");
   across.replace(across.find("length: 20"), 10, "length: 25");
-  CHECK(contains(error_of(across), "segments[4].straight.solve: one straight cannot close this loop: the gap is 5 m"));
-  CHECK(contains(error_of(across), "mark a second straight"));
+  CHECK(
+      contains(track_error(across), "segments[4].straight.solve: one straight cannot close this loop: the gap is 5 m"));
+  CHECK(contains(track_error(across), "mark a second straight"));
   // Two parallel solved straights.
   std::string parallel = oval_with("{ solve: true }");
   parallel.replace(parallel.find("length: 60"), 10, "solve: true");
-  CHECK(contains(error_of(parallel), "segments[0] and segments[4]: the two solved straights are (nearly) parallel"));
+  CHECK(contains(track_error(parallel), "segments[0] and segments[4]: the two solved straights are (nearly) parallel"));
   // The loop would need a negative length: the issue's circuit with 35 m more after the kink.
   std::string negative = kHand;
   negative.replace(negative.rfind("length: 5 }"), 11, "length: 40 }");
-  CHECK(contains(error_of(negative), "segments[15].straight.solve: the loop closes only with a length of -17.3302 m"));
+  CHECK(
+      contains(track_error(negative), "segments[15].straight.solve: the loop closes only with a length of -17.3302 m"));
   // Length and solve together; three solved straights.
-  CHECK(contains(error_of(oval_with("{ length: 60 solve: true }")), "give a length or solve: true, not both"));
+  CHECK(contains(track_error(oval_with("{ length: 60 solve: true }")), "give a length or solve: true, not both"));
   std::string three = oval_with("{ solve: true }");
   three.replace(three.find("length: 60"), 10, "solve: true");
   three.replace(three.find("length: 20"), 10, "solve: true");
-  CHECK(contains(error_of(three), "at most two straights may be solved (3 are)"));
+  CHECK(contains(track_error(three), "at most two straights may be solved (3 are)"));
 }
 
 TEST_CASE("centre points: a rounded rectangle") {
   // 100 x 60 rectangle, corners of radius 15: four straights of 70 and 30 m,
   // four quarter circles. Starts at the exit of the corner at (0, 0).
-  const Track t = Track::from_proto(parse(R"(name: "box" corner_radius: 15
+  const Track t = Track::from_proto(parse_track(R"(name: "box" corner_radius: 15
 centre_points { x: 0 y: 0 } centre_points { x: 100 y: 0 } centre_points { x: 100 y: 60 radius: 10 }
 centre_points { x: 0 y: 60 })"));
   CHECK(t.spec().centre_points_size() == 0);
@@ -159,21 +147,21 @@ centre_points { x: 0 y: 60 })"));
 }
 
 TEST_CASE("centre points: refusals name the points") {
-  CHECK(contains(error_of("name: \"x\" centre_points { x: 0 y: 0 } centre_points { x: 10 y: 0 }"),
+  CHECK(contains(track_error("name: \"x\" centre_points { x: 0 y: 0 } centre_points { x: 10 y: 0 }"),
                  "centre_points: at least 3 points are needed, 2 given"));
   // Radius 40 corners need 40 m of each edge end: the 60 m edge is too short.
-  CHECK(contains(error_of(R"(name: "x" corner_radius: 40
+  CHECK(contains(track_error(R"(name: "x" corner_radius: 40
 centre_points { x: 0 y: 0 } centre_points { x: 200 y: 0 } centre_points { x: 200 y: 60 } centre_points { x: 0 y: 60 })"),
                  "centre_points[1] to [2]: their corners need 80 m of the 60 m between the points"));
   // A figure of eight turns 0 degrees in all.
-  CHECK(contains(error_of(R"(name: "x" corner_radius: 8
+  CHECK(contains(track_error(R"(name: "x" corner_radius: 8
 centre_points { x: 0 y: 0 } centre_points { x: 100 y: 100 } centre_points { x: 100 y: 0 } centre_points { x: 0 y: 100 })"),
                  "the corners turn 0 deg in all"));
-  CHECK(contains(error_of("name: \"x\" start_x: 3 centre_points { x: 0 y: 0 } centre_points { x: 100 y: 0 } "
-                          "centre_points { x: 50 y: 80 }"),
+  CHECK(contains(track_error("name: \"x\" start_x: 3 centre_points { x: 0 y: 0 } centre_points { x: 100 y: 0 } "
+                             "centre_points { x: 50 y: 80 }"),
                  "leave out start_x"));
-  CHECK(contains(error_of("name: \"x\" corner_radius: 4 centre_points { x: 0 y: 0 } centre_points { x: 100 y: 0 } "
-                          "centre_points { x: 50 y: 80 }"),
+  CHECK(contains(track_error("name: \"x\" corner_radius: 4 centre_points { x: 0 y: 0 } centre_points { x: 100 y: 0 } "
+                             "centre_points { x: 50 y: 80 }"),
                  "centre_points[0].radius: 4 must exceed half the track width (5)"));
 }
 
@@ -197,7 +185,7 @@ segments { arc { radius: 20 angle_deg: 90 } }
     s.replace(s.find("KINK"), 4, std::to_string(kink));
     s.replace(s.find("LANE"), 4, lane);
     s.replace(s.find("REST"), 4, std::to_string(90.0 - kink));
-    return Track::from_proto(parse(s));
+    return Track::from_proto(parse_track(s));
   };
   const Track t = track(20.0);
   // Checkpoints 0-4 on the first straight, 5 on the kink, 6-10 on the next.
@@ -227,7 +215,7 @@ segments { arc { radius: 20 angle_deg: 90 } }
 
 TEST_CASE("lane rule: a bend is the run of arcs turning one way") {
   // Two +15 degree arcs back to back make a 30-degree bend: a curve.
-  const pitwall::proto::Track spec = parse(R"(name: "b"
+  const pitwall::proto::Track spec = parse_track(R"(name: "b"
 segments { straight { length: 50 } } segments { arc { radius: 40 angle_deg: 15 } }
 segments { arc { radius: 40 angle_deg: 15 } } segments { arc { radius: 40 angle_deg: -15 } })");
   const std::vector<bool> s = pitwall::straight_for_lanes(spec);
@@ -235,32 +223,10 @@ segments { arc { radius: 40 angle_deg: 15 } } segments { arc { radius: 40 angle_
 }
 
 TEST_CASE("clearance: a layout too tight is refused with the two places named") {
-  // CCW box with a notch from the top whose hairpin bottom comes down to
-  // y = 70 - DEPTH - 20 (its centre line) above the first straight (y = 0).
-  const std::string notch = R"(name: "notch"
-start_x: 10
-segments { straight { length: 90 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: 40 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: 20 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: DEPTH } }
-segments { arc { radius: 10 angle_deg: -180 } }
-segments { straight { length: DEPTH } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: 30 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-segments { straight { length: 40 } }
-segments { arc { radius: 10 angle_deg: 90 } }
-)";
-  auto with_depth = [&](const std::string& d) {
-    std::string s = notch;
-    for (size_t at; (at = s.find("DEPTH")) != std::string::npos;) s.replace(at, 5, d);
-    return s;
-  };
+  // The notch's hairpin centre line comes down to y = 40 - depth above the
+  // first straight (y = 0).
   // Depth 29: the bottom's centre line at y = 11, 1 m between the walls (they do not touch).
-  const std::string err = error_of(with_depth("29"));
+  const std::string err = track_error(notch_track("29"));
   CHECK(contains(err, "segments: two parts of the track are too close: near s = "));
   CHECK(contains(err, "(segments[0]) and s = "));
   CHECK(contains(err, "(segments[7]) the centre lines are 11 m apart, 1 m between the walls; min_clearance is 2 m"));
@@ -268,10 +234,10 @@ segments { arc { radius: 10 angle_deg: 90 } }
   const double s_a = std::stod(err.substr(err.find("near s = ") + 9));
   CHECK(s_a == doctest::Approx(50.0).epsilon(0.02));
   // With min_clearance 0.5 it loads; at depth 26 (4 m between the walls) it loads as is.
-  CHECK(error_of("min_clearance: 0.5\n" + with_depth("29")) == "");
-  CHECK(error_of(with_depth("26")) == "");
+  CHECK(track_error("min_clearance: 0.5\n" + notch_track("29")) == "");
+  CHECK(track_error(notch_track("26")) == "");
   // The hairpin's own legs, 20 m apart centre to centre, are not a clearance problem.
-  CHECK(error_of(with_depth("15")) == "");
+  CHECK(track_error(notch_track("15")) == "");
 }
 
 TEST_CASE("clearance: a hairpin whose legs run close together") {
@@ -283,8 +249,8 @@ TEST_CASE("clearance: a hairpin whose legs run close together") {
            " angle_deg: 180 } }\nsegments { straight { length: 100 } }\nsegments { arc { radius: " + std::to_string(r) +
            " angle_deg: 180 } }\n";
   };
-  CHECK(error_of(loop(6.2)) == "");
-  CHECK(contains(error_of(loop(5.5)), "the centre lines are 11 m apart, 1 m between the walls"));
+  CHECK(track_error(loop(6.2)) == "");
+  CHECK(contains(track_error(loop(5.5)), "the centre lines are 11 m apart, 1 m between the walls"));
 }
 
 TEST_CASE("examples: the files of docs/tracks.md load as described") {
