@@ -154,6 +154,24 @@ std::vector<std::string> on_host(const std::string& netns, int host, std::vector
   return out;
 }
 
+// Agents leave when they see the end: gives them 10 s, then stops the ones
+// still there. The first agent that failed or stayed is the race's `error`
+// unless it already has one.
+void wait_for_agents(std::vector<ChildProcess>& agents, const std::vector<std::string>& names, std::string& error) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  for (size_t i = 0; i < agents.size(); ++i) {
+    while (!agents[i].poll() && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    auto st = agents[i].poll();
+    if (!st) {
+      agents[i].terminate();
+      if (error.empty()) error = names[i] + " did not exit after the race";
+    } else if (!st->ok() && error.empty()) {
+      error = child_failure(names[i], *st, agents[i]);
+    }
+  }
+}
+
 }  // namespace
 
 LaunchResult launch_race(const LaunchOptions& opt) {
@@ -207,19 +225,7 @@ LaunchResult launch_race(const LaunchOptions& opt) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  // Agents leave when they see the end; give them a moment.
-  const auto agent_deadline = clock::now() + std::chrono::seconds(10);
-  for (size_t i = 0; i < agents.size(); ++i) {
-    while (!agents[i].poll() && clock::now() < agent_deadline)
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    auto st = agents[i].poll();
-    if (!st) {
-      agents[i].terminate();
-      if (result.error.empty()) result.error = names[i] + " did not exit after the race";
-    } else if (!st->ok() && result.error.empty()) {
-      result.error = child_failure(names[i], *st, agents[i]);
-    }
-  }
+  wait_for_agents(agents, names, result.error);
   const std::string results_path = opt.out_dir + "/results.json";
   if (std::filesystem::exists(results_path)) result.results = load_results_json(results_path);
   if (!server_status->ok()) {
