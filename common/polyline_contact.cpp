@@ -142,43 +142,61 @@ bool on_pass(const Pass& pass, size_t i, size_t j, size_t n) {
   return ahead <= pass.fwd || n - ahead <= pass.back;
 }
 
+// Points by the square cell of side `radius` they lie in (counted from the
+// lowest x and y of all of them), sorted by cell.
+class PointGrid {
+ public:
+  PointGrid(const std::vector<Vec>& points, double radius) : radius_(radius) {
+    for (const Vec& q : points) x0_ = std::min(x0_, q.x()), y0_ = std::min(y0_, q.y());
+    entries_.reserve(points.size());
+    for (uint32_t k = 0; k < points.size(); ++k) {
+      const auto [cx, cy] = cell(points[k]);
+      entries_.push_back({static_cast<uint64_t>(cx) << 32 | static_cast<uint64_t>(cy), k});
+    }
+    std::sort(entries_.begin(), entries_.end());
+  }
+
+  // Calls f(j) for every point j in the cell of q and the eight around it.
+  template <class F>
+  void visit_near(const Vec& q, F&& f) const {
+    const auto [cx, cy] = cell(q);
+    for (int64_t dx = -1; dx <= 1; ++dx)
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        if (cx + dx < 0 || cy + dy < 0) continue;
+        const uint64_t key = static_cast<uint64_t>(cx + dx) << 32 | static_cast<uint64_t>(cy + dy);
+        for (auto it = std::lower_bound(entries_.begin(), entries_.end(), Entry{key, 0});
+             it != entries_.end() && it->cell == key; ++it)
+          f(static_cast<size_t>(it->segment));
+      }
+  }
+
+ private:
+  std::pair<int64_t, int64_t> cell(const Vec& q) const {
+    return {static_cast<int64_t>(std::floor((q.x() - x0_) / radius_)),
+            static_cast<int64_t>(std::floor((q.y() - y0_) / radius_))};
+  }
+
+  double radius_, x0_ = HUGE_VAL, y0_ = HUGE_VAL;
+  std::vector<Entry> entries_;
+};
+
 }  // namespace
 
 std::optional<ClosePair> closest_other_pass(const std::vector<Vec>& points, double radius) {
   const size_t n = points.size();
   if (n < 3 || !(radius > 0)) return std::nullopt;
-  double x0 = HUGE_VAL, y0 = HUGE_VAL;
-  for (const Vec& q : points) x0 = std::min(x0, q.x()), y0 = std::min(y0, q.y());
-  const auto cell = [&](const Vec& q) {
-    return std::pair<int64_t, int64_t>{static_cast<int64_t>(std::floor((q.x() - x0) / radius)),
-                                       static_cast<int64_t>(std::floor((q.y() - y0) / radius))};
-  };
-  std::vector<Entry> grid;
-  grid.reserve(n);
-  for (uint32_t k = 0; k < n; ++k) {
-    const auto [cx, cy] = cell(points[k]);
-    grid.push_back({static_cast<uint64_t>(cx) << 32 | static_cast<uint64_t>(cy), k});
-  }
-  std::sort(grid.begin(), grid.end());
+  const PointGrid grid(points, radius);
   const double r2 = radius * radius;
   std::optional<ClosePair> best;
   for (size_t i = 0; i < n; ++i) {
-    const auto [cx, cy] = cell(points[i]);
     std::optional<Pass> pass;  // walked only when a near point is found
-    for (int64_t dx = -1; dx <= 1; ++dx)
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        if (cx + dx < 0 || cy + dy < 0) continue;
-        const uint64_t key = static_cast<uint64_t>(cx + dx) << 32 | static_cast<uint64_t>(cy + dy);
-        auto it = std::lower_bound(grid.begin(), grid.end(), Entry{key, 0});
-        for (; it != grid.end() && it->cell == key; ++it) {
-          const size_t j = it->segment;
-          if (j <= i) continue;
-          const double d2 = (points[j] - points[i]).squaredNorm();
-          if (d2 >= r2 || (best && d2 >= best->distance * best->distance)) continue;
-          if (!pass) pass = pass_of(points, i, r2);
-          if (!on_pass(*pass, i, j, n)) best = ClosePair{i, j, std::sqrt(d2)};
-        }
-      }
+    grid.visit_near(points[i], [&](size_t j) {
+      if (j <= i) return;
+      const double d2 = (points[j] - points[i]).squaredNorm();
+      if (d2 >= r2 || (best && d2 >= best->distance * best->distance)) return;
+      if (!pass) pass = pass_of(points, i, r2);
+      if (!on_pass(*pass, i, j, n)) best = ClosePair{i, j, std::sqrt(d2)};
+    });
   }
   return best;
 }
