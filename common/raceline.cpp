@@ -48,74 +48,93 @@ void loop_geometry(const std::vector<Eigen::Vector2d>& p, std::vector<double>& d
   }
 }
 
+// The minimiser of 0.5 n'Hn + g'n with the active stations (status != 0)
+// fixed at their n.
+Eigen::VectorXd active_set_minimiser(const Eigen::SparseMatrix<double>& H, const Eigen::VectorXd& g,
+                                     const Eigen::VectorXd& n, const std::vector<int>& status,
+                                     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>& ldlt) {
+  const Eigen::Index N = n.size();
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<size_t>(H.nonZeros()) + static_cast<size_t>(N));
+  Eigen::VectorXd rhs = -g;
+  for (Eigen::Index k = 0; k < H.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(H, k); it; ++it) {
+      const Eigen::Index r = it.row(), c = it.col();
+      const bool ar = status[static_cast<size_t>(r)] != 0, ac = status[static_cast<size_t>(c)] != 0;
+      if (!ar && !ac)
+        trip.emplace_back(r, c, it.value());
+      else if (!ar && ac)
+        rhs(r) -= it.value() * n(c);
+    }
+  for (Eigen::Index i = 0; i < N; ++i)
+    if (status[static_cast<size_t>(i)] != 0) {
+      trip.emplace_back(i, i, 1.0);
+      rhs(i) = n(i);
+    }
+  Eigen::SparseMatrix<double> K(N, N);
+  K.setFromTriplets(trip.begin(), trip.end());
+  ldlt.compute(K);
+  if (ldlt.info() != Eigen::Success) throw std::runtime_error("racing line: QP factorisation failed");
+  return ldlt.solve(rhs);
+}
+
+// Stationary on the active set: frees the station with the worst
+// wrong-signed multiplier. False when there is none (a KKT point: optimal,
+// the QP being convex).
+bool release_worst(const Eigen::SparseMatrix<double>& H, const Eigen::VectorXd& g, const Eigen::VectorXd& n,
+                   std::vector<int>& status) {
+  const Eigen::VectorXd grad = H * n + g;
+  Eigen::Index worst = -1;
+  double worst_v = 1e-9;
+  for (Eigen::Index i = 0; i < n.size(); ++i) {
+    const int st = status[static_cast<size_t>(i)];
+    const double v = st > 0 ? grad(i) : (st < 0 ? -grad(i) : 0.0);
+    if (v > worst_v) {
+      worst_v = v;
+      worst = i;
+    }
+  }
+  if (worst < 0) return false;
+  status[static_cast<size_t>(worst)] = 0;
+  return true;
+}
+
+// Moves the free stations of n the longest feasible step (at most 1) along
+// d; a station that reaches a bound before the full step becomes active there.
+void step_within_box(const Eigen::VectorXd& d, double b, Eigen::VectorXd& n, std::vector<int>& status) {
+  const Eigen::Index N = n.size();
+  double step = 1.0;
+  for (Eigen::Index i = 0; i < N; ++i) {
+    if (status[static_cast<size_t>(i)] != 0 || d(i) == 0.0) continue;
+    const double lim = d(i) > 0 ? (b - n(i)) / d(i) : (-b - n(i)) / d(i);
+    step = std::min(step, std::max(lim, 0.0));
+  }
+  n += step * d;
+  for (Eigen::Index i = 0; i < N; ++i) {
+    if (status[static_cast<size_t>(i)] != 0) continue;
+    if (n(i) >= b - 1e-12) {
+      n(i) = b;
+      status[static_cast<size_t>(i)] = step < 1.0 ? 1 : status[static_cast<size_t>(i)];
+    } else if (n(i) <= -b + 1e-12) {
+      n(i) = -b;
+      status[static_cast<size_t>(i)] = step < 1.0 ? -1 : status[static_cast<size_t>(i)];
+    }
+  }
+}
+
 // Convex QP min 0.5 n'Hn + g'n s.t. |n_i| <= b, primal active set.
 // `status` (0 free, +1 at +b, -1 at -b) and `n` (feasible) are the warm start.
 void box_qp(const Eigen::SparseMatrix<double>& H, const Eigen::VectorXd& g, double b, Eigen::VectorXd& n,
             std::vector<int>& status) {
-  const Eigen::Index N = n.size();
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
-  const int max_iter = static_cast<int>(6 * N) + 50;
+  const int max_iter = static_cast<int>(6 * n.size()) + 50;
   for (int iter = 0; iter < max_iter; ++iter) {
-    // Equality-constrained minimiser with the active stations fixed.
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(static_cast<size_t>(H.nonZeros()) + static_cast<size_t>(N));
-    Eigen::VectorXd rhs = -g;
-    for (Eigen::Index k = 0; k < H.outerSize(); ++k)
-      for (Eigen::SparseMatrix<double>::InnerIterator it(H, k); it; ++it) {
-        const Eigen::Index r = it.row(), c = it.col();
-        const bool ar = status[static_cast<size_t>(r)] != 0, ac = status[static_cast<size_t>(c)] != 0;
-        if (!ar && !ac)
-          trip.emplace_back(r, c, it.value());
-        else if (!ar && ac)
-          rhs(r) -= it.value() * n(c);
-      }
-    for (Eigen::Index i = 0; i < N; ++i)
-      if (status[static_cast<size_t>(i)] != 0) {
-        trip.emplace_back(i, i, 1.0);
-        rhs(i) = n(i);
-      }
-    Eigen::SparseMatrix<double> K(N, N);
-    K.setFromTriplets(trip.begin(), trip.end());
-    ldlt.compute(K);
-    if (ldlt.info() != Eigen::Success) throw std::runtime_error("racing line: QP factorisation failed");
-    const Eigen::VectorXd target = ldlt.solve(rhs);
-    const Eigen::VectorXd d = target - n;
-
+    const Eigen::VectorXd d = active_set_minimiser(H, g, n, status, ldlt) - n;
     if (d.cwiseAbs().maxCoeff() < 1e-10) {
-      // Stationary on this active set: release the worst wrong-signed multiplier.
-      const Eigen::VectorXd grad = H * n + g;
-      Eigen::Index worst = -1;
-      double worst_v = 1e-9;
-      for (Eigen::Index i = 0; i < N; ++i) {
-        const int st = status[static_cast<size_t>(i)];
-        const double v = st > 0 ? grad(i) : (st < 0 ? -grad(i) : 0.0);
-        if (v > worst_v) {
-          worst_v = v;
-          worst = i;
-        }
-      }
-      if (worst < 0) return;  // KKT point: optimal (convex)
-      status[static_cast<size_t>(worst)] = 0;
+      if (!release_worst(H, g, n, status)) return;
       continue;
     }
-    // Longest feasible step towards the target.
-    double step = 1.0;
-    for (Eigen::Index i = 0; i < N; ++i) {
-      if (status[static_cast<size_t>(i)] != 0 || d(i) == 0.0) continue;
-      const double lim = d(i) > 0 ? (b - n(i)) / d(i) : (-b - n(i)) / d(i);
-      step = std::min(step, std::max(lim, 0.0));
-    }
-    n += step * d;
-    for (Eigen::Index i = 0; i < N; ++i) {
-      if (status[static_cast<size_t>(i)] != 0) continue;
-      if (n(i) >= b - 1e-12) {
-        n(i) = b;
-        status[static_cast<size_t>(i)] = step < 1.0 ? 1 : status[static_cast<size_t>(i)];
-      } else if (n(i) <= -b + 1e-12) {
-        n(i) = -b;
-        status[static_cast<size_t>(i)] = step < 1.0 ? -1 : status[static_cast<size_t>(i)];
-      }
-    }
+    step_within_box(d, b, n, status);
   }
   throw std::runtime_error("racing line: active-set QP did not converge");
 }
