@@ -9,7 +9,7 @@
 #include "common/log.h"
 #include "server/race_server.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall server: runs one race"};
   std::string config_path, level = "info";
   int domain = -1;
@@ -45,8 +45,8 @@ int main(int argc, char** argv) {
   } catch (const pitwall::TrackError& e) {
     spdlog::error("{}", e.what());
     return pitwall::kServerConfigError;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return pitwall::kServerError;
   }
+} catch (const std::exception& e) {
+  spdlog::error("{}", e.what());
+  return pitwall::kServerError;
 }

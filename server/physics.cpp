@@ -175,6 +175,27 @@ void validate(const proto::Physics& p) {
   require(p.max_g() >= 0.0 && p.min_g() >= 0.0, "max_g, min_g >= 0");
 }
 
+// The wall loops without non-distinct consecutive points and a repeated
+// closing point; a non-finite vertex or a loop of fewer than 3 distinct
+// points is an error.
+std::vector<std::vector<Eigen::Vector2d>> clean_loops(const std::vector<std::vector<Eigen::Vector2d>>& wall_loops) {
+  std::vector<std::vector<Eigen::Vector2d>> loops;
+  loops.reserve(wall_loops.size());
+  for (const auto& loop : wall_loops) {
+    std::vector<Eigen::Vector2d> pts;
+    pts.reserve(loop.size());
+    for (const auto& q : loop) {
+      if (!q.allFinite()) throw std::invalid_argument("PhysicsWorld: non-finite wall vertex");
+      if (!pts.empty() && (q - pts.back()).norm() < kMinVertexSpacing) continue;
+      pts.push_back(q);
+    }
+    while (pts.size() > 1 && (pts.front() - pts.back()).norm() < kMinVertexSpacing) pts.pop_back();
+    if (pts.size() < 3) throw std::invalid_argument("PhysicsWorld: wall loop with fewer than 3 distinct points");
+    loops.push_back(std::move(pts));
+  }
+  return loops;
+}
+
 }  // namespace
 
 double wear_from_yaw_integral(const proto::Physics& p, double yaw_integral) {
@@ -323,22 +344,7 @@ PhysicsWorld::PhysicsWorld(const proto::Physics& params, const std::vector<std::
   bd.type = b2_staticBody;
   impl_->walls = world.CreateBody(&bd);
 
-  // Clean the loops: drop non-distinct consecutive points and a repeated closing point.
-  std::vector<std::vector<Eigen::Vector2d>> loops;
-  loops.reserve(wall_loops.size());
-  for (const auto& loop : wall_loops) {
-    std::vector<Eigen::Vector2d> pts;
-    pts.reserve(loop.size());
-    for (const auto& q : loop) {
-      if (!q.allFinite()) throw std::invalid_argument("PhysicsWorld: non-finite wall vertex");
-      if (!pts.empty() && (q - pts.back()).norm() < kMinVertexSpacing) continue;
-      pts.push_back(q);
-    }
-    while (pts.size() > 1 && (pts.front() - pts.back()).norm() < kMinVertexSpacing) pts.pop_back();
-    if (pts.size() < 3) throw std::invalid_argument("PhysicsWorld: wall loop with fewer than 3 distinct points");
-    loops.push_back(std::move(pts));
-  }
-
+  const auto loops = clean_loops(wall_loops);
   std::vector<b2Vec2> verts;
   for (size_t i = 0; i < loops.size(); ++i) {
     // Even-odd rule: the drivable side of a loop nested in an even number of other loops
@@ -388,7 +394,7 @@ int PhysicsWorld::add_kart(const Eigen::Vector2d& position, double heading, doub
   fd.density = static_cast<float>(p.mass() / (p.length() * p.width()));
   fd.friction = static_cast<float>(p.wall_friction());
   fd.restitution = static_cast<float>(p.restitution());
-  fd.userData.pointer = static_cast<uintptr_t>(index + 1);
+  fd.userData.pointer = static_cast<uintptr_t>(index) + 1;
   body->CreateFixture(&fd);
   b2MassData md;
   md.mass = static_cast<float>(p.mass());
