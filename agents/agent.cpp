@@ -155,8 +155,6 @@ class Agent {
         waitset_.wake();
         break;
       case StateIntake::Step::Repeat:  // the server asks again (it may have lost our answer)
-        controls_.write(kart_.id(), intake_.control());
-        break;
       case StateIntake::Step::Answered:
         controls_.write(kart_.id(), intake_.control());
         break;
