@@ -12,10 +12,11 @@
 //              one thing a fixed-line controller knows about them).
 //  mcts-lqng   the ego's waypoint is the point `lookahead` ahead at the
 //              lateral offset of the planned lane of its next planned
-//              checkpoint, speed = min(planned speed + plan_speed_bonus (4),
-//              top speed) (the authors' value); when the plan chose the
-//              racing line there, fixed-lqng's waypoint and speed capped at
-//              that planned speed + bonus; the others' come from their
+//              checkpoint, speed = planned speed + plan_speed_bonus (4, the
+//              authors' value) at that checkpoint (before it: the speed
+//              from which it brakes to that there, at most the top speed);
+//              when the plan chose the racing line there, fixed-lqng's
+//              waypoint and speed capped by that; the others' come from their
 //              predicted moves in the plan (Plan.others), or the racing line
 //              when the plan has none for them. Without a plan in force (the
 //              first planner period) it drives like fixed-lqng.
@@ -35,6 +36,14 @@
 // the game from its pure-pursuit reference towards that wall (the separation
 // term pushing it out) is not applied.
 //
+// Lane guard (mcts-lqng only: fixed-lqng drives as before): on a straight
+// where the referee's count is at L - 1 or more (so the next change could be
+// illegal) and the plan keeps the kart's lane, a yaw-rate deviation of the
+// game from its reference towards a neighbouring lane is not applied within
+// lane_guard of that lane's edge: in a pack the separation term pushed karts
+// across lane boundaries the plan kept, illegal changes the planner never
+// proposed.
+//
 // Parts: the racing line (sources.h), mcts-lqng's planner is the shared
 // tactical planner (mcts_planner.h), the others' targets come from the plan
 // reader (agents/parts/plan_reader.h); the tracker's parameters are
@@ -53,6 +62,7 @@
 #include "agents/controllers/pursuit.h"
 #include "agents/controllers/sources.h"
 #include "common/raceline.h"
+#include "common/rules.h"
 
 namespace pitwall {
 namespace {
@@ -74,6 +84,7 @@ const PartSpec& lqng_part() {
        {"grip_reach", "30", "planned lane: grip limit over this far ahead, m"},
        {"plan_speed_bonus", "4", "planned speed + this, m/s (the authors' value)"},
        {"wall_guard", "1", "no push towards a wall this close to the kart's side, m"},
+       {"lane_guard", "0.6", "mcts-lqng: no push across a lane edge this close, at the lane-change limit, m"},
        {"solve_every", "1", "solve every this many state messages (hold between)"},
        {"steps", num(o.steps), "game horizon, steps"},
        {"dt", num(o.dt), "game step, s"},
@@ -138,6 +149,8 @@ class LqngTracker : public Tracker {
     grip_reach_ = p.number("grip_reach");
     plan_bonus_ = p.number("plan_speed_bonus");
     wall_guard_ = p.number("wall_guard");
+    lane_guard_ = p.number("lane_guard");
+    lane_limit_ = lane_change_limit(ctx.track, ctx.config);
     solve_every_ = static_cast<int>(p.integer("solve_every"));
     if (solve_every_ < 1) throw ConfigError("lqng: solve_every must be at least 1");
     karts_.resize(static_cast<size_t>(ctx.config.karts_size()));
@@ -193,6 +206,8 @@ class LqngTracker : public Tracker {
     double yaw = r.yaw_rate;
     const double edge = track_.width() / 2.0 - physics_.width() / 2.0 - wall_guard_;
     if ((me.offset() > edge && yaw > r.yaw_ref) || (me.offset() < -edge && yaw < r.yaw_ref)) yaw = r.yaw_ref;
+    if (mode_ == Mode::Planned && plan != nullptr && lane_kept(me, *plan) && pushes_across(me, yaw, r.yaw_ref))
+      yaw = r.yaw_ref;
     const Controls c = lq_game::to_command(r.accel, yaw, me.speed(), game_.options());
     last_ = Controls{c.throttle, c.steer};
     return last_;
@@ -204,7 +219,13 @@ class LqngTracker : public Tracker {
     const plan::Waypoints* wps = j == index_ ? &plan.waypoints() : plan::waypoints_of(plan, ks.kart());
     const proto::Waypoint* wp = wps != nullptr ? plan::next_waypoint(*wps, ks.passed()) : nullptr;
     if (wp == nullptr || wp->lane() >= static_cast<uint32_t>(track_.num_lanes())) return false;
-    const double wanted = std::min(wp->speed() + plan_bonus_, physics_.top_speed());
+    // The planned speed holds at the checkpoint: before it, the speed from
+    // which the kart brakes (brake_margin) to it there.
+    const double to_go =
+        std::max(0.0, track_.forward_distance(ks.s(), track_.checkpoint(static_cast<int>(wp->checkpoint())).s));
+    const double at_cp = wp->speed() + plan_bonus_;
+    const double wanted =
+        std::min(std::sqrt(at_cp * at_cp + 2.0 * brake_margin_ * physics_.max_brake() * to_go), physics_.top_speed());
     if (wp->racing_line()) {
       // On the racing line: fixed-lqng's reference, capped by the planned speed.
       const Eigen::Vector2d g = line_.point_at(ks.s() + look);
@@ -226,6 +247,32 @@ class LqngTracker : public Tracker {
     k.target_speed = std::min({wanted, lane_grip_speed(ks.s(), offset, ks.lateral_limit()),
                                lane_grip_speed(ks.s(), ks.offset(), ks.lateral_limit())});
     return true;
+  }
+
+  // On a straight before a straight, at L - 1 changes or more, the plan keeping the kart's lane.
+  bool lane_kept(const proto::KartState& me, const proto::Plan& plan) const {
+    const int k = static_cast<int>(me.checkpoint());
+    if (!track_.is_straight(k) || !track_.is_straight(k + 1) || static_cast<int>(me.lane_changes()) < lane_limit_ - 1)
+      return false;
+    const proto::Waypoint* wp = plan::next_waypoint(plan.waypoints(), me.passed());
+    return wp != nullptr && wp->lane() == me.lane();
+  }
+
+  // The game's yaw rate turns the kart towards a neighbouring lane (more than
+  // the reference does) within lane_guard of the edge between them.
+  bool pushes_across(const proto::KartState& me, double yaw, double yaw_ref) const {
+    const int z = static_cast<int>(me.lane());
+    if (z < 0 || z >= track_.num_lanes()) return false;
+    const double own = track_.lane_offset(z);
+    for (const int n : {z - 1, z + 1}) {
+      if (n < 0 || n >= track_.num_lanes()) continue;
+      const double edge = 0.5 * (own + track_.lane_offset(n));
+      const bool up = track_.lane_offset(n) > own;  // towards n the offset grows (and so does a larger yaw rate)
+      if (up ? (me.offset() > edge - lane_guard_ && yaw > yaw_ref)
+             : (me.offset() < edge + lane_guard_ && yaw < yaw_ref))
+        return true;
+    }
+    return false;
   }
 
   // Highest speed from which the kart can still brake (brake_margin) to the
@@ -284,7 +331,8 @@ class LqngTracker : public Tracker {
   std::vector<double> distances_, curvature_, profile_;
   double profile_limit_ = 0.0;
   double lookahead_base_, lookahead_gain_, grip_margin_, brake_margin_, follow_gap_, grip_reach_, plan_bonus_,
-      wall_guard_;
+      wall_guard_, lane_guard_;
+  int lane_limit_ = 0;
   int solve_every_ = 1;
   long count_ = 0;
   long solves_ = 0;

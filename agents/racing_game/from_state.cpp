@@ -49,7 +49,8 @@ void set_constants(Model& m, const Track& track, const proto::RaceConfig& config
   // ends are max_g and min_g (common/raceline.h: lateral_limit_at).
   m.a_max = params.grip_margin * lateral_limit_at(ph, 0.0);
   m.a_min = params.grip_margin * lateral_limit_at(ph, 1.0);
-  m.lane_limit = std::max(0, lane_change_limit(track, config) - std::max(0, params.lane_change_reserve));
+  m.line_lane_limit = lane_change_limit(track, config);
+  m.lane_limit = std::max(0, m.line_lane_limit - std::max(0, params.lane_change_reserve));
   m.collision_window_cs = static_cast<int32_t>(std::lround(params.collision_window_s * 100.0));
   m.lanes = track.num_lanes();
   const double top = std::min(params.band_max, m.v_max);

@@ -138,7 +138,11 @@ bool RacingGame::lane_allowed(const PlayerState& p, const Section& s, int c, int
   *l_out = static_cast<int8_t>(std::min(l, 100));
   const int step = model_->params.max_lane_step;
   if (step > 0 && std::abs(lane - p.lane) > step) return false;
-  return !illegal_lane_change(p.lane_changes, l, s.next_straight, model_->lane_limit);
+  // The reserve is for the plan's own changes; the racing line's lanes are
+  // the fixed-line twin's, legal by the referee's count.
+  const bool on_line = c == model_->racing_line && p.choice == c;
+  return !illegal_lane_change(p.lane_changes, l, s.next_straight,
+                              on_line ? model_->line_lane_limit : model_->lane_limit);
 }
 
 Outcome RacingGame::evaluate(int player, int32_t action) const {

@@ -156,6 +156,7 @@ struct Model {
   double band_v2[kMaxBands] = {};
   double accel = 7.0, brake = 16.0, v_max = 15.0, a_max = 19.62, a_min = 4.905;
   int lane_limit = 3;
+  int line_lane_limit = 3;  // staying on the racing line: the race's L (the line itself needs no reserve)
   int32_t collision_window_cs = 10;
   int first_step = 0;           // smallest starting step of any player (<= 0)
   int final_step = 8;           // the final checkpoint, relative to the ego's

@@ -17,6 +17,7 @@
 #include "agents/racing_game/from_state.h"
 #include "agents/racing_game/game.h"
 #include "agents/racing_game/planner.h"
+#include "common/raceline.h"
 
 using namespace pitwall;
 using namespace pitwall::racing;
@@ -309,6 +310,42 @@ TEST_CASE("lane-change rule: the (L+1)-th change on a straight is never legal; c
     CHECK(e.evaluate(0, action(e, 2, 10.5)).legal());
     CHECK(e.evaluate(0, action(e, 2, 10.5)).next.lane_changes == 0);
   }
+}
+
+// The reserve is for the plan's own changes: a kart staying on the racing
+// line may make the line's own lane crossings up to the race's L (the
+// fixed-line twin makes them legally), never the (L+1)-th.
+TEST_CASE("lane-change reserve: staying on the racing line counts against L, joining it against L - reserve") {
+  const Track oval = load("oval");
+  const auto cfg = config_for(oval);
+  const RacingLine line = load_racing_line(racing_line_path(std::string(PITWALL_SOURCE_DIR) + "/tracks/oval.track"));
+  // A straight section over which the line itself moves to another lane.
+  int k = -1;
+  for (int c = 0; c < oval.num_checkpoints() && k < 0; ++c)
+    if (oval.is_straight(c) && oval.is_straight(c + 1) &&
+        oval.lane_at(line.offset_at(oval.checkpoint(c).s)) != oval.lane_at(line.offset_at(oval.checkpoint(c + 1).s)))
+      k = c;
+  REQUIRE(k >= 0);
+  const int lane = oval.lane_at(line.offset_at(oval.checkpoint(k).s));
+  GameParams p;
+  p.lane_change_reserve = 1;
+  const auto at = [&](int changes, int choice) {
+    const proto::WorldState w = world(oval, {{.checkpoint = k, .lane = lane, .lane_changes = changes, .speed = 10.2}});
+    return make_game(w, oval, cfg, 0, p, &line, EgoStart{choice, {}});
+  };
+  RacingGame on = at(2, oval.num_lanes());
+  REQUIRE(on.model().racing_line == oval.num_lanes());
+  CHECK(on.model().lane_limit == 2);
+  const Outcome stay = on.evaluate(0, action(on, on.model().racing_line, 10.5));
+  REQUIRE(stay.legal());
+  CHECK(stay.next.lane_changes == 3);
+  // From the lane the same move is the plan's own third change: ruled out.
+  RacingGame from_lane = at(2, lane);
+  CHECK(from_lane.evaluate(0, action(from_lane, from_lane.model().racing_line, 10.5)).verdict ==
+        Verdict::LaneChangeLimit);
+  // At L the line's next crossing would be the (L+1)-th: ruled out too.
+  RacingGame full = at(3, oval.num_lanes());
+  CHECK(full.evaluate(0, action(full, full.model().racing_line, 10.5)).verdict == Verdict::LaneChangeLimit);
 }
 
 TEST_CASE("collision window: a lane taken at the checkpoint within 0.1 s is ruled out") {
