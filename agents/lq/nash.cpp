@@ -104,7 +104,9 @@ Solver::Solver(const Dimensions& dims, SolverOptions options) : dims_(dims), opt
   Zb_.setZero(n);
   Ra_.setZero(M_);
   for (int m : dims_.inputs) {
-    llt_.emplace_back(m);
+    // Eigen's LLT(size) leaves its status unset, and copying it (the
+    // vector grows) reads that status: factorise the identity instead.
+    llt_.emplace_back(Eigen::MatrixXd::Identity(m, m));
     Hi_.push_back(Eigen::MatrixXd::Zero(m, m));
     proj_.push_back(Eigen::MatrixXd::Zero(m, n));
   }
