@@ -10,7 +10,8 @@
 // accumulates the return of the player who chose the action leading to it
 // (max^n). The root player's best action is its most visited child.
 //
-// Budget: iterations and/or wall time (at least one). Memory: the node pool
+// Budget: iterations and/or wall time (at least one); a wall-time budget
+// makes at least one iteration (the clock is read every 64). Memory: the node pool
 // has a cap (Config::max_nodes); when it is full the search stops expanding
 // and keeps simulating (descending through the existing tree, rolling out from
 // its frontier), so statistics keep improving at constant memory. Tree reuse:
@@ -137,7 +138,9 @@ class Search {
     int64_t done = 0;
     while (!root_->terminal()) {
       if (config_.max_iterations > 0 && done >= config_.max_iterations) break;
-      if (config_.max_seconds > 0.0 && (done & 63) == 0 &&
+      // The clock is read every 64 iterations, never before the first: a
+      // budget already spent on the pool's reservation still searches.
+      if (config_.max_seconds > 0.0 && done > 0 && (done & 63) == 0 &&
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >= config_.max_seconds)
         break;
       iterate();

@@ -327,3 +327,18 @@ TEST_CASE("wall-time budget stops the search") {
   CHECK(r.seconds >= 0.02);
   CHECK(r.seconds < 1.0);
 }
+
+TEST_CASE("a wall-time budget spent before the first iteration still searches") {
+  // The pool's reservation (40 MB by default) alone can take longer than
+  // this budget (it does under ASan); the clock is read after iterating.
+  TreeGame g;
+  g.players = 2;
+  g.depth = 8;
+  Config cfg;
+  cfg.max_iterations = 0;
+  cfg.max_seconds = 1e-9;
+  Search<TreeGame> search(cfg);
+  const Result r = search.run(g);
+  CHECK(r.iterations >= 1);
+  CHECK(r.iterations <= 64);
+}
