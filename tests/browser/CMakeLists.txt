@@ -8,5 +8,6 @@ if(NODE_EXECUTABLE)
 else()
   set(BROWSER_TEST_COMMAND sh -c "echo 'node is missing: run tools/setup.sh (installs nodejs, npm, chromium)'; exit 1")
 endif()
+math(EXPR BROWSER_TIMEOUT "420 * ${PITWALL_TIMEOUT_SCALE}")  # tests/CMakeLists.txt
 add_test(NAME browser.view COMMAND ${BROWSER_TEST_COMMAND})
-set_tests_properties(browser.view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 420 RUN_SERIAL TRUE)
+set_tests_properties(browser.view PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${BROWSER_TIMEOUT} RUN_SERIAL TRUE)
