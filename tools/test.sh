@@ -12,9 +12,10 @@
 #               threads (train_test_racing_env), and the races over DDS (the
 #               server's receive thread, the agents' threads:
 #               integration.test_races). The other tests are single-threaded.
-# Any sanitizer report fails its test. The two passes are off by default
-# (SANITIZERS=1 runs them): they have not yet had a green run on this 2-core
-# machine inside CI's 90 minutes (docs/testing.md).
+# Any sanitizer report fails its test; ctest's time limits grow under the
+# sanitizers (tests/CMakeLists.txt). The two passes are off by default
+# (SANITIZERS=1 runs them): neither has had a whole green run yet
+# (docs/testing.md, Sanitizers). Each part prints its wall time as it ends.
 #   tools/test.sh [CTEST_ARGS...]   (ctest arguments apply to the first pass)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -23,15 +24,28 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # Racing needs neither.
 EXTRA_PACKAGES="libtorch-dev libopenblas-dev ${EXTRA_PACKAGES:-}"
 source "$ROOT/tools/setup.sh"
-MAIN_BUILD="$BUILD_DIR"
-build
-(cd "$MAIN_BUILD" && ctest --output-on-failure -j "${CTEST_JOBS:-2}" "$@")
+# Each part's wall time, printed when it ends (docs/testing.md, Sanitizers).
+timed() {
+  local name="$1" start
+  shift
+  start=$(date +%s)
+  "$@"
+  echo "== $name: $(( $(date +%s) - start )) s"
+}
+run_ctest() {
+  local dir="$1"
+  shift
+  (cd "$dir" && ctest --output-on-failure -j "${CTEST_JOBS:-2}" "$@")
+}
+
+timed "main build" build
+timed "main ctest" run_ctest "$BUILD_DIR" "$@"
 
 # The fuzz targets under ASan + UBSan, a short fixed run each (FUZZ_RUNS
 # inputs, default 20000; FUZZ=0 skips them): tools/fuzz.sh, docs/testing.md.
-[ "${FUZZ:-1}" = 0 ] || "$ROOT/tools/fuzz.sh" "${FUZZ_RUNS:-20000}"
+[ "${FUZZ:-1}" = 0 ] || timed "fuzz build and runs" "$ROOT/tools/fuzz.sh" "${FUZZ_RUNS:-20000}"
 
-[ "${SANITIZERS:-0}" = 1 ] || exit 0
+if [ "${SANITIZERS:-0}" != 1 ]; then exit 0; fi
 
 # A sanitizer build: configured once with its option (build() keeps the cache).
 sanitized() {
@@ -45,12 +59,10 @@ sanitized() {
 
 export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-echo "== ASan + UBSan"
-sanitized "$ROOT/build-asan" address,undefined
-(cd "$ROOT/build-asan" && ctest --output-on-failure -j "${CTEST_JOBS:-2}")
+timed "ASan + UBSan build" sanitized "$ROOT/build-asan" address,undefined
+timed "ASan + UBSan ctest" run_ctest "$ROOT/build-asan"
 
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
 TSAN_TESTS='^(unit\.test_control_loop\.|unit\.train\.train_test_racing_env\.|integration\.test_races\.)'
-echo "== TSan"
-sanitized "$ROOT/build-tsan" thread --target test_control_loop train_test_racing_env test_races
-(cd "$ROOT/build-tsan" && ctest --output-on-failure -j "${CTEST_JOBS:-2}" -R "$TSAN_TESTS")
+timed "TSan build" sanitized "$ROOT/build-tsan" thread --target test_control_loop train_test_racing_env test_races
+timed "TSan ctest" run_ctest "$ROOT/build-tsan" -R "$TSAN_TESTS"
