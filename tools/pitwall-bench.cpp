@@ -17,7 +17,7 @@ std::map<std::string, Entry>& registry() {
 }
 }  // namespace pitwall::bench
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall benchmarks: print figures"};
   std::vector<std::string> names;
   pitwall::bench::Args args;
@@ -57,4 +57,7 @@ int main(int argc, char** argv) {
     }
   }
   return rc;
+} catch (const std::exception& e) {  // the options' set-up
+  spdlog::error("{}", e.what());
+  return 1;
 }

@@ -162,7 +162,7 @@ std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const 
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall-generalise: each controller alone on held-out generated tracks and the complex track"};
   Bench b;
   std::vector<std::string> params;
@@ -216,4 +216,7 @@ int main(int argc, char** argv) {
     spdlog::error("{}", e.what());
     return 1;
   }
+} catch (const std::exception& e) {  // the options' set-up
+  spdlog::error("{}", e.what());
+  return 1;
 }

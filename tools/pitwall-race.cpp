@@ -13,7 +13,7 @@
 #include "common/log.h"
 #include "tools/lib/launch.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall race launcher: server + agents as processes, results, SVG"};
   pitwall::LaunchOptions opt;
   app.add_option("--config", opt.config_path, "race config (text format)")->required();
@@ -43,4 +43,7 @@ int main(int argc, char** argv) {
     spdlog::error("{}", e.what());
     return 1;
   }
+} catch (const std::exception& e) {  // the options' set-up
+  spdlog::error("{}", e.what());
+  return 1;
 }

@@ -9,7 +9,7 @@
 #include "common/log.h"
 #include "tools/lib/render.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall renderer: replay to SVG"};
   std::string replay, out;
   pitwall::RenderOptions opt;
@@ -33,4 +33,7 @@ int main(int argc, char** argv) {
     spdlog::error("{}", e.what());
     return pitwall::failure_exit(e);
   }
+} catch (const std::exception& e) {  // the options' set-up
+  spdlog::error("{}", e.what());
+  return pitwall::failure_exit(e);
 }

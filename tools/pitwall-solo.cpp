@@ -23,7 +23,7 @@
 using namespace pitwall;
 namespace fs = std::filesystem;
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall-solo: a controller alone on a track, over many seeds"};
   std::string controller, track, out = "out/solo", log_level = "warn";
   std::vector<std::string> params;
@@ -97,4 +97,7 @@ int main(int argc, char** argv) {
   std::ofstream(fs::path(out) / "solo.md") << md.str();
   spdlog::info("{}: finished {} of {} ({}/solo.md)", controller, finished, seeds, out);
   return finished == seeds ? 0 : 1;
+} catch (const std::exception& e) {
+  spdlog::error("{}", e.what());
+  return 1;
 }

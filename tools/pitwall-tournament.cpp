@@ -48,7 +48,7 @@ void check_team_controllers(const proto::TournamentSpec& spec) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{
       "pitwall tournaments: every pairing x track x grid assignment as real races, the paper's table and charts"};
   std::string spec_path, out = "out/tournament", backend = "local", log_level = "info";
@@ -159,4 +159,7 @@ int main(int argc, char** argv) {
     tlog().error("{}", e.what());
     return pitwall::failure_exit(e);
   }
+} catch (const std::exception& e) {  // the options' set-up
+  tlog().error("{}", e.what());
+  return pitwall::failure_exit(e);
 }

@@ -91,7 +91,7 @@ bool parse_range(const std::string& text, GeneratorOptions& g) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall-track: check, close, describe and draw a track; generate circuits"};
   std::string file, length = "400:900";
   Outputs o;
@@ -146,4 +146,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
   }
+} catch (const std::exception& e) {  // the options' set-up
+  std::fprintf(stderr, "error: %s\n", e.what());
+  return 1;
 }

@@ -168,7 +168,7 @@ int bench_update(int count, int torch_threads) {
   return 0;
 }
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"pitwall-train: MA-POCA training of a low-level racing policy"};
   std::string config_path, out_dir, log_level = "info", svg_path = "curves.svg";
   std::vector<std::string> plot_logs;
@@ -310,4 +310,7 @@ int main(int argc, char** argv) {
     spdlog::error("{}", e.what());
     return 1;
   }
+} catch (const std::exception& e) {  // the options' set-up
+  spdlog::error("{}", e.what());
+  return 1;
 }
