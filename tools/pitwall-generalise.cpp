@@ -162,6 +162,8 @@ std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const 
 
 }  // namespace
 
+// A command-line main (options, then dispatch), exempt like the 80-line rule:
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 int main(int argc, char** argv) try {
   CLI::App app{"pitwall-generalise: each controller alone on held-out generated tracks and the complex track"};
   Bench b;
