@@ -154,6 +154,31 @@ std::vector<std::string> on_host(const std::string& netns, int host, std::vector
   return out;
 }
 
+// Polls the server and the agents until the server exits, and returns its
+// status. An agent that fails first, or no exit within `guard` seconds, is
+// `error` instead (nullopt).
+std::optional<ExitStatus> wait_for_server(ChildProcess& server, std::vector<ChildProcess>& agents,
+                                          const std::vector<std::string>& names, double guard, std::string& error) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(guard);
+  std::optional<ExitStatus> server_status;
+  while (!server_status) {
+    server_status = server.poll();
+    for (size_t i = 0; i < agents.size() && !server_status; ++i) {
+      if (auto st = agents[i].poll(); st && !st->ok()) {
+        error = child_failure(names[i], *st, agents[i]);
+        return std::nullopt;
+      }
+    }
+    if (std::chrono::steady_clock::now() > deadline) {
+      error = "race did not end within " + std::to_string(static_cast<int>(guard)) + " s; server log ends:\n" +
+              tail_file(server.log_path(), 15);
+      return std::nullopt;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return server_status;
+}
+
 // Agents leave when they see the end: gives them 10 s, then stops the ones
 // still there. The first agent that failed or stayed is the race's `error`
 // unless it already has one.
@@ -175,7 +200,6 @@ void wait_for_agents(std::vector<ChildProcess>& agents, const std::vector<std::s
 }  // namespace
 
 LaunchResult launch_race(const LaunchOptions& opt) {
-  using clock = std::chrono::steady_clock;
   LaunchResult result;
   const proto::RaceConfig config = load_race_config(opt.config_path);  // fail early on a bad config
   const std::string bin = opt.bin_dir.empty() ? executable_dir() : opt.bin_dir;
@@ -208,23 +232,8 @@ LaunchResult launch_race(const LaunchOptions& opt) {
                            ? opt.timeout_s
                            : config.timing().join_timeout_s() + 60.0 +
                                  config.time_limit_s() * (config.mode() == proto::MODE_LOCKSTEP ? 5.0 : 1.5);
-  const auto deadline = clock::now() + std::chrono::duration<double>(guard);
-  std::optional<ExitStatus> server_status;
-  while (!server_status) {
-    server_status = server.poll();
-    for (size_t i = 0; i < agents.size() && !server_status; ++i) {
-      if (auto st = agents[i].poll(); st && !st->ok()) {
-        result.error = child_failure(names[i], *st, agents[i]);
-        return result;  // destructors stop the rest
-      }
-    }
-    if (clock::now() > deadline) {
-      result.error = "race did not end within " + std::to_string(static_cast<int>(guard)) + " s; server log ends:\n" +
-                     tail_file(server.log_path(), 15);
-      return result;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const auto server_status = wait_for_server(server, agents, names, guard, result.error);
+  if (!server_status) return result;  // destructors stop the rest
   wait_for_agents(agents, names, result.error);
   const std::string results_path = opt.out_dir + "/results.json";
   if (std::filesystem::exists(results_path)) result.results = load_results_json(results_path);
