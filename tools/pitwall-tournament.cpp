@@ -48,6 +48,8 @@ void check_team_controllers(const proto::TournamentSpec& spec) {
 
 }  // namespace
 
+// A command-line main (options, then dispatch), exempt like the 80-line rule:
+// NOLINTNEXTLINE(readability-function-cognitive-complexity)
 int main(int argc, char** argv) try {
   CLI::App app{
       "pitwall tournaments: every pairing x track x grid assignment as real races, the paper's table and charts"};
