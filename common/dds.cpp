@@ -277,15 +277,55 @@ bool Writer::wait_for_acks(std::chrono::milliseconds timeout) const {
   return dds_wait_for_acks(writer_, DDS_MSECS(timeout.count())) == DDS_RETCODE_OK;
 }
 
+KeyFilter::KeyFilter(Keys keys) : keys_(std::move(keys.keys)), max_others_(keys.others) {
+  std::sort(keys_.begin(), keys_.end());
+}
+
+bool KeyFilter::accepts(uint32_t key) {
+  if (std::binary_search(keys_.begin(), keys_.end(), key)) return true;
+  if (max_others_ > 0) {
+    std::lock_guard lock(others_mutex_);
+    if (std::find(others_.begin(), others_.end(), key) != others_.end()) return true;
+    if (others_.size() < max_others_) {
+      others_.push_back(key);
+      return true;
+    }
+  }
+  refused_.fetch_add(1, std::memory_order_relaxed);
+  return false;
+}
+
+namespace {
+bool accepts_key(const void* sample, void* filter) {
+  return static_cast<KeyFilter*>(filter)->accepts(static_cast<const pitwall_Frame*>(sample)->kart);
+}
+}  // namespace
+
+dds_entity_t Reader::topic_for(Participant& p, Topic t, std::optional<Keys> keys) {
+  if (!keys) return p.topic(t);
+  keys_ = std::make_unique<KeyFilter>(std::move(*keys));
+  // A topic entity of its own, filtered before the reader exists (Cyclone's
+  // filters sit on topic entities).
+  filtered_topic_ =
+      check(dds_create_topic(p.handle(), &pitwall_Frame_desc, topic_name(t), nullptr, nullptr), "create topic");
+  dds_topic_filter filter{};
+  filter.mode = DDS_TOPIC_FILTER_SAMPLE_ARG;
+  filter.f.sample_arg = &accepts_key;
+  filter.arg = keys_.get();
+  check(dds_set_topic_filter_extended(filtered_topic_, &filter), "filter topic");
+  return filtered_topic_;
+}
+
 void Reader::init_partitioned(Participant& p, Topic t) {
   topic_ = topic_name(t);
   partitioned_ = p.identity().secured() && is_kart_topic(t);
 }
 
-Reader::Reader(Participant& p, Topic t, bool reliable_state) {
+Reader::Reader(Participant& p, Topic t, bool reliable_state, std::optional<Keys> keys) {
   init_partitioned(p, t);
   Qos qos(TopicQos::for_topic(t, reliable_state), Side::Reader);
-  reader_ = check(dds_create_reader(p.subscriber(t), p.topic(t), qos.qos, nullptr), "create reader");
+  reader_ = check(dds_create_reader(p.subscriber(t), topic_for(p, t, std::move(keys)), qos.qos, nullptr),
+                  "create reader");
 }
 
 Reader::Reader(Participant& p, Topic t, bool reliable_state, OnData on_data) : on_data_(std::move(on_data)) {
@@ -298,15 +338,16 @@ Reader::Reader(Participant& p, Topic t, bool reliable_state, OnData on_data) : o
   check(reader_, "create reader");
 }
 
-Reader::Reader(Participant& p, Topic t, OnData on_data, OnLiveliness on_liveliness)
+Reader::Reader(Participant& p, Topic t, OnData on_data, OnLiveliness on_liveliness, std::optional<Keys> keys)
     : on_data_(std::move(on_data)), on_liveliness_(std::move(on_liveliness)) {
   init_partitioned(p, t);
+  const dds_entity_t topic = topic_for(p, t, std::move(keys));
   Qos qos(TopicQos::for_topic(t, false), Side::Reader);
   dds_listener_t* listener = dds_create_listener(this);
   dds_lset_data_available(listener, &Reader::on_data_available);
   dds_lset_liveliness_changed(listener, &Reader::on_liveliness_changed);
   dds_lset_subscription_matched(listener, &Reader::on_subscription_matched);
-  reader_ = dds_create_reader(p.subscriber(t), p.topic(t), qos.qos, listener);
+  reader_ = dds_create_reader(p.subscriber(t), topic, qos.qos, listener);
   dds_delete_listener(listener);
   check(reader_, "create reader");
 }
@@ -335,6 +376,7 @@ void Reader::on_data_available(dds_entity_t reader, void* arg) {
 
 Reader::~Reader() {
   if (reader_ > 0) dds_delete(reader_);
+  if (filtered_topic_ > 0) dds_delete(filtered_topic_);  // the filter's last caller is gone with the reader
 }
 
 size_t Reader::take(const std::function<void(const Sample&)>& on_sample) { return take(on_sample, SIZE_MAX); }

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -145,20 +146,47 @@ struct Sample {
 
 // A matched writer's liveliness changed (listener, on a DDS thread): `alive`
 // false when it lost its liveliness or went away (unmatched).
+// The envelope keys a reader takes: a race's karts, and the first
+// `others` other keys it meets (so that the server can answer those).
+// Cyclone drops a sample on any further key as it arrives, before the
+// reader's cache would give the key an instance: a flood of random keys
+// costs a count, never memory. `accepts` runs on Cyclone's receive threads.
+struct Keys {
+  std::vector<uint32_t> keys;
+  size_t others = 0;
+};
+
+class KeyFilter {
+ public:
+  explicit KeyFilter(Keys keys);
+  bool accepts(uint32_t key);  // counts what it refuses
+  uint64_t refused() const { return refused_.load(); }
+
+ private:
+  std::vector<uint32_t> keys_;  // sorted
+  size_t max_others_;
+  std::mutex others_mutex_;
+  std::vector<uint32_t> others_;  // others_mutex_
+  std::atomic<uint64_t> refused_{0};
+};
+
 class Reader;
 using OnLiveliness = std::function<void(Reader& reader, dds_instance_handle_t writer, bool alive)>;
 
 class Reader {
  public:
   using OnData = std::function<void(Reader&)>;
-  Reader(Participant& p, Topic t, bool reliable_state = false);
+  // `keys`: take only samples on these keys (KeyFilter); the others are
+  // counted in refused_keys(). Nothing: every key.
+  Reader(Participant& p, Topic t, bool reliable_state = false, std::optional<Keys> keys = std::nullopt);
   // With a listener: `on_data` runs on Cyclone's receive thread whenever data
   // arrives (one wake-up less than a waitset); it should take() the samples.
   // Calls are serialised; the destructor waits for a running call.
   Reader(Participant& p, Topic t, bool reliable_state, OnData on_data);
   // With a data listener and a liveliness listener (matched writers gaining
   // or losing liveliness, writers unmatched).
-  Reader(Participant& p, Topic t, OnData on_data, OnLiveliness on_liveliness);
+  Reader(Participant& p, Topic t, OnData on_data, OnLiveliness on_liveliness,
+         std::optional<Keys> keys = std::nullopt);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -177,16 +205,23 @@ class Reader {
   // With a keystore, on a kart topic: samples dropped because their key is
   // not the kart of their writer's partition (identity).
   uint64_t foreign() const { return foreign_.load(); }
+  // Samples on keys outside `keys` (none without keys).
+  uint64_t refused_keys() const { return keys_ ? keys_->refused() : 0; }
 
  private:
   // Secured kart topics: is this sample's key its writer's kart? (counted
   // and logged when not).
   bool from_its_kart(const Sample& s);
   void init_partitioned(Participant& p, Topic t);
+  // The topic entity to read `t` from: the participant's, or with `keys` a
+  // filtered one of this reader's own.
+  dds_entity_t topic_for(Participant& p, Topic t, std::optional<Keys> keys);
   std::optional<uint32_t> writer_kart(dds_instance_handle_t writer);
   static void on_data_available(dds_entity_t reader, void* arg);
   static void on_liveliness_changed(dds_entity_t reader, const dds_liveliness_changed_status_t status, void* arg);
   static void on_subscription_matched(dds_entity_t reader, const dds_subscription_matched_status_t status, void* arg);
+  std::unique_ptr<KeyFilter> keys_;
+  dds_entity_t filtered_topic_ = 0;  // with keys_; deleted after reader_
   std::atomic<dds_entity_t> reader_{0};
   OnData on_data_;
   OnLiveliness on_liveliness_;

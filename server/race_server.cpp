@@ -100,6 +100,15 @@ class Principals {
   sim::Principal scratch_;
 };
 
+// The envelope keys the server reads (dds::KeyFilter): the race's karts,
+// and on the control topic as many other keys as get a CONTROL_REJECTED
+// notice (ControlDesk::refuse_unknown_key).
+dds::Keys race_keys(const proto::RaceConfig& config, size_t others = 0) {
+  dds::Keys keys{{}, others};
+  for (const auto& k : config.karts()) keys.keys.push_back(k.id());
+  return keys;
+}
+
 class Server {
  public:
   Server(const proto::RaceConfig& config, const Track& track, const ServerOptions& options)
@@ -116,8 +125,8 @@ class Server {
         results_writer_(participant_, dds::Topic::Results),
         track_writer_(participant_, dds::Topic::Track),
         events_writer_(participant_, dds::Topic::Events),
-        announce_reader_(participant_, dds::Topic::Announce),
-        plan_reader_(participant_, dds::Topic::Plan),
+        announce_reader_(participant_, dds::Topic::Announce, false, race_keys(config)),
+        plan_reader_(participant_, dds::Topic::Plan, false, race_keys(config)),
         waitset_(participant_) {
     waitset_.attach(announce_reader_);
     waitset_.attach(plan_reader_);
@@ -136,7 +145,8 @@ class Server {
         [this](dds::Reader& r, dds_instance_handle_t w, bool alive) {
           watch_.writer(w, r.writer_participant(w), alive, clock::now());
           arrived_.notify_one();  // the wait for controls looks at the liveness again
-        });
+        },
+        race_keys(config, sim::RejectNotices::kMaxKeys));
   }
 
   ServerExit run(proto::Results& results) {
@@ -155,6 +165,7 @@ class Server {
       return kServerNeverStarted;
     }
     running_ = true;
+    announces_refused_before_start_ = announce_reader_.refused_keys();
     spdlog::info("all {} karts joined: race starts ({} mode, {} laps of {})", sim_.num_karts(),
                  lockstep_ ? "lockstep" : "real-time", config_.laps(), track_.name());
     if (lockstep_)
@@ -484,6 +495,22 @@ class Server {
       *unsent_events_.Add() = e;
     }
     recorder_.step(sim_, events);
+    log_refused_keys();
+  }
+
+  // Samples the readers' key filters dropped (keys that are no kart): a
+  // line a second of race time while they come.
+  void log_refused_keys() {
+    if (sim_.tick() % static_cast<uint64_t>(config_.timing().physics_hz()) != 0) return;
+    const uint64_t now = refused_keys();
+    if (now > logged_refused_keys_)
+      spdlog::warn("refused {} samples on keys that are no kart in the last second ({} in all)",
+                   now - logged_refused_keys_, now);
+    logged_refused_keys_ = now;
+  }
+
+  uint64_t refused_keys() const {
+    return control_reader_->refused_keys() + plan_reader_.refused_keys() + announce_reader_.refused_keys();
   }
 
   // Lockstep: every awaited control, for as long as its agent lives, at
@@ -580,10 +607,12 @@ class Server {
   // ---- the end -----------------------------------------------------------
   void finish(proto::Results& results, clock::time_point wall_start) {
     const uint64_t foreign_controls = control_reader_->foreign();
+    const uint64_t refused_keys_total = refused_keys();
+    const uint64_t unknown_controls = control_reader_->refused_keys();
     control_reader_.reset();  // no more callbacks
     for (const auto& e : desk_.drain_notices()) events_writer_.write(e.kart(), e);
     for (auto& e : claim_notices_.drain()) send_claim_notice(std::move(e));
-    fill_rejections(results);
+    fill_rejections(results, unknown_controls);
     if (config_.has_name()) results.set_race(config_.name());
     take_plans();
     desk_.end(sim_.tick());
@@ -595,17 +624,21 @@ class Server {
     wait_for_acks();
     spdlog::info("race {} after {:.1f} s race time, {:.2f} s wall time; {} bad messages rejected",
                  results.completed() ? "finished" : "stopped", results.race_time(), results.wall_time(),
-                 desk_.refused() + refused_.total());
+                 desk_.refused() + refused_.total() + refused_keys_total);
   }
 
-  void fill_rejections(proto::Results& results) const {
+  // `unknown_controls`: those the control reader's key filter refused.
+  void fill_rejections(proto::Results& results, uint64_t unknown_controls) const {
     auto* rej = results.mutable_rejected();
     desk_.fill(*rej);
+    rej->set_unknown_kart(rej->unknown_kart() + unknown_controls);
+    const uint64_t announces = announce_reader_.refused_keys();
+    const uint64_t before = running_ ? announces_refused_before_start_ : announces;
     rej->set_malformed_announce(refused_.malformed_announce);
-    rej->set_unknown_kart_announce(refused_.unknown_kart_announce);
+    rej->set_unknown_kart_announce(refused_.unknown_kart_announce + before);
     rej->set_malformed_plan(refused_.malformed_plan);
-    rej->set_unknown_kart_plan(refused_.unknown_kart_plan);
-    rej->set_late_announce(refused_.late_announce);
+    rej->set_unknown_kart_plan(refused_.unknown_kart_plan + plan_reader_.refused_keys());
+    rej->set_late_announce(refused_.late_announce + announces - before);
     rej->set_plan_too_long(refused_.plan_too_long);
     rej->set_plan_backlog(refused_.plan_backlog);
     rej->set_not_owner_plan(refused_.not_owner_plan);
@@ -670,6 +703,8 @@ class Server {
   std::string join_error_;
   std::string contested_;             // before the start: karts claimed by two participants
   bool running_ = false;              // the race started
+  uint64_t announces_refused_before_start_ = 0;  // by announce_reader_'s key filter
+  uint64_t logged_refused_keys_ = 0;
   sim::RejectNotices claim_notices_;  // CLAIM_REFUSED, rate-limited per kart (mutex_)
   Principals plan_principals_;
   Refused refused_;

@@ -21,7 +21,9 @@ namespace pitwall::sim {
 class RejectNotices {
  public:
   using time_point = std::chrono::steady_clock::time_point;
-  explicit RejectNotices(std::chrono::milliseconds interval = std::chrono::milliseconds(100), size_t max_keys = 256)
+  static constexpr size_t kMaxKeys = 256;  // keys that get notices; the others are counted only
+  explicit RejectNotices(std::chrono::milliseconds interval = std::chrono::milliseconds(100),
+                         size_t max_keys = kMaxKeys)
       : interval_(interval), max_keys_(max_keys) {}
 
   // A control claiming kart `key` was refused for `reason` at `now` (race

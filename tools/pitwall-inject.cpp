@@ -18,6 +18,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <fmt/ranges.h>
@@ -27,6 +28,7 @@
 #include <optional>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include "common/cli.h"
 #include "common/dds.h"
@@ -41,13 +43,23 @@ namespace {
 namespace dds = pitwall::dds;
 using clock_type = std::chrono::steady_clock;
 
-// Random keys on the control, plan and announce topics at `rate` a second
-// until the race is over or `seconds` passed; returns how many were sent.
-uint64_t flood(dds::Participant& participant, dds::Reader& states, double rate, double seconds, uint64_t tick) {
-  dds::Writer controls(participant, dds::Topic::Control), plans(participant, dds::Topic::Plan),
-      announces(participant, dds::Topic::Announce);
-  controls.wait_matched(1, std::chrono::seconds(5));
-  std::mt19937 rng(12345);
+// One sender of a flood: its writers on the control, plan and announce
+// topics and its own seed for the random keys.
+struct FloodSender {
+  FloodSender(dds::Participant& participant, uint32_t seed)
+      : controls(participant, dds::Topic::Control),
+        plans(participant, dds::Topic::Plan),
+        announces(participant, dds::Topic::Announce),
+        rng(seed) {}
+  // Random keys, in turn controls, plans and announces, at `rate` a second
+  // in 10 ms slices, until `over` or `seconds` passed; returns how many.
+  uint64_t run(double rate, double seconds, const std::atomic<uint64_t>& tick, const std::atomic<bool>& over);
+  dds::Writer controls, plans, announces;
+  std::mt19937 rng;
+};
+
+uint64_t FloodSender::run(double rate, double seconds, const std::atomic<uint64_t>& tick,
+                          const std::atomic<bool>& over) {
   pitwall::proto::Control c;
   pitwall::proto::Plan p;
   pitwall::proto::Announce a;
@@ -55,13 +67,12 @@ uint64_t flood(dds::Participant& participant, dds::Reader& states, double rate, 
   constexpr auto slice = std::chrono::milliseconds(10);
   const auto per_slice = static_cast<uint64_t>(rate * 0.01);
   uint64_t sent = 0;
-  bool over = false;
   for (auto next = start; !over && clock_type::now() - start < std::chrono::duration<double>(seconds); next += slice) {
     for (uint64_t i = 0; i < per_slice; ++i, ++sent) {
       const uint32_t key = rng();
       if (sent % 3 == 0) {
         c.set_kart(key);
-        c.set_tick(tick);
+        c.set_tick(tick.load());
         controls.write(key, c);
       } else if (sent % 3 == 1) {
         p.set_kart(key);
@@ -74,17 +85,44 @@ uint64_t flood(dds::Participant& participant, dds::Reader& states, double rate, 
     controls.flush();
     plans.flush();
     announces.flush();
-    states.take([&](const dds::Sample& s) {
-      pitwall::proto::WorldState w;
-      if (s.parse(w) && w.phase() == pitwall::proto::PHASE_FINISHED) over = true;
-      if (w.tick() > tick) tick = w.tick();
-    });
     std::this_thread::sleep_until(next + slice);
   }
-  const double took = std::chrono::duration<double>(clock_type::now() - start).count();
-  spdlog::info("flooded {} messages on random keys in {:.2f} s ({:.0f} a second)", sent, took,
-               static_cast<double>(sent) / took);
   return sent;
+}
+
+// A flood of `rate` messages a second on random keys from `threads`
+// senders until the race is over or `seconds` passed; returns how many
+// were sent.
+uint64_t flood(dds::Participant& participant, dds::Reader& states, double rate, double seconds, uint64_t first_tick,
+               int threads) {
+  std::vector<std::unique_ptr<FloodSender>> senders;
+  for (int i = 0; i < threads; ++i) senders.push_back(std::make_unique<FloodSender>(participant, 12345u + i));
+  for (auto& s : senders) s->controls.wait_matched(1, std::chrono::seconds(5));
+  std::atomic<uint64_t> tick{first_tick};
+  std::atomic<bool> over{false};
+  std::vector<uint64_t> sent(senders.size(), 0);
+  const auto start = clock_type::now();
+  {
+    std::vector<std::jthread> running;
+    for (size_t i = 0; i < senders.size(); ++i)
+      running.emplace_back([&, i] { sent[i] = senders[i]->run(rate / threads, seconds, tick, over); });
+    while (!over && clock_type::now() - start < std::chrono::duration<double>(seconds)) {
+      states.take([&](const dds::Sample& s) {
+        pitwall::proto::WorldState w;
+        if (!s.parse(w)) return;
+        if (w.phase() == pitwall::proto::PHASE_FINISHED) over = true;
+        if (w.tick() > tick) tick = w.tick();
+      });
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    over = true;
+  }
+  uint64_t total = 0;
+  for (auto n : sent) total += n;
+  const double took = std::chrono::duration<double>(clock_type::now() - start).count();
+  spdlog::info("flooded {} messages on random keys from {} threads in {:.2f} s ({:.0f} a second)", total, threads,
+               took, static_cast<double>(total) / took);
+  return total;
 }
 
 // ---- --attack: an intruder in a running race ------------------------------
@@ -290,6 +328,7 @@ int main(int argc, char** argv) try {
   uint32_t kart = 1;
   bool reliable_state = true;
   double wait_s = 60, flood_rate = 0, flood_s = 60;
+  int flood_threads = 2;
   pitwall::cli::add_domain(app, domain, "DDS domain of the race");
   app.add_option("--kart", kart, "kart id whose key carries the bad controls");
   app.add_option("--rounds", rounds, "how many times to send each kind");
@@ -298,6 +337,8 @@ int main(int argc, char** argv) try {
   app.add_option("--flood", flood_rate, "messages a second on random keys from the start to the end of the race")
       ->check(CLI::Range(0.0, 1e7));
   app.add_option("--flood-seconds", flood_s, "longest flood")->check(CLI::Range(0.0, 3600.0));
+  app.add_option("--flood-threads", flood_threads, "threads that send the flood, each its share of the rate")
+      ->check(CLI::Range(1, 64));
   bool attack_race = false;
   std::vector<uint32_t> squat_karts;
   double attack_s = 300;
@@ -312,8 +353,10 @@ int main(int argc, char** argv) try {
   pitwall::init_logging("inject");
   if (identity.secured() && identity.name.empty()) identity.name = dds::kSpectatorIdentity;
   if (!squat_karts.empty()) return squat(static_cast<uint32_t>(domain), identity, squat_karts, attack_s);
-  if (flood_rate > 0) dds_write_set_batch(true);  // many small samples a packet
   dds::Participant participant(static_cast<uint32_t>(domain), "", identity);
+  // Many small samples a packet. Cyclone applies this to the domains that
+  // exist when it is called: after the participant, never before.
+  if (flood_rate > 0) dds_write_set_batch(true);
   dds::Reader states(participant, dds::Topic::State, reliable_state);
   dds::WaitSet ws(participant);
   ws.attach(states);
@@ -336,7 +379,7 @@ int main(int argc, char** argv) try {
     spdlog::error("no running race seen on domain {}", domain);
     return 1;
   }
-  if (flood_rate > 0) return flood(participant, states, flood_rate, flood_s, tick) > 0 ? 0 : 1;
+  if (flood_rate > 0) return flood(participant, states, flood_rate, flood_s, tick, flood_threads) > 0 ? 0 : 1;
   controls.wait_matched(1, std::chrono::seconds(5));
   for (int r = 0; r < rounds; ++r) {
     pitwall::proto::Control c;
