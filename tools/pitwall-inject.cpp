@@ -65,10 +65,10 @@ uint64_t FloodSender::run(double rate, double seconds, const std::atomic<uint64_
   pitwall::proto::Announce a;
   const auto start = clock_type::now();
   constexpr auto slice = std::chrono::milliseconds(10);
-  const auto per_slice = static_cast<uint64_t>(rate * 0.01);
-  uint64_t sent = 0;
+  uint64_t sent = 0, slices = 0;
   for (auto next = start; !over && clock_type::now() - start < std::chrono::duration<double>(seconds); next += slice) {
-    for (uint64_t i = 0; i < per_slice; ++i, ++sent) {
+    const auto due = static_cast<uint64_t>(rate * 0.01 * static_cast<double>(++slices));  // no remainder lost
+    for (; sent < due; ++sent) {
       const uint32_t key = rng();
       if (sent % 3 == 0) {
         c.set_kart(key);
@@ -328,7 +328,7 @@ int main(int argc, char** argv) try {
   uint32_t kart = 1;
   bool reliable_state = true;
   double wait_s = 60, flood_rate = 0, flood_s = 60;
-  int flood_threads = 2;
+  int flood_threads = 4;
   pitwall::cli::add_domain(app, domain, "DDS domain of the race");
   app.add_option("--kart", kart, "kart id whose key carries the bad controls");
   app.add_option("--rounds", rounds, "how many times to send each kind");
