@@ -144,8 +144,6 @@ struct Sample {
   bool parse(google::protobuf::MessageLite& msg) const { return msg.ParseFromArray(data, static_cast<int>(size)); }
 };
 
-// A matched writer's liveliness changed (listener, on a DDS thread): `alive`
-// false when it lost its liveliness or went away (unmatched).
 // The envelope keys a reader takes: a race's karts, and the first
 // `others` other keys it meets (so that the server can answer those).
 // Cyclone drops a sample on any further key as it arrives, before the
@@ -170,6 +168,8 @@ class KeyFilter {
   std::atomic<uint64_t> refused_{0};
 };
 
+// A matched writer's liveliness changed (listener, on a DDS thread): `alive`
+// false when it lost its liveliness or went away (unmatched).
 class Reader;
 using OnLiveliness = std::function<void(Reader& reader, dds_instance_handle_t writer, bool alive)>;
 
