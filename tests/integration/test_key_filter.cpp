@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <functional>
+#include <optional>
 #include <random>
 #include <thread>
 
@@ -109,49 +111,47 @@ bool child_ok(const WriterChild& child) {
   return waitpid(child.pid, &status, 0) == child.pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
-}  // namespace
-
-TEST_CASE("a key filter drops samples on other keys before they get an instance, and counts them") {
+// A reader on `keys` (nothing: every key) in this process, the flood
+// written to it from a child process; `check` looks at the reader.
+void against_flood(std::optional<dds::Keys> keys, const std::function<void(dds::Reader&)>& check) {
   auto writer = start_writer();
   {
     dds::Participant server(kDomain, "");
-    dds::Reader filtered(server, dds::Topic::Control, false, dds::Keys{{3, 1}, 0});
-    let_write(filtered, writer);
+    dds::Reader reader(server, dds::Topic::Control, false, std::move(keys));
+    let_write(reader, writer);
+    check(reader);
+  }
+  CHECK(child_ok(writer));
+}
+
+}  // namespace
+
+TEST_CASE("a key filter drops samples on other keys before they get an instance, and counts them") {
+  against_flood(dds::Keys{{3, 1}, 0}, [](dds::Reader& filtered) {
     const auto keys = take_keys(filtered, 4);
     CHECK(keys == std::vector<uint32_t>{1, 3, 1, 3});
     CHECK(filtered.refused_keys() == kRandom);
     CHECK(has_instance(filtered, 1));
     CHECK(has_instance(filtered, 3));
     CHECK(random_keys_with_instance(filtered) == 0);
-  }
-  CHECK(child_ok(writer));
+  });
 }
 
 TEST_CASE("a key filter lets the first `others` other keys through, and no more") {
-  auto writer = start_writer();
-  {
-    dds::Participant server(kDomain, "");
-    dds::Reader filtered(server, dds::Topic::Control, false, dds::Keys{{3, 1}, 5});
-    let_write(filtered, writer);
+  against_flood(dds::Keys{{3, 1}, 5}, [](dds::Reader& filtered) {
     const auto keys = take_keys(filtered, 9);
     const auto flood = flood_keys();
     // The first five random keys of the flood, with the kart keys in between.
     CHECK(keys == std::vector<uint32_t>{flood[0], 1, 3, flood[3], flood[4], flood[5], flood[6], 1, 3});
     CHECK(filtered.refused_keys() == kRandom - 5);
     CHECK(random_keys_with_instance(filtered) == 5);
-  }
-  CHECK(child_ok(writer));
+  });
 }
 
 TEST_CASE("without a key filter every key arrives and keeps an instance") {
-  auto writer = start_writer();
-  {
-    dds::Participant server(kDomain, "");
-    dds::Reader open(server, dds::Topic::Control);
-    let_write(open, writer);
+  against_flood(std::nullopt, [](dds::Reader& open) {
     CHECK(take_keys(open, kRandom + 4).size() == kRandom + 4);
     CHECK(open.refused_keys() == 0);
     CHECK(random_keys_with_instance(open) == kRandom);
-  }
-  CHECK(child_ok(writer));
+  });
 }
