@@ -36,13 +36,11 @@
 // the game from its pure-pursuit reference towards that wall (the separation
 // term pushing it out) is not applied.
 //
-// Lane guard (mcts-lqng only: fixed-lqng drives as before): on a straight
-// where the referee's count is at L - 1 or more (so the next change could be
-// illegal) and the plan keeps the kart's lane, a yaw-rate deviation of the
-// game from its reference towards a neighbouring lane is not applied within
-// lane_guard of that lane's edge: in a pack the separation term pushed karts
-// across lane boundaries the plan kept, illegal changes the planner never
-// proposed.
+// Lane guard (mcts-lqng only: fixed-lqng drives as before): the tracker wears
+// the lane guard (agents/controllers/lane_guard.h): at the lane-change limit
+// on a straight a steer across the lane's edge is clamped to the steer back
+// to the lane centre; in a pack the separation term pushed karts across lane
+// boundaries the plan kept, illegal changes the planner never proposed.
 //
 // Parts: the racing line (sources.h), mcts-lqng's planner is the shared
 // tactical planner (mcts_planner.h), the others' targets come from the plan
@@ -57,12 +55,13 @@
 
 #include "agents/controller.h"
 #include "agents/lq_game/racing_lq.h"
+#include "agents/parts/lane_guard.h"
 #include "agents/parts/plan_reader.h"
+#include "agents/controllers/lane_guard.h"
 #include "agents/controllers/mcts_planner.h"
 #include "agents/controllers/pursuit.h"
 #include "agents/controllers/sources.h"
 #include "common/raceline.h"
-#include "common/rules.h"
 
 namespace pitwall {
 namespace {
@@ -84,7 +83,6 @@ const PartSpec& lqng_part() {
        {"grip_reach", "30", "planned lane: grip limit over this far ahead, m"},
        {"plan_speed_bonus", "4", "planned speed + this, m/s (the authors' value)"},
        {"wall_guard", "1", "no push towards a wall this close to the kart's side, m"},
-       {"lane_guard", "0.6", "mcts-lqng: no push across a lane edge this close, at the lane-change limit, m"},
        {"solve_every", "1", "solve every this many state messages (hold between)"},
        {"steps", num(o.steps), "game horizon, steps"},
        {"dt", num(o.dt), "game step, s"},
@@ -149,8 +147,6 @@ class LqngTracker : public Tracker {
     grip_reach_ = p.number("grip_reach");
     plan_bonus_ = p.number("plan_speed_bonus");
     wall_guard_ = p.number("wall_guard");
-    lane_guard_ = p.number("lane_guard");
-    lane_limit_ = lane_change_limit(ctx.track, ctx.config);
     solve_every_ = static_cast<int>(p.integer("solve_every"));
     if (solve_every_ < 1) throw ConfigError("lqng: solve_every must be at least 1");
     karts_.resize(static_cast<size_t>(ctx.config.karts_size()));
@@ -206,8 +202,6 @@ class LqngTracker : public Tracker {
     double yaw = r.yaw_rate;
     const double edge = track_.width() / 2.0 - physics_.width() / 2.0 - wall_guard_;
     if ((me.offset() > edge && yaw > r.yaw_ref) || (me.offset() < -edge && yaw < r.yaw_ref)) yaw = r.yaw_ref;
-    if (mode_ == Mode::Planned && plan != nullptr && lane_kept(me, *plan) && pushes_across(me, yaw, r.yaw_ref))
-      yaw = r.yaw_ref;
     const Controls c = lq_game::to_command(r.accel, yaw, me.speed(), game_.options());
     last_ = Controls{c.throttle, c.steer};
     return last_;
@@ -247,32 +241,6 @@ class LqngTracker : public Tracker {
     k.target_speed = std::min({wanted, lane_grip_speed(ks.s(), offset, ks.lateral_limit()),
                                lane_grip_speed(ks.s(), ks.offset(), ks.lateral_limit())});
     return true;
-  }
-
-  // On a straight before a straight, at L - 1 changes or more, the plan keeping the kart's lane.
-  bool lane_kept(const proto::KartState& me, const proto::Plan& plan) const {
-    const int k = static_cast<int>(me.checkpoint());
-    if (!track_.is_straight(k) || !track_.is_straight(k + 1) || static_cast<int>(me.lane_changes()) < lane_limit_ - 1)
-      return false;
-    const proto::Waypoint* wp = plan::next_waypoint(plan.waypoints(), me.passed());
-    return wp != nullptr && wp->lane() == me.lane();
-  }
-
-  // The game's yaw rate turns the kart towards a neighbouring lane (more than
-  // the reference does) within lane_guard of the edge between them.
-  bool pushes_across(const proto::KartState& me, double yaw, double yaw_ref) const {
-    const int z = static_cast<int>(me.lane());
-    if (z < 0 || z >= track_.num_lanes()) return false;
-    const double own = track_.lane_offset(z);
-    for (const int n : {z - 1, z + 1}) {
-      if (n < 0 || n >= track_.num_lanes()) continue;
-      const double edge = 0.5 * (own + track_.lane_offset(n));
-      const bool up = track_.lane_offset(n) > own;  // towards n the offset grows (and so does a larger yaw rate)
-      if (up ? (me.offset() > edge - lane_guard_ && yaw > yaw_ref)
-             : (me.offset() < edge + lane_guard_ && yaw < yaw_ref))
-        return true;
-    }
-    return false;
   }
 
   // Highest speed from which the kart can still brake (brake_margin) to the
@@ -331,8 +299,7 @@ class LqngTracker : public Tracker {
   std::vector<double> distances_, curvature_, profile_;
   double profile_limit_ = 0.0;
   double lookahead_base_, lookahead_gain_, grip_margin_, brake_margin_, follow_gap_, grip_reach_, plan_bonus_,
-      wall_guard_, lane_guard_;
-  int lane_limit_ = 0;
+      wall_guard_;
   int solve_every_ = 1;
   long count_ = 0;
   long solves_ = 0;
@@ -351,11 +318,11 @@ const RegisterController reg_fixed({"fixed-lqng",
 
 const RegisterController reg_mcts({"mcts-lqng",
                                    "MCTS tactical planner + LQ Nash game low level on its waypoints",
-                                   {&mcts_planner_part(), &lqng_part(), &racing_line_part()}},
+                                   {&mcts_planner_part(), &lqng_part(), &racing_line_part(), &lane_guard_part()}},
                                   [](ControllerContext& ctx) {
                                     Controller c;
                                     c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-lqng");
-                                    c.tracker = std::make_unique<LqngTracker>(ctx, Mode::Planned);
+                                    c.tracker = wear_lane_guard(ctx, std::make_unique<LqngTracker>(ctx, Mode::Planned));
                                     return c;
                                   });
 

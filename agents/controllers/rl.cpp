@@ -9,9 +9,10 @@
 //             kart's lane at the racing line's speed; made drivable at
 //             min_lane_radius 12 m: no lane tighter than that in a corner,
 //             speed within its grip; chosen by solo trials on the complex
-//             track, docs/training.md), the recovery reflex (recovery.h)
+//             track, docs/training.md), the lane guard (lane_guard.h),
+//             the recovery reflex (recovery.h)
 //   fixed-rl  the policy tracker on racing-line targets (min_lane_radius
-//             default 0: off), the recovery reflex
+//             default 0: off), the lane guard, the recovery reflex
 //   e2e       the policy tracker on checkpoint targets (the policy sees only
 //             the track ahead), the recovery reflex
 //
@@ -30,9 +31,11 @@
 #include <optional>
 
 #include "agents/controller.h"
+#include "agents/controllers/lane_guard.h"
 #include "agents/controllers/mcts_planner.h"
 #include "agents/controllers/recovery.h"
 #include "agents/controllers/sources.h"
+#include "agents/parts/lane_guard.h"
 #include "agents/parts/targets.h"
 #include "agents/policy/driver.h"
 #include "agents/policy/mlp.h"
@@ -131,26 +134,29 @@ class PolicyTracker : public Tracker {
 };
 
 // A policy controller: the policy tracker on `kind` targets wearing the
-// recovery reflex, under the MCTS planner for plan targets.
+// recovery reflex, under the MCTS planner for plan targets; on plan and
+// racing-line targets it wears the lane guard under the reflex.
 Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind kind) {
   Controller c;
   if (kind == TargetKind::Plan) c.planner = std::make_unique<MctsPlanner>(ctx, name);
-  c.tracker = wear_recovery(ctx, std::make_unique<PolicyTracker>(ctx, name, kind));
+  std::unique_ptr<Tracker> policy = std::make_unique<PolicyTracker>(ctx, name, kind);
+  if (kind == TargetKind::Plan) policy = wear_lane_guard(ctx, std::move(policy));
+  if (kind == TargetKind::RacingLine) policy = wear_lane_guard(ctx, std::move(policy), racing_line_for(ctx, name));
+  c.tracker = wear_recovery(ctx, std::move(policy));
   return c;
 }
 
 const RegisterController reg_mcts_rl({"mcts-rl",
                                       "MCTS tactical planner + MARL (MA-POCA) policy tracking its waypoints",
                                       {&mcts_planner_part(), &policy_part(), &targets_part(), &racing_line_part(),
-                                       &recovery_part()}},
+                                       &recovery_part(), &lane_guard_part()}},
                                      [](ControllerContext& ctx) { return make_rl(ctx, "mcts-rl", TargetKind::Plan); });
 
-const RegisterController reg_fixed_rl({"fixed-rl",
-                                       "MARL (MA-POCA) policy tracking the precomputed racing line",
-                                       {&policy_part(), &targets_part(), &racing_line_part(), &recovery_part()}},
-                                      [](ControllerContext& ctx) {
-                                        return make_rl(ctx, "fixed-rl", TargetKind::RacingLine);
-                                      });
+const RegisterController reg_fixed_rl(
+    {"fixed-rl",
+     "MARL (MA-POCA) policy tracking the precomputed racing line",
+     {&policy_part(), &targets_part(), &racing_line_part(), &recovery_part(), &lane_guard_part()}},
+    [](ControllerContext& ctx) { return make_rl(ctx, "fixed-rl", TargetKind::RacingLine); });
 
 const RegisterController reg_e2e({"e2e",
                                   "MARL (MA-POCA) policy end to end: sees only the checkpoints ahead",

@@ -1,0 +1,58 @@
+#include "agents/parts/lane_guard.h"
+
+#include "agents/parts/plan_reader.h"
+#include "common/config.h"
+#include "common/rules.h"
+
+namespace pitwall {
+
+const PartSpec& lane_guard_part() {
+  static const PartSpec part{
+      "reflex",
+      "lane-guard",
+      "at the lane-change limit on a straight: no move across the lane's edge",
+      {{"lane_guard", "0.6", "guard within this distance of the lane's edge, m (0: off)"},
+       {"lane_guard_lookahead", "8", "steer back to the lane centre at this distance ahead, m"}}};
+  return part;
+}
+
+LaneGuard::LaneGuard(const Track& track, const proto::RaceConfig& config, const Params& params)
+    : track_(track),
+      limit_(lane_change_limit(track, config)),
+      margin_(params.number("lane_guard")),
+      lookahead_(params.number("lane_guard_lookahead")) {
+  if (!(lookahead_ > 0.0)) throw ConfigError(params.owner() + ": lane_guard_lookahead must be positive");
+}
+
+std::optional<int> LaneGuard::intended_lane(const proto::KartState& me, const proto::Plan* plan,
+                                            const RacingLine* line) const {
+  if (plan != nullptr) {
+    if (const proto::Waypoint* wp = plan::next_waypoint(plan->waypoints(), me.passed()))
+      return track_.lane_at(plan::target_offset(*wp, track_));
+  }
+  if (line != nullptr && line->size() > 0)
+    return track_.lane_at(line->offset_at(track_.checkpoint(static_cast<int>(me.checkpoint()) + 1).s));
+  return std::nullopt;
+}
+
+bool LaneGuard::guarded(const proto::KartState& me, std::optional<int> intended) const {
+  const int k = static_cast<int>(me.checkpoint());
+  if (!(margin_ > 0.0) || !track_.is_straight(k) || !track_.is_straight(k + 1)) return false;
+  const int count = static_cast<int>(me.lane_changes());
+  return count >= limit_ || (count == limit_ - 1 && intended == static_cast<int>(me.lane()));
+}
+
+int LaneGuard::held_side(const proto::KartState& me, std::optional<int> intended) const {
+  const int z = static_cast<int>(me.lane());
+  if (z < 0 || z >= track_.num_lanes() || !guarded(me, intended)) return 0;
+  const double own = track_.lane_offset(z);
+  for (const int n : {z - 1, z + 1}) {
+    if (n < 0 || n >= track_.num_lanes()) continue;
+    const double edge = 0.5 * (own + track_.lane_offset(n));
+    const bool up = track_.lane_offset(n) > own;
+    if (up ? me.offset() > edge - margin_ : me.offset() < edge + margin_) return up ? 1 : -1;
+  }
+  return 0;
+}
+
+}  // namespace pitwall

@@ -1,0 +1,55 @@
+// The lane guard, a reflex any tracker can wear (agents/controllers/
+// lane_guard.h wears it): on a straight before a straight, where the next
+// lane change at a checkpoint passage would use up or break the lane-change
+// limit L (the referee's count at L or more, or at L - 1 while the kart means
+// to keep its lane at the next passage), the kart must not move across the
+// edge of its lane (the lane of its last passage, KartState.lane) within
+// `lane_guard` metres of that edge. In a pack the LQ game's separation term
+// and a learned policy's weaving crossed lane edges the plan kept: illegal
+// changes no planner proposed (docs/mcts.md, "In traffic").
+//
+// The rule is here, once; what a tracker does about it (steer back towards
+// the lane centre, pure pursuit `lane_guard_lookahead` metres ahead) is the
+// wearer's (agents/controllers/lane_guard.h).
+#pragma once
+
+#include <optional>
+
+#include "agents/parts/params.h"
+#include "common/raceline.h"
+#include "common/track.h"
+#include "proto/config.pb.h"
+#include "proto/plan.pb.h"
+#include "proto/world.pb.h"
+
+namespace pitwall {
+
+const PartSpec& lane_guard_part();
+
+class LaneGuard {
+ public:
+  // Reads lane_guard and lane_guard_lookahead; L is the race's (common/rules.h).
+  LaneGuard(const Track& track, const proto::RaceConfig& config, const Params& params);
+
+  // The lane the kart means to be in at its next passage: the plan's next
+  // waypoint (plan in force), else the racing line's lane at the next
+  // checkpoint (`line` given), else unknown.
+  std::optional<int> intended_lane(const proto::KartState& me, const proto::Plan* plan, const RacingLine* line) const;
+
+  // The side the kart must not move towards now: +1 (larger offsets), -1
+  // (smaller offsets) or 0 (free): see the header comment.
+  int held_side(const proto::KartState& me, std::optional<int> intended) const;
+
+  // Pure pursuit distance of the steer back to the lane centre, m.
+  double lookahead() const { return lookahead_; }
+
+ private:
+  bool guarded(const proto::KartState& me, std::optional<int> intended) const;
+
+  const Track& track_;
+  int limit_;
+  double margin_;
+  double lookahead_;
+};
+
+}  // namespace pitwall

@@ -1,0 +1,154 @@
+// The lane guard (agents/parts/lane_guard.h, worn through
+// agents/controllers/lane_guard.h): the rule on kart states, and a kart in
+// RaceSim pursuing the outermost lane on the 150 m straight of
+// tracks/long-straight kept in its lane at a count of L - 1, untouched below.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <set>
+#include <string>
+
+#include "agents/controller.h"
+#include "agents/controllers/lane_guard.h"
+#include "agents/controllers/pursuit.h"
+#include "agents/parts/lane_guard.h"
+#include "common/config.h"
+#include "server/race_sim.h"
+
+using namespace pitwall;
+
+namespace {
+
+std::string long_straight() { return std::string(PITWALL_SOURCE_DIR) + "/tracks/long-straight.track"; }
+
+proto::RaceConfig race(int limit) {
+  proto::RaceConfig c;
+  c.set_track(long_straight());
+  c.set_laps(1);
+  c.set_time_limit_s(60);
+  c.set_mode(proto::MODE_LOCKSTEP);
+  c.mutable_rules()->set_lane_change_limit(static_cast<uint32_t>(limit));
+  auto* k = c.add_karts();
+  k->set_id(1);
+  k->set_team(1);
+  k->set_controller("lane-guard-test");
+  return c;
+}
+
+// The lane with the largest offset (the left edge of the track).
+int leftmost(const Track& track) {
+  const auto& o = track.lane_offsets();
+  return static_cast<int>(std::max_element(o.begin(), o.end()) - o.begin());
+}
+
+proto::KartState kart_at(const Track& track, int checkpoint, int lane, int count, double offset) {
+  proto::KartState k;
+  k.set_checkpoint(static_cast<uint32_t>(checkpoint));
+  k.set_lane(static_cast<uint32_t>(lane));
+  k.set_lane_changes(static_cast<uint32_t>(count));
+  k.set_offset(offset);
+  k.set_s(track.checkpoint(checkpoint).s + 5.0);
+  return k;
+}
+
+// After its first passage, drives towards the leftmost lane at about 10 m/s
+// (a kart drifting across lane edges); before it, holds its lane.
+class Drifter : public Tracker {
+ public:
+  Drifter(const Track& track, const proto::RaceConfig& config) : track_(track), config_(config) {}
+  Controls control(const proto::WorldState& state, const proto::Plan*) override {
+    const auto& me = state.karts(0);
+    const int lane = me.passed() >= 1 ? leftmost(track_) : static_cast<int>(me.lane());
+    const Eigen::Vector2d target = track_.point(me.s() + 10.0, track_.lane_offset(lane));
+    last = Controls{pursuit::throttle_to(me.speed(), 10.0, 1.0),
+                    pursuit::steer_to(me, target, config_.physics().min_turn_radius())};
+    return last;
+  }
+  Controls last;
+
+ private:
+  const Track& track_;
+  const proto::RaceConfig& config_;
+};
+
+// The plan in force keeps the kart's lane at its next passage.
+proto::Plan keeping(const proto::KartState& me, const Track& track) {
+  proto::Plan p;
+  p.set_kart(me.kart());
+  auto* w = p.add_waypoints();
+  w->set_passed(me.passed() + 1);
+  w->set_checkpoint(static_cast<uint32_t>((static_cast<int>(me.checkpoint()) + 1) % track.num_checkpoints()));
+  w->set_lane(me.lane());
+  return p;
+}
+
+struct Run {
+  std::set<int> lanes_on_straight;  // lanes at the passages of checkpoints 0-14
+  bool untouched = true;            // the guarded command equalled the drifter's every time
+  uint32_t illegal = 0;
+};
+
+Run drive_first_straight(int limit) {
+  const proto::RaceConfig config = race(limit);
+  const Track track = Track::load(config.track());
+  google::protobuf::Map<std::string, std::string> values;
+  const Params params(values, "lane-guard-test", {&lane_guard_part()});
+  ControllerContext ctx{track, config, config.karts(0), 0, params};
+  auto drifter = std::make_unique<Drifter>(track, config);
+  Drifter* inner = drifter.get();
+  const std::unique_ptr<Tracker> guarded = wear_lane_guard(ctx, std::move(drifter));
+  sim::RaceSim sim(track, config);
+  proto::WorldState state;
+  Run run;
+  while (!sim.over()) {
+    sim.fill_state(state);
+    const auto& me = state.karts(0);
+    if (me.passed() >= 15) break;
+    if (me.passed() >= 1) run.lanes_on_straight.insert(static_cast<int>(me.lane()));
+    const proto::Plan plan = keeping(me, track);
+    const Controls c = guarded->control(state, &plan);
+    run.untouched = run.untouched && c.throttle == inner->last.throttle && c.steer == inner->last.steer;
+    sim.set_control(0, c);
+    for (int t = 0; t < ticks_per_state(config) && !sim.over(); ++t) sim.step();
+  }
+  run.illegal = sim.results().karts(0).illegal_lane_changes();
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("lane guard rule: held side at L - 1 on a straight, free below, in curves and when changing") {
+  const Track track = Track::load(long_straight());  // L = 3; checkpoints 0-14 straight, 15-16 curve
+  proto::RaceConfig config = race(3);
+  google::protobuf::Map<std::string, std::string> values;
+  const Params params(values, "test", {&lane_guard_part()});
+  const LaneGuard guard(track, config, params);
+  const int z = 1;
+  const double own = track.lane_offset(z);
+  const double up_edge = 0.5 * (own + track.lane_offset(z + 1)), down_edge = 0.5 * (own + track.lane_offset(z - 1));
+  const bool up_left = track.lane_offset(z + 1) > own;
+  const double near_up = up_edge + (up_left ? -0.3 : 0.3), near_down = down_edge + (up_left ? 0.3 : -0.3);
+  CHECK(guard.held_side(kart_at(track, 3, z, 2, near_up), z) == (up_left ? 1 : -1));
+  CHECK(guard.held_side(kart_at(track, 3, z, 2, near_down), z) == (up_left ? -1 : 1));
+  CHECK(guard.held_side(kart_at(track, 3, z, 2, own), z) == 0);          // at the lane centre
+  CHECK(guard.held_side(kart_at(track, 3, z, 1, near_up), z) == 0);      // count below L - 1
+  CHECK(guard.held_side(kart_at(track, 3, z, 2, near_up), z + 1) == 0);  // L - 1, a legal change meant
+  CHECK(guard.held_side(kart_at(track, 3, z, 2, near_up), std::nullopt) == 0);
+  CHECK(guard.held_side(kart_at(track, 3, z, 3, near_up), z + 1) != 0);  // at L every change is illegal
+  CHECK(guard.held_side(kart_at(track, 15, z, 3, near_up), z) == 0);     // curves are free
+  CHECK(guard.held_side(kart_at(track, 14, z, 3, near_up), z) == 0);     // the next section is a curve
+}
+
+TEST_CASE("lane guard in RaceSim: kept in its lane at a count of L - 1, not touched below") {
+  SUBCASE("L = 1: the count 0 at the straight's start is L - 1") {
+    const Run run = drive_first_straight(1);
+    CHECK(run.lanes_on_straight.size() == 1);
+    CHECK(run.illegal == 0);
+    CHECK_FALSE(run.untouched);  // the guard acted
+  }
+  SUBCASE("L = 3: count 0 is below L - 1") {
+    const Run run = drive_first_straight(3);
+    CHECK(run.untouched);
+    CHECK(run.lanes_on_straight.size() > 1);  // the drifter crossed lane edges
+  }
+}
