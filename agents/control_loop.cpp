@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/config.h"
+#include "common/scheduling.h"
 
 namespace pitwall {
 
@@ -34,6 +35,7 @@ ControlLoop::~ControlLoop() {
 }
 
 void ControlLoop::planner_main() {
+  sched::leave_realtime();  // the control path keeps the core; the search takes what is left
   uint64_t seen = 0;
   auto next = std::chrono::steady_clock::now();
   while (!requests_.closed()) {

@@ -7,6 +7,7 @@
 #include "agents/controller.h"
 #include "common/config.h"
 #include "common/log.h"
+#include "common/scheduling.h"
 
 int main(int argc, char** argv) try {
   CLI::App app{"pitwall agent: drives one kart of a race"};
@@ -32,6 +33,7 @@ int main(int argc, char** argv) try {
   if (domain >= 0) config.mutable_transport()->set_domain(static_cast<uint32_t>(domain));
   const auto track = pitwall::Track::load(config.track());
   options.kart_id = kart;
+  pitwall::sched::enter_race_priority(config, "kart " + std::to_string(kart));
   return pitwall::run_agent(config, track, options);
 } catch (const std::exception& e) {
   spdlog::error("{}", e.what());

@@ -7,6 +7,7 @@
 #include "common/cli.h"
 #include "common/config.h"
 #include "common/log.h"
+#include "common/scheduling.h"
 #include "server/race_server.h"
 
 int main(int argc, char** argv) try {
@@ -40,6 +41,7 @@ int main(int argc, char** argv) try {
                   track.polyline(track.width() / 2).size());
       return 0;
     }
+    pitwall::sched::enter_race_priority(config, "server");
     pitwall::proto::Results results;
     return pitwall::run_server(config, track, options, results);
   } catch (const pitwall::TrackError& e) {

@@ -1,15 +1,19 @@
 // Benchmark of pitwall-view: real-time races of N karts (default 16) at the
 // config's 50 Hz state rate, raced without and then with a viewer; prints the
 // page's frame rate (measured in the browser with requestAnimationFrame) and
-// the server's control latency p50 / p99 (Results.control_latency). Each
-// round races these conditions one after the other on the same machine:
+// the server's control latency p50 / p99 (Results.control_latency). The race
+// runs at timing.realtime_priority (--realtime-priority, default 20; 0: normal
+// scheduling), as a live race with spectators on its machine should
+// (common/scheduling.h). Each round races these conditions one after the
+// other on the same machine:
 //   noview         no viewer
 //   viewer         pitwall-view alone, at its default priority (nice 19)
 //   viewer-normal  pitwall-view alone, --priority normal
 //   page           the viewer and its page open in headless chromium
 //   page-low       the same, chromium at nice 19: a stand-in for the usual
 //                  case of a browser on the spectator's own machine
-//   node view.bench.mjs --bin build/bin --out DIR --domain D --karts 16 --rounds 1 [--conditions a,b]
+//   node view.bench.mjs --bin build/bin --out DIR --domain D --karts 16 --rounds 1
+//        [--conditions a,b] [--realtime-priority P]
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -19,13 +23,14 @@ import * as t from './lib.mjs';
 const here = path.dirname(fileURLToPath(import.meta.url));
 const root = path.resolve(here, '../..');
 const opt = t.args({ bin: path.join(root, 'build/bin'), out: path.join(root, 'out/bench-view'), domain: '152',
-  karts: '16', rounds: '1', limit: '40',
+  karts: '16', rounds: '1', limit: '40', 'realtime-priority': '20',
   conditions: 'noview,viewer,viewer-normal,page,page-low' });
 const N = Number(opt.karts);
 
 function config() {
   let text = `name: "view bench ${N} karts"\ntrack: "${root}/tracks/complex.track"\nlaps: 1\n` +
-    `time_limit_s: ${opt.limit}\nseed: 5\nmode: MODE_REALTIME\ntransport { domain: ${opt.domain} }\n`;
+    `time_limit_s: ${opt.limit}\nseed: 5\nmode: MODE_REALTIME\ntransport { domain: ${opt.domain} }\n` +
+    `timing { realtime_priority: ${opt['realtime-priority']} }\n`;
   for (let i = 0; i < N; i++)
     text += `karts { id: ${i + 1} team: ${Math.floor(i / 2) + 1} controller: "lane-follower" ` +
       `params { key: "lane" value: "${i % 4}" } }\n`;
@@ -135,10 +140,11 @@ async function main() {
   } finally {
     for (const b of Object.values(open)) await b.close();
   }
-  const report = { karts: N, machine: `${os.cpus().length} x ${os.cpus()[0].model}, load ${os.loadavg()[0].toFixed(1)}`,
+  const report = { karts: N, realtime_priority: Number(opt['realtime-priority']), machine: `${os.cpus().length} x ${os.cpus()[0].model}, load ${os.loadavg()[0].toFixed(1)}`,
     commit: t.gitDescribe(root), rounds };
   fs.writeFileSync(path.join(opt.out, 'bench.json'), JSON.stringify(report, null, 2));
-  console.log(`pitwall-view benchmark, ${N} karts, 50 Hz state; ${report.machine}; commit ${report.commit}`);
+  console.log(`pitwall-view benchmark, ${N} karts, 50 Hz state, realtime_priority ${report.realtime_priority}; ` +
+    `${report.machine}; commit ${report.commit}`);
   const base = (r) => r.latency.noview;
   const cell = (r, what) => {
     const l = r.latency[what], b = base(r);
@@ -150,6 +156,18 @@ async function main() {
   console.log(`| round | ${conditions.join(' | ')} |`);
   console.log(`|---|${conditions.map(() => '---').join('|')}|`);
   rounds.forEach((r, i) => console.log(`| ${i + 1} | ${conditions.map((c) => cell(r, c)).join(' | ')} |`));
+  // One race's tail on shared cores varies between races, so the verdict is
+  // the median over rounds of each condition's change against the unwatched
+  // race of its own round.
+  const median = (xs) => { const v = [...xs].sort((a, b) => a - b); const m = v.length >> 1;
+    return v.length % 2 ? v[m] : (v[m - 1] + v[m]) / 2; };
+  const change = (what, key) => median(rounds.map((r) => r.latency[what][key] / r.latency.noview[key] - 1));
+  console.log(`median change against noview over ${rounds.length} round(s):`);
+  for (const what of conditions.filter((c) => c !== 'noview')) {
+    const p50 = change(what, 'p50_us'), p99 = change(what, 'p99_us');
+    const within = Math.abs(p50) <= 0.1 && Math.abs(p99) <= 0.1 ? 'within 10 %' : 'NOT within 10 %';
+    console.log(`  ${what}: p50 ${(100 * p50).toFixed(1)} %, p99 ${(100 * p99).toFixed(1)} % (${within})`);
+  }
   console.log('page frame rate: mean, slowest 1 s, states/s received:');
   rounds.forEach((r, i) => Object.entries(r.fps).forEach(([c, f]) => console.log(
     `round ${i + 1} ${c}: ${f.mean.toFixed(1)} fps, ${f.min_1s.toFixed(1)}, ${f.states_per_s.toFixed(1)} states/s`)));

@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <thread>
 
+#include <unistd.h>
+
 #include "common/replay.h"
 #include "race_harness.h"
 #include "tools/lib/process.h"
@@ -100,11 +102,12 @@ TEST_CASE("bad input is counted as rejected while the race finishes") {
   CHECK(rej.unknown_kart() == 5);
 }
 
-TEST_CASE("a real-time race finishes, paced by the wall clock") {
+TEST_CASE("a real-time race finishes, paced by the wall clock, its processes under SCHED_FIFO") {
   const auto out = out_dir("realtime");
   auto config = load_race_config(source("configs/race-2v2-oval.race"));
   config.set_mode(proto::MODE_REALTIME);
   config.set_laps(1);
+  config.mutable_timing()->set_realtime_priority(10);
   const auto r = race(write_config(config, out), out, 106);
   INFO(r.error);
   REQUIRE(r.ok);
@@ -112,6 +115,13 @@ TEST_CASE("a real-time race finishes, paced by the wall clock") {
   // Real time: the wall clock took at least the race time.
   CHECK(r.results.wall_time() >= r.results.race_time() * 0.98);
   CHECK(r.results.control_latency().samples() > 1000);
+  // As root (CI) the server and every agent ran real-time; otherwise each
+  // said why not and raced at normal priority.
+  const std::string expect = geteuid() == 0 ? "running real-time (SCHED_FIFO 10)" : "could not run real-time";
+  for (const std::string log : {"server", "kart1", "kart2", "kart3", "kart4"}) {
+    CAPTURE(log);
+    CHECK(read_file(out + "/logs/" + log + ".log").find(expect) != std::string::npos);
+  }
 }
 
 TEST_CASE("the launcher fails when an agent crashes, and when the race never starts") {

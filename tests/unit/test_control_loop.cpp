@@ -1,6 +1,9 @@
 // The agent's two levels: the planner thread and the control thread, the
 // mailbox between them, and lockstep determinism whatever the thread timing.
 #include <doctest/doctest.h>
+#include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -8,6 +11,7 @@
 
 #include "agents/control_loop.h"
 #include "common/config.h"
+#include "common/scheduling.h"
 
 using namespace pitwall;
 
@@ -108,6 +112,46 @@ TEST_CASE("real time: control never waits for a slow planner") {
   CHECK(worst < 0.05);
   CHECK(loop.plans_made() >= 1);
   CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(5));
+}
+
+// A planner that notes the scheduling policy of the thread it runs on.
+class PolicyPlanner : public Planner {
+ public:
+  proto::Plan plan(const proto::WorldState&) override {
+    int policy = -1;
+    sched_param param{};
+    pthread_getschedparam(pthread_self(), &policy, &param);
+    policy_ = policy;
+    return proto::Plan{};
+  }
+  std::atomic<int> policy_{-1};
+};
+
+TEST_CASE("real time: under SCHED_FIFO the planner thread runs normal scheduling") {
+  if (geteuid() != 0) {
+    MESSAGE("not root: SCHED_FIFO may be refused; skipped");
+    return;
+  }
+  std::thread([] {
+    auto config_rt = config(proto::MODE_REALTIME, 50.0);
+    config_rt.mutable_timing()->set_realtime_priority(5);
+    REQUIRE(sched::enter_race_priority(config_rt, "test"));  // as pitwall-agent's main does
+    auto planner = std::make_unique<PolicyPlanner>();
+    const PolicyPlanner& seen = *planner;
+    Controller c;
+    c.planner = std::move(planner);
+    c.tracker = std::make_unique<EchoTracker>();
+    ControlLoop loop(std::move(c), config_rt, 0, nullptr);
+    proto::WorldState s;
+    s.set_tick(1);
+    loop.on_state(s);
+    for (int i = 0; i < 500 && seen.policy_ < 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    CHECK(seen.policy_ == SCHED_OTHER);
+    int policy = -1;
+    sched_param param{};
+    pthread_getschedparam(pthread_self(), &policy, &param);
+    CHECK(policy == SCHED_FIFO);  // the control path keeps its priority
+  }).join();
 }
 
 TEST_CASE("mailbox: readers get the newest value; waiting for a newer one") {

@@ -4,14 +4,11 @@
 //   pitwall-view --replay F [--port P] [--accept-damaged]
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
-#include <cerrno>
 #include <csignal>
-#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -21,6 +18,7 @@
 #include "common/config.h"
 #include "common/integrity.h"
 #include "common/log.h"
+#include "common/scheduling.h"
 #include "tools/view/http.h"
 #include "tools/view/live.h"
 #include "tools/view/replay_frames.h"
@@ -34,16 +32,6 @@ void on_signal(int) { g_stop = true; }
 std::string find_web_dir(const std::string& given) {
   if (!given.empty()) return given;
   return (std::filesystem::read_symlink("/proc/self/exe").parent_path() / "web").string();
-}
-
-// A spectator yields the CPU to the race: the lowest priority (nice 19) for this
-// thread, inherited by every thread created after it (DDS, HTTP). Linux keeps
-// nice per thread, so this runs before any thread is started.
-void yield_to_race() {
-  if (setpriority(PRIO_PROCESS, 0, 19) != 0)
-    spdlog::warn("could not lower the view's priority: {}", std::strerror(errno));
-  else
-    spdlog::debug("running at nice 19 (a spectator yields to the race)");
 }
 
 std::vector<uint32_t> human_karts(const pitwall::proto::RaceConfig& config) {
@@ -105,7 +93,7 @@ int main(int argc, char** argv) try {
   if (!*cfg && !*rep) throw pitwall::ConfigError("--config (live) or --replay is required");
   http.web_dir = find_web_dir(http.web_dir);
   const bool driving = drive_humans || !drive.empty();
-  if (priority == "low" || (priority.empty() && !driving)) yield_to_race();
+  if (priority == "low" || (priority.empty() && !driving)) pitwall::sched::yield_to_race("view");
   pitwall::view::SseHub hub;
   std::optional<pitwall::view::LiveView> live;
   std::string replay;
