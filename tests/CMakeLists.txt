@@ -45,6 +45,7 @@ foreach(src ${UNIT_TESTS})
     target_link_libraries(${name} PRIVATE ${LIBS_ALL} pitwall_doctest_main)
   endif()
   doctest_discover_tests(${name} TEST_PREFIX "unit.${name}.")
+  list(APPEND TEST_EXECUTABLES ${name})
 endforeach()
 
 # tests/unit/<lib>/test_*.cpp link only pitwall_<lib> (the library of that folder).
@@ -63,6 +64,7 @@ foreach(src ${LIB_TESTS})
   target_compile_definitions(${name} PRIVATE PITWALL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(${name} PRIVATE pitwall_${lib} pitwall_doctest_main)
   doctest_discover_tests(${name} TEST_PREFIX "unit.${lib}.${name}.")
+  list(APPEND TEST_EXECUTABLES ${name})
 endforeach()
 
 file(GLOB INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp)
@@ -75,6 +77,7 @@ foreach(src ${INTEGRATION_TESTS})
   target_link_libraries(${name} PRIVATE pitwall_tools pitwall_sim pitwall_doctest_main)
   add_dependencies(${name} pitwall-server pitwall-agent pitwall-inject pitwall-render)
   doctest_discover_tests(${name} TEST_PREFIX "integration.${name}." PROPERTIES RUN_SERIAL TRUE TIMEOUT ${INTEGRATION_TIMEOUT})
+  list(APPEND TEST_EXECUTABLES ${name})
 endforeach()
 
 target_link_libraries(test_tournament PRIVATE pitwall_tournament "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>")
@@ -94,3 +97,15 @@ endif()
 if(TARGET test_limits)
   target_link_libraries(test_limits PRIVATE pitwall_tournament)
 endif()
+
+# Everything ctest runs and nothing more (tools/test.sh builds only this in
+# its ASan + UBSan folder): every test executable, the programs the
+# integration tests start (their add_dependencies above) and those the
+# browser test starts.
+add_custom_target(pitwall-tests)
+add_dependencies(pitwall-tests ${TEST_EXECUTABLES})
+foreach(program pitwall-server pitwall-agent pitwall-view)
+  if(TARGET ${program})
+    add_dependencies(pitwall-tests ${program})
+  endif()
+endforeach()

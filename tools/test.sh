@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Install what is missing, build everything and run every test through ctest;
 # then the tests once more under sanitizers, each in its own build folder:
-#   build-asan  -DPITWALL_SANITIZE=address,undefined: every test except the
-#               trainer's (tests/unit/poca): libtorch is not built with the
-#               sanitizers, so a sanitizer build leaves pitwall-train and its
-#               tests out (CMakeLists.txt). The trainer's environment, rewards
-#               and returns (tests/unit/train) do run.
+#   build-asan  -DPITWALL_SANITIZE=address,undefined: every test (the build
+#               target pitwall-tests: the test executables and the programs
+#               the tests start; tools no test runs are not built) except
+#               the trainer's (tests/unit/poca): libtorch is not built with
+#               the sanitizers, so a sanitizer build leaves pitwall-train and
+#               its tests out (CMakeLists.txt). The trainer's environment,
+#               rewards and returns (tests/unit/train) do run.
 #   build-tsan  -DPITWALL_SANITIZE=thread: the tests whose code runs threads
 #               of its own: the agent's planner and control threads
 #               (test_control_loop), the training environment's stepping
@@ -14,8 +16,10 @@
 #               integration.test_races). The other tests are single-threaded.
 # Any sanitizer report fails its test; ctest's time limits grow under the
 # sanitizers (tests/CMakeLists.txt). The two passes are off by default
-# (SANITIZERS=1 runs them): neither has had a whole green run yet
-# (docs/testing.md, Sanitizers). Each part prints its wall time as it ends.
+# (SANITIZERS=1 runs them): from a clean clone without a ccache they do not
+# fit in CI's 90 minutes beside the main build, its tests and the fuzz run
+# (the measured parts: docs/testing.md, Sanitizers). Each part prints its
+# wall time as it ends.
 #   tools/test.sh [CTEST_ARGS...]   (ctest arguments apply to the first pass)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -59,7 +63,7 @@ sanitized() {
 
 export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-timed "ASan + UBSan build" sanitized "$ROOT/build-asan" address,undefined
+timed "ASan + UBSan build" sanitized "$ROOT/build-asan" address,undefined --target pitwall-tests
 timed "ASan + UBSan ctest" run_ctest "$ROOT/build-asan"
 
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1"
