@@ -80,6 +80,16 @@ foreach(src ${INTEGRATION_TESTS})
   list(APPEND TEST_EXECUTABLES ${name})
 endforeach()
 
+# doctest_discover_tests reads the test case names as a CMake list, so a
+# name with ';' becomes two tests that match no case and pass without running
+# it: such names are refused here (',' is escaped and works).
+foreach(src ${UNIT_TESTS} ${LIB_TESTS} ${INTEGRATION_TESTS})
+  file(STRINGS ${src} names_with_semicolon REGEX "TEST_CASE\\(\"[^\"]*;")
+  if(names_with_semicolon)
+    message(FATAL_ERROR "${src}: a TEST_CASE name has ';', which ctest would never run: ${names_with_semicolon}")
+  endif()
+endforeach()
+
 target_link_libraries(test_tournament PRIVATE pitwall_tournament "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>")
 add_dependencies(test_tournament pitwall-tournament)
 target_link_libraries(test_tournament_metrics PRIVATE pitwall_tournament)

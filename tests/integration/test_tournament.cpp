@@ -261,7 +261,7 @@ TEST_CASE("an unregistered controller is refused before any race runs, and an ex
   CHECK(plan.ok());
 }
 
-TEST_CASE("teams without plans get plan metrics against the shadow planner; a recompute gives them again") {
+TEST_CASE("teams without plans get plan metrics against the shadow planner, a recompute gives them again") {
   const auto dir = out_dir("tournament-shadow");
   const std::string spec = dir + "/spec.txtpb";
   std::ofstream(spec) << R"(

@@ -23,7 +23,7 @@ const AgentWatch::time_point t0{std::chrono::seconds(100)};
 
 }  // namespace
 
-TEST_CASE("process_running: this process runs; pid 0 and an unused pid do not") {
+TEST_CASE("process_running: this process runs, pid 0 and an unused pid do not") {
   CHECK(sim::process_running(static_cast<uint32_t>(getpid())));
   CHECK_FALSE(sim::process_running(0));
   CHECK_FALSE(sim::process_running(4194305));  // above Linux's pid_max limit

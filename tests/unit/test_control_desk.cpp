@@ -273,7 +273,7 @@ TEST_CASE("real-time desk: on time, late (stale), silent, back, stale tick") {
   CHECK(r.stale() == 1);
 }
 
-TEST_CASE("lockstep desk: a live agent is awaited however late; a gone one is not; back, awaited next tick") {
+TEST_CASE("lockstep desk: a live agent is awaited however late, a gone one is not, back, awaited next tick") {
   const auto cfg = two_karts(proto::MODE_LOCKSTEP);
   auto d = lockstep_desk(cfg);
   // Alive and late: the desk never gives up on its own (only the caller's
@@ -329,7 +329,7 @@ TEST_CASE("lockstep desk: the guard for a hung live agent makes it late, and it 
   CHECK(d.karts()[1].alive);
 }
 
-TEST_CASE("lockstep desk: a gone kart is counted lost once; a control it sent before counts this tick") {
+TEST_CASE("lockstep desk: a gone kart is counted lost once, a control it sent before counts this tick") {
   const auto cfg = two_karts(proto::MODE_LOCKSTEP);
   auto d = lockstep_desk(cfg);
   d.open_tick(10);
@@ -365,7 +365,7 @@ TEST_CASE("real-time desk: controls for future ticks or older than stale_control
   CHECK(d.refused() == 4);
 }
 
-TEST_CASE("real-time desk: a gone agent's kart is slowed at once; back, its next control counts") {
+TEST_CASE("real-time desk: a gone agent's kart is slowed at once, back, its next control counts") {
   const auto cfg = two_karts(proto::MODE_REALTIME);
   ControlDesk d(cfg);
   d.update_racing(0, {true, true});
@@ -382,7 +382,7 @@ TEST_CASE("real-time desk: a gone agent's kart is slowed at once; back, its next
   CHECK(d.karts()[1].lost == 1);
 }
 
-TEST_CASE("control desk: unknown keys are refused without parsing; their notices are capped") {
+TEST_CASE("control desk: unknown keys are refused without parsing, their notices are capped") {
   const auto cfg = two_karts(proto::MODE_LOCKSTEP);
   auto d = lockstep_desk(cfg);
   d.open_tick(0);
@@ -410,7 +410,7 @@ TEST_CASE("slow_down_control: brake at half force towards a standstill, wheels s
 
 // ---- ownership -------------------------------------------------------------
 
-TEST_CASE("ownership: the first claimant owns a kart; later claimants and a second kart are refused, counted") {
+TEST_CASE("ownership: the first claimant owns a kart, later claimants and a second kart are refused, counted") {
   using sim::Claim;
   ControlDesk d(two_karts(proto::MODE_LOCKSTEP));
   CHECK_FALSE(d.owns(3, "agent-a"));  // nobody owns a kart before its announce

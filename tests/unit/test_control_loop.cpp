@@ -154,7 +154,7 @@ TEST_CASE("real time: under SCHED_FIFO the planner thread runs normal scheduling
   }).join();
 }
 
-TEST_CASE("mailbox: readers get the newest value; waiting for a newer one") {
+TEST_CASE("mailbox: readers get the newest value, waiting for a newer one") {
   Mailbox<int> box;
   CHECK(box.latest() == nullptr);
   CHECK(box.post(1) == 1);
@@ -173,7 +173,7 @@ TEST_CASE("mailbox: readers get the newest value; waiting for a newer one") {
   CHECK(box.wait_newer(3, std::chrono::milliseconds(10)) == nullptr);  // timeout
 }
 
-TEST_CASE("registry: controllers by name; unknown names list the known ones; unknown params fail") {
+TEST_CASE("registry: controllers by name, unknown names list the known ones, unknown params fail") {
   const Track track = Track::load(std::string(PITWALL_SOURCE_DIR) + "/tracks/oval.track");
   auto c = config(proto::MODE_LOCKSTEP, 1.0);
   c.mutable_karts(0)->set_controller("lane-follower");

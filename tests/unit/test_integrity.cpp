@@ -48,7 +48,7 @@ TEST_CASE("SHA-256 of known text") {
   CHECK(hex(sha.digest()) == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
 }
 
-TEST_CASE("a sealed record survives the JSON round trip, NaN and all; an edit does not") {
+TEST_CASE("a sealed record survives the JSON round trip, NaN and all, an edit does not") {
   proto::RaceRecord r = a_record();
   CHECK(seal_problem(r).find("no digest") == 0);
   seal(r);

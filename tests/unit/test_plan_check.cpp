@@ -43,7 +43,7 @@ proto::Plan plan_of(int n) {
 
 }  // namespace
 
-TEST_CASE("a plan within the race's horizon is taken; longer, out of range or non-finite ones are refused") {
+TEST_CASE("a plan within the race's horizon is taken, longer, out of range or non-finite ones are refused") {
   const auto config = race();
   const Track track = Track::load(config.track());
   const uint64_t horizon = sim::plan_horizon(config, track);

@@ -148,7 +148,7 @@ TEST_CASE("committed racing lines: inside the bounds everywhere, consistent with
   }
 }
 
-TEST_CASE("save and load round trip; the optimiser reproduces the committed file") {
+TEST_CASE("save and load round trip, the optimiser reproduces the committed file") {
   const Track track = Track::load(track_file("oval"));
   const RacingLine fresh = optimise_racing_line(track);
   const std::string path = "test_raceline_oval.raceline";

@@ -32,7 +32,7 @@ proto::Plan plan(uint32_t kart, uint64_t effective) {
 
 }  // namespace
 
-TEST_CASE("recorder: plans in (effective tick, kart) order, none after the kart stopped; results last") {
+TEST_CASE("recorder: plans in (effective tick, kart) order, none after the kart stopped, results last") {
   const auto dir = std::filesystem::temp_directory_path() / "pitwall_test_recorder";
   std::filesystem::remove_all(dir);
   const auto cfg = two_karts();

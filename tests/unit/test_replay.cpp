@@ -41,7 +41,7 @@ int read_all(ReplayReader& r) {
 
 }  // namespace
 
-TEST_CASE("replay records round-trip in order; the trailer is checked, not handed on") {
+TEST_CASE("replay records round-trip in order, the trailer is checked, not handed on") {
   const auto path = write_replay("pitwall-test.replay", true);
   ReplayReader r(path);
   proto::ReplayRecord rec;

@@ -52,7 +52,7 @@ TEST_CASE("a lockstep race, or priority 0, keeps normal scheduling") {
   });
 }
 
-TEST_CASE("a real-time race runs SCHED_FIFO; later threads inherit it, leave_realtime returns to normal") {
+TEST_CASE("a real-time race runs SCHED_FIFO, later threads inherit it, leave_realtime returns to normal") {
   if (geteuid() != 0) {
     MESSAGE("not root: the system may refuse SCHED_FIFO; checking only that a refusal changes nothing");
     on_own_thread([] {

@@ -60,7 +60,7 @@ struct Fixture {
 
 }  // namespace
 
-TEST_CASE("a valid state from the server is answered once; asked again, the same control is sent again") {
+TEST_CASE("a valid state from the server is answered once, asked again, the same control is sent again") {
   Fixture f;
   CHECK(f.intake.take(Sender::Server, true, f.state(), t0) == Step::Answered);
   CHECK(f.calls == 1);
@@ -169,7 +169,7 @@ TEST_CASE("only the trusted server's states count: others are refused, even a fi
   CHECK(f.intake.refusals_text() == "untrusted 3, malformed 1");
 }
 
-TEST_CASE("the handshake: a waiting state without the kart asks for an announce; one listing it answers it") {
+TEST_CASE("the handshake: a waiting state without the kart asks for an announce, one listing it answers it") {
   Fixture f;
   auto waiting = f.state();
   waiting.set_phase(proto::PHASE_WAITING);

@@ -294,7 +294,7 @@ TEST_CASE("report: markdown table, CSV, JSON round trip, SVG chart - non-planned
   CHECK(svg.find("</svg>") != std::string::npos);
 }
 
-TEST_CASE("report: a race with late controls or a lost agent is flagged and not counted; a retried one is listed") {
+TEST_CASE("report: a race with late controls or a lost agent is flagged and not counted, a retried one is listed") {
   proto::Schedule schedule;
   schedule.mutable_spec()->set_name("unit");
   schedule.mutable_spec()->add_tracks()->set_name("oval");

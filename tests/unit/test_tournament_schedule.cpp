@@ -247,7 +247,7 @@ TEST_CASE("an external team: its karts are external in every race config, its co
   CHECK_NOTHROW(check_controllers(c, {"lane-follower"}));
 }
 
-TEST_CASE("a keystore: given (made absolute) or made per run; every race config names it") {
+TEST_CASE("a keystore: given (made absolute) or made per run, every race config names it") {
   const auto given = spec_of(std::string(kThreeTeams) + "keystore: \"../keys/race\"");
   CHECK(given.keystore() == std::filesystem::path(std::string(PITWALL_SOURCE_DIR) + "/keys/race").lexically_normal());
   const auto schedule = make_schedule(given);

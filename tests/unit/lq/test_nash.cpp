@@ -302,7 +302,7 @@ TEST_CASE("two-player scalar game against a hand calculation") {
   CHECK(solver.P(0, 0)(0, 0) == doctest::Approx((1.36 - 2.72 * p2) / 2.36).epsilon(1e-12));
 }
 
-TEST_CASE("the convexity check fires on a concave cost; the regularised solve stays finite and is counted") {
+TEST_CASE("the convexity check fires on a concave cost, the regularised solve stays finite and is counted") {
   // x+ = x + u, one stage, r = 1, terminal q = -4: H = r + b^2 q = -3 (concave).
   // lambda0 = 1e-6 * max(1, |H|) = 3e-6; doubling: 3e-6 * 2^19 = 1.572864 (H + lambda < 0),
   // 3e-6 * 2^20 = 3.145728 (PD), then one more doubling: lambda = 6.291456.

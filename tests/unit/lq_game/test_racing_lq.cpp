@@ -70,7 +70,7 @@ TEST_CASE("one kart below its target speed: the acceleration solves the 3-step l
   CHECK(std::abs(r.yaw_rate) < 1e-12);
 }
 
-TEST_CASE("separation: two karts side by side steer apart, symmetrically; far karts are not in the game") {
+TEST_CASE("separation: two karts side by side steer apart, symmetrically, far karts are not in the game") {
   Options o;
   o.weights.rho1 = 0.0;
   RacingGame game(o);

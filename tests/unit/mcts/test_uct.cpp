@@ -213,7 +213,7 @@ TEST_CASE("MCTS with enough budget returns the exact max^n first move") {
   CHECK(checked >= 60);
 }
 
-TEST_CASE("one seed gives identical results; another seed differs") {
+TEST_CASE("one seed gives identical results, another seed differs") {
   TreeGame g;
   g.players = 3;
   g.depth = 4;

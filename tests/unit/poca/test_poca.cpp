@@ -62,7 +62,7 @@ TEST_CASE("the exported actor gives libtorch's outputs in Eigen (3 x 256 on 624 
   CHECK(worst < 1e-5);
 }
 
-TEST_CASE("the critic's sets: V ignores inactive agents; a baseline ignores the agent's own action") {
+TEST_CASE("the critic's sets: V ignores inactive agents, a baseline ignores the agent's own action") {
   torch::manual_seed(1);
   Critic critic(4, 16);
   torch::NoGradGuard guard;

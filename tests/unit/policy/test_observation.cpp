@@ -132,7 +132,7 @@ TEST_CASE("kart_range: a kart farther away reads as absent, a nearer one as befo
   CHECK(near[20 + 8] == doctest::Approx(5.0 / 20.0));
 }
 
-TEST_CASE("frame stack: newest first; the first frame fills the stack") {
+TEST_CASE("frame stack: newest first, the first frame fills the stack") {
   FrameStack fs(2, 3);
   const float a[2] = {1, 2}, b[2] = {3, 4};
   fs.push(a);

@@ -97,7 +97,7 @@ TEST_CASE("distance: straight sqrt(w^2 + upsilon^2), curve (r_k + r_k+1)/2 theta
   CHECK(section_distance(complex, 10, 0, 1) == doctest::Approx((2.5 + 4.75) / 2 * kPi / 2));
 }
 
-TEST_CASE("v* = min(sqrt((a_max - (a_max - a_min) e) r), v_max); v_max on straights") {
+TEST_CASE("v* = min(sqrt((a_max - (a_max - a_min) e) r), v_max), v_max on straights") {
   const double amax = 19.62, amin = 4.905;
   // r = 5: e = 0 -> sqrt(19.62 * 5) = 9.904544; e = 0.5 -> sqrt(12.2625 * 5) = 7.830230; e = 1 -> sqrt(4.905 * 5)
   // = 4.952272.
@@ -249,7 +249,7 @@ TEST_CASE("bands: 1 m/s gives 36 actions, 2 m/s gives 20") {
   CHECK(g2.model().band_speed(4) == doctest::Approx(14.5));  // [14, 15]
 }
 
-TEST_CASE("lane-change rule: the (L+1)-th change on a straight is never legal; curves reset the count") {
+TEST_CASE("lane-change rule: the (L+1)-th change on a straight is never legal, curves reset the count") {
   const Track oval = load("oval");
   const auto cfg = config_for(oval);
   SUBCASE("with l = L on a straight, changing lane is ruled out at every speed, keeping it is not") {
