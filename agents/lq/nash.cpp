@@ -115,6 +115,16 @@ Solver::Solver(const Dimensions& dims, SolverOptions options) : dims_(dims), opt
   FB_.setZero(n, mmax);
   FBZ_.setZero(mmax, n);
   lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(M_);
+  rows_.assign(static_cast<size_t>(N) * static_cast<size_t>(T), {0, n});
+  full_rows_.assign(static_cast<size_t>(T), 1);
+  implicit_z2_ = options_.structured && !options_.values_at_start && T >= 3;
+  F2_.setZero(n, n);
+  X_.setZero(n, mmax + 1);
+  V_.setZero(n, mmax + 1);
+  FX_.setZero(n, mmax + 1);
+  ZFX_.setZero(n, mmax + 1);
+  PX_.setZero(M_, mmax + 1);
+  HPX_.setZero(M_, mmax + 1);
 }
 
 double Solver::value(int i, int t, const Eigen::VectorXd& x) const {
@@ -128,17 +138,23 @@ SolveResult Solver::solve(const Game& game) {
   const bool lean = !options_.values_at_start;
   SolveResult result;
   set_terminal_values(game);
+  find_input_rows(game);
   for (int t = T - 1; t >= 0; --t) {
     for (int i = 0; i < N; ++i) form_rows(game, i, t, result);
     solve_gains(t, result);
     close_loop(game, t);
     if (lean && t == 0) break;  // no values of stage 0 in gains-only mode
     for (int i = 0; i < N; ++i) {
-      if (lean && t == 1)
+      if (lean && t == 1 && implicit_z2_)
+        project_first_stage_implicit(game, i);
+      else if (lean && t == 1)
         project_first_stage(game, i);
+      else if (implicit_z2_ && t == 2)
+        update_zeta(game, i, t);
       else
         update_value(game, i, t);
     }
+    if (implicit_z2_ && t == 2) F2_ = F_;  // Z_i(2)'s operator needs F(2)
   }
   last_regularised_ = result.regularised;
   total_regularised_ += result.regularised;
@@ -154,20 +170,57 @@ void Solver::set_terminal_values(const Game& game) {
   }
 }
 
+void Solver::find_input_rows(const Game& game) {
+  const int n = dims_.states;
+  for (int t = 0; t < dims_.horizon; ++t) {
+    bool full = true;
+    for (int i = 0; i < dims_.players(); ++i) {
+      int lo = 0, hi = n;
+      if (options_.structured) {
+        auto Bi = game.B(t).middleCols(offsets_[static_cast<size_t>(i)], dims_.inputs[static_cast<size_t>(i)]);
+        lo = n;
+        hi = 0;
+        for (int r = 0; r < n; ++r)
+          if ((Bi.row(r).array() != 0.0).any()) {
+            lo = std::min(lo, r);
+            hi = r + 1;
+          }
+        if (hi <= lo) lo = hi = 0;
+      }
+      rows_[ridx(i, t)] = {lo, hi - lo};
+      full = full && hi - lo == n;
+    }
+    full_rows_[static_cast<size_t>(t)] = full ? 1 : 0;
+  }
+}
+
+void Solver::input_value_rows(const Game& game, int i, int t) {
+  const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
+  const auto [lo, w] = rows_[ridx(i, t)];
+  auto Bi = game.B(t).block(lo, oi, w, mi);
+  auto BtZ = BtZ_.topRows(mi);
+  if (!options_.values_at_start && t == 0 && dims_.horizon >= 2) {
+    BtZ = proj_[static_cast<size_t>(i)];  // B_i(0)'Z_i(1), formed at stage 1
+  } else if (implicit_z2_ && t == 1) {
+    apply_stage2_value(game, i, Bi, lo);  // (Z_i(2) B_i(1))' = B_i(1)'Z_i(2)
+    BtZ = V_.leftCols(mi).transpose();
+  } else {
+    BtZ.noalias() = Bi.transpose().lazyProduct(Z_[vidx(i, t + 1)].middleRows(lo, w));
+  }
+}
+
 void Solver::form_rows(const Game& game, int i, int t, SolveResult& result) {
   const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
+  const auto [lo, w] = rows_[ridx(i, t)];
   const Eigen::MatrixXd& B = game.B(t);
   const Eigen::MatrixXd& R = game.R(i, t);
-  auto Bi = B.middleCols(oi, mi);
+  auto Bi = B.block(lo, oi, w, mi);  // player i's non-zero rows
   auto BtZ = BtZ_.topRows(mi);
-  if (!options_.values_at_start && t == 0 && dims_.horizon >= 2)
-    BtZ = proj_[static_cast<size_t>(i)];  // B_i(0)'Z_i(1), formed at stage 1
-  else
-    BtZ.noalias() = Bi.transpose() * Z_[vidx(i, t + 1)];
+  input_value_rows(game, i, t);
 
   // Convexity of player i's own problem: H_i = R_ii + B_i' Z_i B_i > 0.
   Eigen::MatrixXd& Hi = Hi_[static_cast<size_t>(i)];
-  Hi.noalias() = BtZ * Bi;
+  Hi.noalias() = BtZ.middleCols(lo, w).lazyProduct(Bi);
   Hi += R.block(oi, oi, mi, mi);
   symmetrise(Hi);
   const double lambda = convexify(i, result);
@@ -176,13 +229,21 @@ void Solver::form_rows(const Game& game, int i, int t, SolveResult& result) {
   // S rows: [R_i + B'Z_i B]_{i,:} (+ lambda on the own block); Y, y rows.
   auto Srows = S_.middleRows(oi, mi);
   Srows = R.middleRows(oi, mi);
-  Srows.noalias() += BtZ * B;
+  if (full_rows_[static_cast<size_t>(t)]) {
+    Srows.noalias() += BtZ.lazyProduct(B);
+  } else {
+    for (int j = 0; j < dims_.players(); ++j) {
+      const int oj = offsets_[static_cast<size_t>(j)], mj = dims_.inputs[static_cast<size_t>(j)];
+      const auto [lj, wj] = rows_[ridx(j, t)];
+      Srows.middleCols(oj, mj).noalias() += BtZ.middleCols(lj, wj).lazyProduct(B.block(lj, oj, wj, mj));
+    }
+  }
   if (lambda > 0.0) Srows.middleCols(oi, mi).diagonal().array() += lambda;
-  Y_.middleRows(oi, mi).noalias() = BtZ * game.A(t);
+  Y_.middleRows(oi, mi).noalias() = BtZ.lazyProduct(game.A(t));
   auto yi = y_.segment(oi, mi);
   yi = game.r(i, t).segment(oi, mi);
   yi.noalias() += BtZ * game.c(t);
-  yi.noalias() += Bi.transpose() * zeta_[vidx(i, t + 1)];
+  yi.noalias() += Bi.transpose() * zeta_[vidx(i, t + 1)].segment(lo, w);
 }
 
 double Solver::convexify(int i, SolveResult& result) {
@@ -222,10 +283,22 @@ void Solver::solve_gains(int t, SolveResult& result) {
 }
 
 void Solver::close_loop(const Game& game, int t) {
+  const Eigen::MatrixXd& B = game.B(t);
+  const Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
+  const Eigen::VectorXd& alpha = alpha_[static_cast<size_t>(t)];
   F_ = game.A(t);
-  F_.noalias() -= game.B(t) * P_[static_cast<size_t>(t)];
   beta_ = game.c(t);
-  beta_.noalias() -= game.B(t) * alpha_[static_cast<size_t>(t)];
+  if (full_rows_[static_cast<size_t>(t)]) {
+    F_.noalias() -= B * P;
+    beta_.noalias() -= B * alpha;
+    return;
+  }
+  for (int j = 0; j < dims_.players(); ++j) {
+    const int oj = offsets_[static_cast<size_t>(j)], mj = dims_.inputs[static_cast<size_t>(j)];
+    const auto [lj, wj] = rows_[ridx(j, t)];
+    F_.middleRows(lj, wj).noalias() -= B.block(lj, oj, wj, mj).lazyProduct(P.middleRows(oj, mj));
+    beta_.segment(lj, wj).noalias() -= B.block(lj, oj, wj, mj) * alpha.segment(oj, mj);
+  }
 }
 
 void Solver::effective_input_cost(const Game& game, int i, int t) {
@@ -262,6 +335,71 @@ void Solver::project_first_stage(const Game& game, int i) {
   z = game.l(i, t);
   z.noalias() += P.transpose() * Ra_;
   Zb_.noalias() = Zn * beta_;
+  Zb_ += zeta_[vidx(i, t + 1)];
+  z.noalias() += F_.transpose() * Zb_;
+}
+
+void Solver::apply_stage2_value(const Game& game, int i, const Eigen::Ref<const Eigen::MatrixXd>& X, int lo) {
+  constexpr int t = 2;
+  const Eigen::Index w = X.rows(), k = X.cols();
+  const Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
+  auto V = V_.leftCols(k);
+  auto FX = FX_.leftCols(k);
+  auto ZFX = ZFX_.leftCols(k);
+  auto PX = PX_.leftCols(k);
+  auto HPX = HPX_.leftCols(k);
+  effective_input_cost(game, i, t);
+  // Z_i(2) X = Q X + P'(H (P X)) + F'(Z_i(3) (F X)), X zero outside its rows.
+  V.noalias() = game.Q(i, t).middleCols(lo, w).lazyProduct(X);
+  PX.noalias() = P.middleCols(lo, w).lazyProduct(X);
+  HPX.noalias() = H_.lazyProduct(PX);
+  V.noalias() += P.transpose().lazyProduct(HPX);
+  FX.noalias() = F2_.middleCols(lo, w).lazyProduct(X);
+  ZFX.noalias() = Z_[vidx(i, t + 1)].lazyProduct(FX);
+  V.noalias() += F2_.transpose().lazyProduct(ZFX);
+}
+
+void Solver::project_first_stage_implicit(const Game& game, int i) {
+  constexpr int t = 1;
+  const int oi = offsets_[static_cast<size_t>(i)], mi = dims_.inputs[static_cast<size_t>(i)];
+  const auto [lo, w] = rows_[ridx(i, 0)];
+  const Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
+  auto B0i = game.B(0).block(lo, oi, w, mi);
+  // X = [F(1) B_i(0), beta(1)]; V = Z_i(2) X through the operator.
+  X_.leftCols(mi).noalias() = F_.middleCols(lo, w).lazyProduct(B0i);
+  X_.col(mi) = beta_;
+  apply_stage2_value(game, i, X_.leftCols(mi + 1), 0);
+  effective_input_cost(game, i, t);  // H_ = H_i(1) from here on
+  // B_i(0)'Z_i(1) = B_i(0)'Q_i(1) + (P B_i(0))'H P + (Z_i(2) F B_i(0))'F.
+  auto& proj = proj_[static_cast<size_t>(i)];
+  proj.noalias() = B0i.transpose().lazyProduct(game.Q(i, t).middleRows(lo, w));
+  auto PB = PB_.leftCols(mi);
+  auto HPB = HPB_.leftCols(mi);
+  PB.noalias() = P.middleCols(lo, w).lazyProduct(B0i);
+  HPB.noalias() = H_.transpose().lazyProduct(PB);
+  proj.noalias() += HPB.transpose().lazyProduct(P);
+  proj.noalias() += V_.leftCols(mi).transpose().lazyProduct(F_);
+  // zeta_i(1) = l + P'(H alpha - r) + F'(Z_i(2) beta + zeta_i(2)).
+  Eigen::VectorXd& z = zeta_[vidx(i, t)];
+  Ra_.noalias() = H_ * alpha_[static_cast<size_t>(t)];
+  Ra_ -= game.r(i, t);
+  z = game.l(i, t);
+  z.noalias() += P.transpose() * Ra_;
+  Zb_ = V_.col(mi);
+  Zb_ += zeta_[vidx(i, t + 1)];
+  z.noalias() += F_.transpose() * Zb_;
+}
+
+void Solver::update_zeta(const Game& game, int i, int t) {
+  const Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
+  Eigen::VectorXd& z = zeta_[vidx(i, t)];
+  effective_input_cost(game, i, t);
+  // zeta = l + P'(R alpha - r) + F'(Z' beta + zeta'), as in update_value.
+  Ra_.noalias() = H_ * alpha_[static_cast<size_t>(t)];
+  Ra_ -= game.r(i, t);
+  z = game.l(i, t);
+  z.noalias() += P.transpose() * Ra_;
+  Zb_.noalias() = Z_[vidx(i, t + 1)] * beta_;
   Zb_ += zeta_[vidx(i, t + 1)];
   z.noalias() += F_.transpose() * Zb_;
 }

@@ -54,6 +54,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/LU>
+#include <utility>
 #include <vector>
 
 namespace pitwall::lq {
@@ -139,6 +140,22 @@ struct SolverOptions {
   // and stage 0 forms no value at all. P, alpha (every stage) are identical;
   // Z, zeta, value_constant are then only valid for t >= 2 (zeta also for t = 1).
   bool values_at_start = true;
+  // true (the default): two savings that change only the rounding, not the
+  // equations. (1) Each player's inputs may drive only some states: the rows
+  // of B_i(t) that are not all zero are found at every solve, and every
+  // product with B_i (B_i'Z, B_i'Z B_j, B P) uses only the smallest row range
+  // [lo, lo + w) holding them (the racing game: 2 of 16 rows). (2) In
+  // gains-only mode with T >= 3, Z_i(2) is never formed: it is applied as an
+  // operator to the three thin matrices stage 1 needs (B_i(1), F(1) B_i(0),
+  // beta(1)),
+  //   Z_i(2) X = Q_i(2) X + P(2)'(H_i(2) (P(2) X)) + F(2)'(Z_i(3) (F(2) X)),
+  // about 1.3k multiply-adds per column instead of 11k per player to form it
+  // (4 x 16 states). Z_i(2) equals the formed one up to its symmetrisation
+  // (the same when Q and R are symmetric); Z, zeta, value_constant are then
+  // valid for t >= 3 (zeta also for t = 1, 2). false: the general dense path
+  // (every product over all rows, Z(2) formed), kept as the reference that
+  // tests and `pitwall-bench lq` compare with.
+  bool structured = true;
 };
 
 struct SolveResult {
@@ -196,6 +213,18 @@ class Solver {
   void effective_input_cost(const Game& game, int i, int t);
   // Gains-only mode at t = 1: B_i(0)'Z_i(1) and zeta_i(1) only.
   void project_first_stage(const Game& game, int i);
+  // The same with Z_i(2) as an operator (structured, T >= 3).
+  void project_first_stage_implicit(const Game& game, int i);
+  // V_.leftCols(X.cols()) = Z_i(2) X for X = rows [lo, lo + X.rows()) of a
+  // matrix whose other rows are zero, Z_i(2) not formed (see structured).
+  void apply_stage2_value(const Game& game, int i, const Eigen::Ref<const Eigen::MatrixXd>& X, int lo);
+  // Player i's B_i'Z_i(t+1) (m_i x n) into BtZ_, from proj_, the operator or Z.
+  void input_value_rows(const Game& game, int i, int t);
+  // Per (player, stage) the row range of B_i(t)'s non-zero rows (all rows
+  // when not structured); full_rows_[t]: every player's range is all rows.
+  void find_input_rows(const Game& game);
+  // zeta_i only at stage t (structured gains-only mode, t = 2).
+  void update_zeta(const Game& game, int i, int t);
   // Z_i, zeta_i, k_i at stage t.
   void update_value(const Game& game, int i, int t);
 
@@ -212,6 +241,12 @@ class Solver {
   Eigen::VectorXd y_, beta_, Zb_, Ra_;
   std::vector<Eigen::MatrixXd> proj_;  // per player: B_i(0)' Z_i(1), m_i x n (gains-only mode)
   Eigen::MatrixXd PB_, HPB_, FB_, FBZ_;
+  // Structured path: row ranges (first row, count) per (player, stage), F(2),
+  // and the operator's thin matrices (n or M rows, m_max + 1 columns).
+  std::vector<std::pair<int, int>> rows_;
+  std::vector<char> full_rows_;
+  bool implicit_z2_ = false;
+  Eigen::MatrixXd F2_, X_, V_, FX_, ZFX_, PX_, HPX_;
   std::vector<Eigen::LLT<Eigen::MatrixXd>> llt_;  // one per player (size m_i)
   std::vector<Eigen::MatrixXd> Hi_;               // per player m_i x m_i
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;

@@ -2,9 +2,14 @@
 // (agents/lq/nash.h) for 2, 4 and 8 players at horizons 3, 10 and 50 steps,
 // 4 states and 2 inputs per player (the racing game's sizes: joint state
 // 4N, joint input 2N), random convex time-varying data with cross-control
-// costs; plus the complete low-level racing game (agents/lq_game: building
-// the matrices and solving) for 2 and 4 karts at its default horizon.
-// Targets (issue 4): 4 players x 3 steps under 20 us; 4 x 50 under 1 ms.
+// costs, on two kinds of game: dense B (every input drives every state) and
+// block-sparse B (each player's inputs drive only 2 of its own 4 states, the
+// racing game's shape). Each is timed in full mode, gains-only mode, and
+// gains-only on the general dense path (SolverOptions::structured = false)
+// in the same run, for the speed-up of the structured path; plus the
+// complete low-level racing game (agents/lq_game: building the matrices and
+// solving) for 1, 2 and 4 karts at its default horizon.
+// Targets (issue 13): 4 players x 3 steps under 20 us; 4 x 50 under 1 ms.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,7 +27,7 @@ namespace {
 
 using clock = std::chrono::steady_clock;
 
-lq::Game make_game(int players, int horizon, uint64_t seed) {
+lq::Game make_game(int players, int horizon, uint64_t seed, bool block_sparse) {
   lq::Dimensions d{4 * players, std::vector<int>(static_cast<size_t>(players), 2), horizon};
   lq::Game g(d);
   std::mt19937_64 gen(seed);
@@ -32,8 +37,12 @@ lq::Game make_game(int players, int horizon, uint64_t seed) {
     g.A(t).setIdentity();
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) g.A(t)(i, j) += 0.05 * u(gen);
+    // Block-sparse: input j (player j / 2) drives only state 4 (j / 2) + 2 + j % 2.
     for (int i = 0; i < n; ++i)
-      for (int j = 0; j < M; ++j) g.B(t)(i, j) = 0.1 * u(gen);
+      for (int j = 0; j < M; ++j) {
+        const double b = 0.1 * u(gen);
+        if (!block_sparse || i == 4 * (j / 2) + 2 + j % 2) g.B(t)(i, j) = b;
+      }
   }
   for (int i = 0; i < players; ++i) {
     for (int t = 0; t <= horizon; ++t) {
@@ -80,33 +89,44 @@ Timing time_it(F&& f, int batches, int per_batch) {
   return {us.front(), us[us.size() / 2], wall[wall.size() / 2]};
 }
 
-int bench_lq(const Args& a) {
-  std::printf("  feedback Nash LQ solve (coupled Riccati), 4 states + 2 inputs per player, microseconds per solve\n");
-  std::printf("  full: gains and values at every stage; gains-only: values_at_start = false (what lq_game uses)\n");
-  std::printf("  %-8s %-8s %-8s %-8s %11s %11s %11s %14s %11s %11s\n", "players", "horizon", "states", "inputs",
-              "full cpu min", "cpu med", "wall med", "gains-only min", "cpu med", "wall med");
-  double sink = 0.0;
-  for (int players : {2, 4, 8})
-    for (int horizon : {3, 10, 50}) {
-      const lq::Game g = make_game(players, horizon, 42);
-      Timing t[2];
-      for (int mode = 0; mode < 2; ++mode) {
-        lq::SolverOptions so;
-        so.values_at_start = mode == 0;
-        lq::Solver solver(g.dims(), so);
-        solver.solve(g);
-        // About 0.2 s per configuration and mode (0.04 s quick).
-        const auto t0 = clock::now();
-        solver.solve(g);
-        const double one = std::max(1e-7, std::chrono::duration<double>(clock::now() - t0).count());
-        const int per_batch = std::max(1, static_cast<int>((a.quick ? 0.002 : 0.01) / one));
-        t[mode] = time_it([&] { sink += solver.solve(g).regularised + solver.alpha(0)(0); }, 40, per_batch);
-      }
-      std::printf("  %-8d %-8d %-8d %-8d %11.2f %11.2f %11.2f %14.2f %11.2f %11.2f\n", players, horizon, 4 * players,
-                  2 * players, t[0].min_us, t[0].median_us, t[0].wall_median_us, t[1].min_us, t[1].median_us,
-                  t[1].wall_median_us);
-    }
+// Median thread CPU time of one solve of g (about 0.2 s of solves; 0.04 s quick).
+Timing time_solver(const lq::Game& g, lq::SolverOptions so, bool quick, double& sink) {
+  lq::Solver solver(g.dims(), so);
+  solver.solve(g);
+  const auto t0 = clock::now();
+  solver.solve(g);
+  const double one = std::max(1e-7, std::chrono::duration<double>(clock::now() - t0).count());
+  const int per_batch = std::max(1, static_cast<int>((quick ? 0.001 : 0.005) / one));
+  return time_it([&] { sink += solver.solve(g).regularised + solver.alpha(0)(0); }, 40, per_batch);
+}
 
+void bench_solver(const Args& a, double& sink) {
+  std::printf("  feedback Nash LQ solve (coupled Riccati), 4 states + 2 inputs per player, microseconds per solve\n");
+  std::printf("  full: gains and values at every stage; gains-only: values_at_start = false (what lq_game uses);\n");
+  std::printf(
+      "  general: gains-only on the general dense path (structured = false); speed-up = general / gains-only\n");
+  std::printf("  %-7s %-7s %-6s %9s %9s %12s %9s %9s %12s %8s\n", "players", "horizon", "B", "full med", "wall med",
+              "gains-only min", "cpu med", "wall med", "general med", "speed-up");
+  for (int sparse = 0; sparse < 2; ++sparse)
+    for (int players : {2, 4, 8})
+      for (int horizon : {3, 10, 50}) {
+        const lq::Game g = make_game(players, horizon, 42, sparse == 1);
+        lq::SolverOptions full, lean, general;
+        lean.values_at_start = false;
+        general.values_at_start = false;
+        general.structured = false;
+        const Timing tf = time_solver(g, full, a.quick, sink);
+        const Timing tl = time_solver(g, lean, a.quick, sink);
+        const Timing tg = time_solver(g, general, a.quick, sink);
+        std::printf("  %-7d %-7d %-6s %9.2f %9.2f %12.2f %9.2f %9.2f %12.2f %7.2fx\n", players, horizon,
+                    sparse ? "sparse" : "dense", tf.median_us, tf.wall_median_us, tl.min_us, tl.median_us,
+                    tl.wall_median_us, tg.median_us, tg.median_us / tl.median_us);
+      }
+}
+
+int bench_lq(const Args& a) {
+  double sink = 0.0;
+  bench_solver(a, sink);
   std::printf("  low-level racing game (lq_game: references, matrices and solve), default horizon 3 x 0.02 s\n");
   std::printf("  %-8s %11s %11s %11s\n", "karts", "cpu min us", "cpu med", "wall med");
   for (int karts : {1, 2, 4}) {

@@ -371,6 +371,76 @@ TEST_CASE("gains-only mode gives the same gains as the full recursion") {
   }
 }
 
+// Keeps only the rows `keep(i, t, row)` of each player's B_i(t) (the others
+// zero): inputs that drive only some states, as in the racing game.
+template <typename Keep>
+Game with_sparse_inputs(Game g, Keep keep) {
+  for (int t = 0; t < g.horizon(); ++t)
+    for (int i = 0; i < g.players(); ++i)
+      for (int row = 0; row < g.states(); ++row)
+        if (!keep(i, t, row)) g.B(t, i).row(row).setZero();
+  return g;
+}
+
+void check_same_solution(const Solver& a, const Solver& b, int players, int horizon, bool values) {
+  const auto close = [](const auto& x, const auto& y) {
+    return (x - y).cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + y.cwiseAbs().maxCoeff());
+  };
+  for (int t = 0; t < horizon; ++t) {
+    CAPTURE(t);
+    CHECK(close(a.P(t), b.P(t)));
+    CHECK(close(a.alpha(t), b.alpha(t)));
+  }
+  if (!values) return;
+  for (int i = 0; i < players; ++i)
+    for (int t = 0; t <= horizon; ++t) {
+      CHECK(close(a.Z(i, t), b.Z(i, t)));
+      CHECK(close(a.zeta(i, t), b.zeta(i, t)));
+      CHECK(std::abs(a.value_constant(i, t) - b.value_constant(i, t)) <=
+            1e-10 * (1.0 + std::abs(b.value_constant(i, t))));
+    }
+}
+
+TEST_CASE("the structured path (input rows, Z(2) as an operator) equals the general dense path") {
+  // Racing shape (player i drives rows 4i+2, 4i+3), overlapping row ranges
+  // with zero rows inside them, a player driving nothing at one stage, and
+  // dense B; each in full and gains-only mode against structured = false.
+  const auto racing = [](int i, int, int row) { return row == 4 * i + 2 || row == 4 * i + 3; };
+  const auto overlapping = [](int i, int t, int row) { return row == 3 * i || row == 3 * i + 4 || (t == 1 && i == 0); };
+  const auto idle = [](int i, int t, int row) { return !(i == 2 && t == 0) && row >= 4 * i && row < 4 * i + 4; };
+  const auto dense = [](int, int, int) { return true; };
+  for (int T : {1, 2, 3, 4, 7}) {
+    const Dimensions d{16, {2, 2, 2, 2}, T};
+    const Game base = random_game(d, 70 + static_cast<uint64_t>(T));
+    const std::vector<Game> games = {with_sparse_inputs(base, racing), with_sparse_inputs(base, overlapping),
+                                     with_sparse_inputs(base, idle), with_sparse_inputs(base, dense)};
+    for (size_t k = 0; k < games.size(); ++k)
+      for (bool values : {true, false}) {
+        CAPTURE(T);
+        CAPTURE(k);
+        CAPTURE(values);
+        SolverOptions fast, general;
+        fast.values_at_start = general.values_at_start = values;
+        general.structured = false;
+        Solver a(d, fast), b(d, general);
+        REQUIRE(a.solve(games[k]).ok);
+        REQUIRE(b.solve(games[k]).ok);
+        check_same_solution(a, b, d.players(), T, values);
+        if (!values && T >= 2)
+          for (int i = 0; i < d.players(); ++i)
+            CHECK((a.zeta(i, 1) - b.zeta(i, 1)).norm() < 1e-10 * (1 + b.zeta(i, 1).norm()));
+      }
+  }
+  // The structured gains are not the general ones by accident: the sparse
+  // game's gains differ from the dense game's.
+  const Dimensions d{16, {2, 2, 2, 2}, 3};
+  const Game base = random_game(d, 73);
+  Solver a(d), b(d);
+  a.solve(with_sparse_inputs(base, racing));
+  b.solve(base);
+  CHECK((a.P(0) - b.P(0)).cwiseAbs().maxCoeff() > 1e-3);
+}
+
 TEST_CASE("solve() does not allocate after construction" * doctest::skip(kSanitized)) {
   const Dimensions d{16, {2, 2, 2, 2}, 10};
   const Game g = random_game(d, 3);
@@ -410,4 +480,14 @@ TEST_CASE("solve() does not allocate after construction" * doctest::skip(kSaniti
   lean.solve(g);
   lean.solve(gc);
   CHECK(g_allocations.load() - b4 == 0);
+  // Nor the structured path's operator (gains-only, T = 3) on sparse inputs.
+  const Dimensions d3{16, {2, 2, 2, 2}, 3};
+  Game g3 = random_game(d3, 4);
+  for (int t = 0; t < 3; ++t)
+    for (int i = 0; i < 4; ++i) g3.B(t, i).topRows(4 * i).setZero();
+  Solver lean3(d3, lean_opt);
+  lean3.solve(g3);
+  const long b5 = g_allocations.load();
+  lean3.solve(g3);
+  CHECK(g_allocations.load() - b5 == 0);
 }
