@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace pitwall::lq {
 
@@ -40,6 +41,42 @@ void symmetrise(Eigen::MatrixXd& m) {
       m(a, b) = v;
       m(b, a) = v;
     }
+}
+
+// Solves S X = Y and S x = y in place (X over Y, x over y; S is destroyed)
+// by Gaussian elimination with partial pivoting. The coupled systems are
+// small (M = 2N), where Eigen's blocked LU and triangular solves spent more
+// in set-up than in arithmetic. A zero pivot gives non-finite results, which
+// the caller reports; zero multipliers (block-structured S) are skipped.
+void eliminate(Eigen::MatrixXd& S, Eigen::MatrixXd& Y, Eigen::VectorXd& y) {
+  const Eigen::Index M = S.rows(), n = Y.cols();
+  for (Eigen::Index k = 0; k < M; ++k) {
+    Eigen::Index p = k;
+    for (Eigen::Index r = k + 1; r < M; ++r)
+      if (std::abs(S(r, k)) > std::abs(S(p, k))) p = r;
+    if (p != k) {
+      S.row(k).swap(S.row(p));
+      Y.row(k).swap(Y.row(p));
+      std::swap(y(k), y(p));
+    }
+    for (Eigen::Index r = k + 1; r < M; ++r) {
+      const double f = S(r, k) / S(k, k);
+      if (f == 0.0) continue;
+      for (Eigen::Index c = k + 1; c < M; ++c) S(r, c) -= f * S(k, c);
+      for (Eigen::Index c = 0; c < n; ++c) Y(r, c) -= f * Y(k, c);
+      y(r) -= f * y(k);
+    }
+  }
+  for (Eigen::Index k = M - 1; k >= 0; --k) {
+    for (Eigen::Index j = k + 1; j < M; ++j) {
+      const double s = S(k, j);
+      for (Eigen::Index c = 0; c < n; ++c) Y(k, c) -= s * Y(j, c);
+      y(k) -= s * y(j);
+    }
+    const double d = S(k, k);
+    for (Eigen::Index c = 0; c < n; ++c) Y(k, c) /= d;
+    y(k) /= d;
+  }
 }
 
 }  // namespace
@@ -114,7 +151,6 @@ Solver::Solver(const Dimensions& dims, SolverOptions options) : dims_(dims), opt
   HPB_.setZero(M_, mmax);
   FB_.setZero(n, mmax);
   FBZ_.setZero(mmax, n);
-  lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(M_);
   rows_.assign(static_cast<size_t>(N) * static_cast<size_t>(T), {0, n});
   full_rows_.assign(static_cast<size_t>(T), 1);
   implicit_z2_ = options_.structured && !options_.values_at_start && T >= 3;
@@ -274,11 +310,11 @@ double Solver::convexify(int i, SolveResult& result) {
 }
 
 void Solver::solve_gains(int t, SolveResult& result) {
-  lu_.compute(S_);
   Eigen::MatrixXd& P = P_[static_cast<size_t>(t)];
   Eigen::VectorXd& alpha = alpha_[static_cast<size_t>(t)];
-  P.noalias() = lu_.solve(Y_);
-  alpha.noalias() = lu_.solve(y_);
+  P = Y_;
+  alpha = y_;
+  eliminate(S_, P, alpha);
   if (!P.allFinite() || !alpha.allFinite()) result.ok = false;
 }
 

@@ -23,6 +23,7 @@
 //   [R_i u + r_i]_i + B_i'(Z (A x + B u + c) + zeta) = 0,
 // which for u = -P x - alpha and all x gives the coupled linear systems
 //   S P = Y,  S alpha = y,   S (M x M): block row i = [R_i + B'Z_i B]_{i, :}
+//                            (Gaussian elimination with partial pivoting)
 //                            Y block row i = B_i' Z_i A,
 //                            y block row i = B_i'(Z_i c + zeta_i) + [r_i]_i.
 // Then with F = A - B P, beta = c - B alpha (closed loop x+ = F x + beta):
@@ -53,7 +54,6 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <utility>
 #include <vector>
 
@@ -249,7 +249,6 @@ class Solver {
   Eigen::MatrixXd F2_, X_, V_, FX_, ZFX_, PX_, HPX_;
   std::vector<Eigen::LLT<Eigen::MatrixXd>> llt_;  // one per player (size m_i)
   std::vector<Eigen::MatrixXd> Hi_;               // per player m_i x m_i
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
   int last_regularised_ = 0;
   long total_regularised_ = 0;
 };
