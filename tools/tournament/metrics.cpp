@@ -100,52 +100,83 @@ std::map<uint32_t, PlanTracking> plan_tracking(const std::vector<proto::ReplayRe
   return out;
 }
 
-std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, bool accept_damaged,
-                                                    double dead_zone, int64_t shadow_iterations) {
-  ReplayReader reader(replay_path);
+namespace {
+
+// What plan_tracking_file reads from a replay: plans and the states with a
+// checkpoint passage, the race's mode and, when shadow plans are asked for,
+// the track and the shadow planner's states.
+struct ReplayTracking {
   std::vector<proto::ReplayRecord> records;
-  proto::ReplayRecord rec;
   bool lockstep = false;
   proto::RaceConfig config;
   std::optional<Track> track;
   std::optional<CheckpointTimes> times;
-  std::vector<proto::WorldState> requests;  // the shadow planner's states
+  std::vector<proto::WorldState> requests;
+};
+
+void read_header(const proto::ReplayHeader& header, const std::string& replay_path, int64_t shadow_iterations,
+                 ReplayTracking& out) {
+  if (header.config_text().empty()) return;
+  parse_text(header.config_text(), replay_path + " (config)", out.config);
+  out.lockstep = out.config.mode() == proto::MODE_LOCKSTEP;
+  if (shadow_iterations > 0 && !header.track_text().empty()) {
+    proto::Track spec;
+    parse_text(header.track_text(), replay_path + " (track)", spec);
+    out.track = Track::from_proto(spec);
+    out.times.emplace(out.track->num_checkpoints());
+  }
+}
+
+// Keeps only what the metric reads: plans, and states with a checkpoint passage.
+void read_record(proto::ReplayRecord& rec, ReplayTracking& out) {
+  if (rec.has_plan()) {
+    out.records.push_back(rec);
+    return;
+  }
+  if (!rec.has_state()) return;
+  if (out.times) {
+    out.times->restore(*rec.mutable_state());
+    if (shadow_request(out.config, rec.state().tick())) out.requests.push_back(rec.state());
+  }
+  bool any = false;
+  for (const auto& e : rec.state().events()) any = any || e.kind() == proto::Event::CHECKPOINT;
+  if (any) out.records.push_back(rec);
+}
+
+ReplayTracking read_tracking(const std::string& replay_path, bool accept_damaged, int64_t shadow_iterations) {
+  ReplayReader reader(replay_path);
+  ReplayTracking out;
+  proto::ReplayRecord rec;
   while (reader.next(rec)) {
-    if (rec.has_header()) {
-      if (rec.header().config_text().empty()) continue;
-      parse_text(rec.header().config_text(), replay_path + " (config)", config);
-      lockstep = config.mode() == proto::MODE_LOCKSTEP;
-      if (shadow_iterations > 0 && !rec.header().track_text().empty()) {
-        proto::Track spec;
-        parse_text(rec.header().track_text(), replay_path + " (track)", spec);
-        track = Track::from_proto(spec);
-        times.emplace(track->num_checkpoints());
-      }
-      continue;
-    }
-    // Only what the metric reads: plans, and states with a checkpoint passage.
-    if (rec.has_plan()) {
-      records.push_back(rec);
-    } else if (rec.has_state()) {
-      if (times) {
-        times->restore(*rec.mutable_state());
-        if (shadow_request(config, rec.state().tick())) requests.push_back(rec.state());
-      }
-      bool any = false;
-      for (const auto& e : rec.state().events()) any = any || e.kind() == proto::Event::CHECKPOINT;
-      if (any) records.push_back(rec);
-    }
+    if (rec.has_header())
+      read_header(rec.header(), replay_path, shadow_iterations, out);
+    else
+      read_record(rec, out);
   }
   if (reader.damaged()) on_damage(replay_path, reader.damage(), accept_damaged);
+  return out;
+}
+
+// The shadow planner's plans for the karts that sent none, added to the
+// records; returns those karts.
+std::set<uint32_t> add_shadow_plans(ReplayTracking& r, int64_t shadow_iterations) {
   std::set<uint32_t> unplanned;
-  if (track) {
-    for (const auto& k : config.karts()) unplanned.insert(k.id());
-    for (const auto& r : records)
-      if (r.has_plan()) unplanned.erase(r.plan().kart());
-    for (auto& p : shadow_plans(config, *track, requests, unplanned, shadow_iterations))
-      *records.emplace_back().mutable_plan() = std::move(p);
-  }
-  auto out = plan_tracking(records, dead_zone, lockstep);
+  if (!r.track) return unplanned;
+  for (const auto& k : r.config.karts()) unplanned.insert(k.id());
+  for (const auto& rec : r.records)
+    if (rec.has_plan()) unplanned.erase(rec.plan().kart());
+  for (auto& p : shadow_plans(r.config, *r.track, r.requests, unplanned, shadow_iterations))
+    *r.records.emplace_back().mutable_plan() = std::move(p);
+  return unplanned;
+}
+
+}  // namespace
+
+std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_path, bool accept_damaged,
+                                                    double dead_zone, int64_t shadow_iterations) {
+  ReplayTracking r = read_tracking(replay_path, accept_damaged, shadow_iterations);
+  const std::set<uint32_t> unplanned = add_shadow_plans(r, shadow_iterations);
+  auto out = plan_tracking(r.records, dead_zone, r.lockstep);
   for (const uint32_t id : unplanned)
     if (auto it = out.find(id); it != out.end()) {
       it->second.planned = false;
@@ -154,50 +185,48 @@ std::map<uint32_t, PlanTracking> plan_tracking_file(const std::string& replay_pa
   return out;
 }
 
-std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
-                                                 const std::map<uint32_t, TeamInfo>& teams,
-                                                 const std::map<uint32_t, PlanTracking>& tracking) {
-  std::map<uint32_t, proto::TeamRaceMetrics> by_team;
-  for (const auto& [id, info] : teams) {
-    auto& m = by_team[id];
-    m.set_team_id(id);
-    m.set_team(info.name);
-    m.set_controller(info.controller);
-    m.set_points(0);
-    m.set_karts(0);
-    m.set_collisions(0);
-    m.set_lane_changes(0);
-    m.set_finished(0);
-    m.set_first_place(false);
-    m.set_planned(false);
-    m.set_shadow(false);
-    m.set_plan_samples(0);
-    m.set_lane_distance_sum(0);
-    m.set_velocity_difference_sum(0);
-    m.set_unmatched_passages(0);
-  }
-  for (const auto& k : results.karts()) {
-    auto it = by_team.find(k.team());
-    if (it == by_team.end()) continue;
-    auto& m = it->second;
-    m.set_karts(m.karts() + 1);
-    m.set_points(m.points() + k.points());
-    m.set_collisions(m.collisions() + k.collisions_at_fault());
-    m.set_lane_changes(m.lane_changes() + k.illegal_lane_changes());
-    m.set_finished(m.finished() + (k.finished() ? 1 : 0));
-    if (k.finished() && k.position() == 1) m.set_first_place(true);
-    if (auto t = tracking.find(k.kart()); t != tracking.end() && (t->second.planned || t->second.shadow)) {
-      if (t->second.planned) m.set_planned(true);
-      if (t->second.shadow) m.set_shadow(true);
-      m.set_plan_samples(m.plan_samples() + t->second.samples);
-      m.set_unmatched_passages(m.unmatched_passages() + t->second.unmatched);
-      m.set_lane_distance_sum(m.lane_distance_sum() + t->second.lane_distance_sum);
-      m.set_velocity_difference_sum(m.velocity_difference_sum() + t->second.velocity_difference_sum);
-    }
-  }
-  // Team points from the results' team table when present (the referee's sums).
-  for (const auto& t : results.teams())
-    if (auto it = by_team.find(t.team()); it != by_team.end()) it->second.set_points(t.points());
+namespace {
+
+proto::TeamRaceMetrics zero_metrics(uint32_t id, const TeamInfo& info) {
+  proto::TeamRaceMetrics m;
+  m.set_team_id(id);
+  m.set_team(info.name);
+  m.set_controller(info.controller);
+  m.set_points(0);
+  m.set_karts(0);
+  m.set_collisions(0);
+  m.set_lane_changes(0);
+  m.set_finished(0);
+  m.set_first_place(false);
+  m.set_planned(false);
+  m.set_shadow(false);
+  m.set_plan_samples(0);
+  m.set_lane_distance_sum(0);
+  m.set_velocity_difference_sum(0);
+  m.set_unmatched_passages(0);
+  return m;
+}
+
+// One kart's result and plan tracking added to its team's metrics.
+void add_kart(const proto::KartResult& k, const std::map<uint32_t, PlanTracking>& tracking, proto::TeamRaceMetrics& m) {
+  m.set_karts(m.karts() + 1);
+  m.set_points(m.points() + k.points());
+  m.set_collisions(m.collisions() + k.collisions_at_fault());
+  m.set_lane_changes(m.lane_changes() + k.illegal_lane_changes());
+  m.set_finished(m.finished() + (k.finished() ? 1 : 0));
+  if (k.finished() && k.position() == 1) m.set_first_place(true);
+  const auto t = tracking.find(k.kart());
+  if (t == tracking.end() || !(t->second.planned || t->second.shadow)) return;
+  if (t->second.planned) m.set_planned(true);
+  if (t->second.shadow) m.set_shadow(true);
+  m.set_plan_samples(m.plan_samples() + t->second.samples);
+  m.set_unmatched_passages(m.unmatched_passages() + t->second.unmatched);
+  m.set_lane_distance_sum(m.lane_distance_sum() + t->second.lane_distance_sum);
+  m.set_velocity_difference_sum(m.velocity_difference_sum() + t->second.velocity_difference_sum);
+}
+
+// The teams with the most points win, or tie when there are several.
+std::vector<proto::TeamRaceMetrics> with_wins(std::map<uint32_t, proto::TeamRaceMetrics>& by_team) {
   double best = -1;
   for (const auto& [id, m] : by_team) best = std::max(best, m.points());
   int at_best = 0;
@@ -210,6 +239,21 @@ std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
     out.push_back(m);
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<proto::TeamRaceMetrics> race_metrics(const proto::Results& results,
+                                                 const std::map<uint32_t, TeamInfo>& teams,
+                                                 const std::map<uint32_t, PlanTracking>& tracking) {
+  std::map<uint32_t, proto::TeamRaceMetrics> by_team;
+  for (const auto& [id, info] : teams) by_team[id] = zero_metrics(id, info);
+  for (const auto& k : results.karts())
+    if (auto it = by_team.find(k.team()); it != by_team.end()) add_kart(k, tracking, it->second);
+  // Team points from the results' team table when present (the referee's sums).
+  for (const auto& t : results.teams())
+    if (auto it = by_team.find(t.team()); it != by_team.end()) it->second.set_points(t.points());
+  return with_wins(by_team);
 }
 
 bool clean_result(const proto::RaceRecord& record) {
@@ -300,9 +344,56 @@ std::vector<proto::ControllerRow> aggregate(const std::vector<proto::RaceRecord>
   return rows;
 }
 
+namespace {
+
+// Head-to-head rows, one per pair of teams in the order they first met.
+class HeadToHeadTable {
+ public:
+  // One clean race between a and b (a the lower team id in this race).
+  void add(const proto::TeamRaceMetrics* a, const proto::TeamRaceMetrics* b) {
+    auto it = index_.find({a->team(), b->team()});
+    if (it == index_.end()) {
+      if (auto rev = index_.find({b->team(), a->team()}); rev != index_.end()) {
+        std::swap(a, b);
+        it = rev;
+      } else {
+        it = open(a->team(), b->team());
+      }
+    }
+    auto& h = rows_[it->second];
+    h.set_races(h.races() + 1);
+    if (a->points() > b->points())
+      h.set_wins_a(h.wins_a() + 1);
+    else if (b->points() > a->points())
+      h.set_wins_b(h.wins_b() + 1);
+    else
+      h.set_ties(h.ties() + 1);
+  }
+
+  std::vector<proto::HeadToHead> rows() && { return std::move(rows_); }
+
+ private:
+  using Key = std::pair<std::string, std::string>;
+
+  std::map<Key, size_t>::iterator open(const std::string& team_a, const std::string& team_b) {
+    auto& h = rows_.emplace_back();
+    h.set_team_a(team_a);
+    h.set_team_b(team_b);
+    h.set_races(0);
+    h.set_wins_a(0);
+    h.set_wins_b(0);
+    h.set_ties(0);
+    return index_.emplace(Key{team_a, team_b}, rows_.size() - 1).first;
+  }
+
+  std::vector<proto::HeadToHead> rows_;
+  std::map<Key, size_t> index_;  // (team_a, team_b) -> position in rows_
+};
+
+}  // namespace
+
 std::vector<proto::HeadToHead> head_to_head(const std::vector<proto::RaceRecord>& records) {
-  std::vector<proto::HeadToHead> out;
-  std::map<std::pair<std::string, std::string>, size_t> index;  // (team_a, team_b) -> position in out
+  HeadToHeadTable table;
   for (const auto& r : records) {
     if (!clean_result(r)) continue;
     std::vector<const proto::TeamRaceMetrics*> teams;
@@ -310,35 +401,9 @@ std::vector<proto::HeadToHead> head_to_head(const std::vector<proto::RaceRecord>
     std::stable_sort(teams.begin(), teams.end(),
                      [](const auto* x, const auto* y) { return x->team_id() < y->team_id(); });
     for (size_t i = 0; i < teams.size(); ++i)
-      for (size_t j = i + 1; j < teams.size(); ++j) {
-        const auto *a = teams[i], *b = teams[j];
-        auto it = index.find({a->team(), b->team()});
-        if (it == index.end()) {
-          if (auto rev = index.find({b->team(), a->team()}); rev != index.end()) {
-            std::swap(a, b);
-            it = rev;
-          } else {
-            it = index.emplace(std::make_pair(a->team(), b->team()), out.size()).first;
-            auto& h = out.emplace_back();
-            h.set_team_a(a->team());
-            h.set_team_b(b->team());
-            h.set_races(0);
-            h.set_wins_a(0);
-            h.set_wins_b(0);
-            h.set_ties(0);
-          }
-        }
-        auto& h = out[it->second];
-        h.set_races(h.races() + 1);
-        if (a->points() > b->points())
-          h.set_wins_a(h.wins_a() + 1);
-        else if (b->points() > a->points())
-          h.set_wins_b(h.wins_b() + 1);
-        else
-          h.set_ties(h.ties() + 1);
-      }
+      for (size_t j = i + 1; j < teams.size(); ++j) table.add(teams[i], teams[j]);
   }
-  return out;
+  return std::move(table).rows();
 }
 
 proto::TournamentReport build_report(const proto::Schedule& schedule, const std::vector<proto::RaceRecord>& records) {

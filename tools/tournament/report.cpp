@@ -161,21 +161,83 @@ proto::TournamentReport parse_report_json(const std::string& json) {
   return r;
 }
 
+namespace {
+
+// A chart panel: a value per team, an optional value stacked on top (ties,
+// lighter), and the decimals of its labels (0: whole-number ticks).
+struct ChartPanel {
+  const char* title;
+  std::function<double(const proto::ControllerRow&)> value;
+  std::function<double(const proto::ControllerRow&)> extra;
+  int decimals;
+};
+
+// The chart's sizes, px: one bar per team in each panel.
+struct ChartLayout {
+  double bar = 34, gap = 14, top = 60, plot_h = 220, label_h = 110;
+  double panel_w;
+  explicit ChartLayout(int teams) : panel_w(teams * (bar + gap) + gap + 50) {}
+};
+
+// The panel's value axis: its top with headroom for the value labels.
+double panel_max(const ChartPanel& panel, const google::protobuf::RepeatedPtrField<proto::ControllerRow>& rows) {
+  double vmax = 0;
+  for (const auto& r : rows) vmax = std::max(vmax, panel.value(r) + (panel.extra ? panel.extra(r) : 0.0));
+  if (vmax <= 0) vmax = 1;
+  return panel.decimals == 0 ? std::ceil(vmax * 1.05 / 4.0) * 4.0 : vmax * 1.12;
+}
+
+// Title, axes, four ticks and their grid lines.
+void panel_axes(std::ostringstream& s, const ChartPanel& panel, const ChartLayout& l, double x0, double vmax) {
+  const double y0 = l.top + l.plot_h;
+  s << "<text x=\"" << num(x0, 1) << "\" y=\"" << num(l.top - 14, 1) << "\" font-size=\"13\">" << panel.title
+    << "</text>\n";
+  s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(l.top, 1) << "\" x2=\"" << num(x0, 1) << "\" y2=\""
+    << num(y0, 1) << "\" stroke=\"#333\"/>\n";
+  s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(y0, 1) << "\" x2=\"" << num(x0 + l.panel_w - 50, 1)
+    << "\" y2=\"" << num(y0, 1) << "\" stroke=\"#333\"/>\n";
+  for (int t = 0; t <= 4; ++t) {
+    const double v = vmax * t / 4, y = y0 - l.plot_h * t / 4;
+    s << "<text x=\"" << num(x0 - 4, 1) << "\" y=\"" << num(y + 4, 1) << "\" font-size=\"10\" text-anchor=\"end\">"
+      << num(v, panel.decimals == 0 ? 0 : (vmax < 4 ? 2 : 1)) << "</text>\n";
+    if (t)
+      s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(y, 1) << "\" x2=\"" << num(x0 + l.panel_w - 50, 1)
+        << "\" y2=\"" << num(y, 1) << "\" stroke=\"#ddd\"/>\n";
+  }
+}
+
+// Team i's bar (its extra stacked on top), its value and its name.
+void panel_bar(std::ostringstream& s, const ChartPanel& panel, const ChartLayout& l, const proto::ControllerRow& r,
+               int i, double x0, double vmax) {
+  static const char* colours[] = {"#1f5fbf", "#c0392b", "#1e8449", "#b9770e",
+                                  "#6c3483", "#117a8b", "#7f8c8d", "#d35400"};
+  const double y0 = l.top + l.plot_h;
+  const double x = x0 + l.gap + i * (l.bar + l.gap), v = panel.value(r), h = l.plot_h * v / vmax;
+  const char* c = colours[i % 8];
+  s << "<rect x=\"" << num(x, 1) << "\" y=\"" << num(y0 - h, 1) << "\" width=\"" << num(l.bar, 1) << "\" height=\""
+    << num(h, 1) << "\" fill=\"" << c << "\"><title>" << escape(r.team()) << ": " << num(v, panel.decimals)
+    << "</title></rect>\n";
+  double top_y = y0 - h;
+  if (panel.extra && panel.extra(r) > 0) {
+    const double e = l.plot_h * panel.extra(r) / vmax;
+    s << "<rect x=\"" << num(x, 1) << "\" y=\"" << num(top_y - e, 1) << "\" width=\"" << num(l.bar, 1) << "\" height=\""
+      << num(e, 1) << "\" fill=\"" << c << "\" fill-opacity=\"0.35\"/>\n";
+    top_y -= e;
+  }
+  s << "<text x=\"" << num(x + l.bar / 2, 1) << "\" y=\"" << num(top_y - 4, 1)
+    << "\" font-size=\"10\" text-anchor=\"middle\">" << num(v, panel.decimals) << "</text>\n";
+  s << "<text transform=\"translate(" << num(x + l.bar / 2, 1) << "," << num(y0 + 10, 1)
+    << ") rotate(45)\" font-size=\"11\">" << escape(r.team()) << "</text>\n";
+}
+
+}  // namespace
+
 std::string track_chart_svg(const proto::TrackReport& track) {
   // Three panels side by side, one bar per team in each.
   const auto& rows = track.rows();
-  const int n = std::max(1, rows.size());
-  const double bar = 34, gap = 14, panel_w = n * (bar + gap) + gap + 50, top = 60, plot_h = 220, label_h = 110;
-  const double width = 3 * panel_w + 40, height = top + plot_h + label_h;
-  static const char* colours[] = {"#1f5fbf", "#c0392b", "#1e8449", "#b9770e",
-                                  "#6c3483", "#117a8b", "#7f8c8d", "#d35400"};
-  struct Panel {
-    const char* title;
-    std::function<double(const proto::ControllerRow&)> value;
-    std::function<double(const proto::ControllerRow&)> extra;  // stacked on top (ties), lighter
-    int decimals;
-  };
-  const Panel panels[] = {
+  const ChartLayout l(std::max(1, rows.size()));
+  const double width = 3 * l.panel_w + 40, height = l.top + l.plot_h + l.label_h;
+  const ChartPanel panels[] = {
       {"team points per race", [](const proto::ControllerRow& r) { return r.points_per_race(); }, nullptr, 2},
       {"wins (light: ties)", [](const proto::ControllerRow& r) { return static_cast<double>(r.wins()); },
        [](const proto::ControllerRow& r) { return static_cast<double>(r.ties()); }, 0},
@@ -188,46 +250,10 @@ std::string track_chart_svg(const proto::TrackReport& track) {
   s << "<text x=\"20\" y=\"24\" font-size=\"16\" font-weight=\"bold\">" << escape(track.track()) << ": "
     << track.races() << " races</text>\n";
   for (int p = 0; p < 3; ++p) {
-    const Panel& panel = panels[p];
-    const double x0 = 20 + p * panel_w + 40, y0 = top + plot_h;
-    double vmax = 0;
-    for (const auto& r : rows) vmax = std::max(vmax, panel.value(r) + (panel.extra ? panel.extra(r) : 0.0));
-    if (vmax <= 0) vmax = 1;
-    // Headroom for the value labels; whole-number ticks for counts.
-    vmax = panel.decimals == 0 ? std::ceil(vmax * 1.05 / 4.0) * 4.0 : vmax * 1.12;
-    s << "<text x=\"" << num(x0, 1) << "\" y=\"" << num(top - 14, 1) << "\" font-size=\"13\">" << panel.title
-      << "</text>\n";
-    s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(top, 1) << "\" x2=\"" << num(x0, 1) << "\" y2=\""
-      << num(y0, 1) << "\" stroke=\"#333\"/>\n";
-    s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(y0, 1) << "\" x2=\"" << num(x0 + panel_w - 50, 1)
-      << "\" y2=\"" << num(y0, 1) << "\" stroke=\"#333\"/>\n";
-    for (int t = 0; t <= 4; ++t) {
-      const double v = vmax * t / 4, y = y0 - plot_h * t / 4;
-      s << "<text x=\"" << num(x0 - 4, 1) << "\" y=\"" << num(y + 4, 1) << "\" font-size=\"10\" text-anchor=\"end\">"
-        << num(v, panel.decimals == 0 ? 0 : (vmax < 4 ? 2 : 1)) << "</text>\n";
-      if (t)
-        s << "<line x1=\"" << num(x0, 1) << "\" y1=\"" << num(y, 1) << "\" x2=\"" << num(x0 + panel_w - 50, 1)
-          << "\" y2=\"" << num(y, 1) << "\" stroke=\"#ddd\"/>\n";
-    }
-    for (int i = 0; i < rows.size(); ++i) {
-      const auto& r = rows[i];
-      const double x = x0 + gap + i * (bar + gap), v = panel.value(r), h = plot_h * v / vmax;
-      const char* c = colours[i % 8];
-      s << "<rect x=\"" << num(x, 1) << "\" y=\"" << num(y0 - h, 1) << "\" width=\"" << num(bar, 1) << "\" height=\""
-        << num(h, 1) << "\" fill=\"" << c << "\"><title>" << escape(r.team()) << ": " << num(v, panel.decimals)
-        << "</title></rect>\n";
-      double top_y = y0 - h;
-      if (panel.extra && panel.extra(r) > 0) {
-        const double e = plot_h * panel.extra(r) / vmax;
-        s << "<rect x=\"" << num(x, 1) << "\" y=\"" << num(top_y - e, 1) << "\" width=\"" << num(bar, 1)
-          << "\" height=\"" << num(e, 1) << "\" fill=\"" << c << "\" fill-opacity=\"0.35\"/>\n";
-        top_y -= e;
-      }
-      s << "<text x=\"" << num(x + bar / 2, 1) << "\" y=\"" << num(top_y - 4, 1)
-        << "\" font-size=\"10\" text-anchor=\"middle\">" << num(v, panel.decimals) << "</text>\n";
-      s << "<text transform=\"translate(" << num(x + bar / 2, 1) << "," << num(y0 + 10, 1)
-        << ") rotate(45)\" font-size=\"11\">" << escape(r.team()) << "</text>\n";
-    }
+    const double x0 = 20 + p * l.panel_w + 40;
+    const double vmax = panel_max(panels[p], rows);
+    panel_axes(s, panels[p], l, x0, vmax);
+    for (int i = 0; i < rows.size(); ++i) panel_bar(s, panels[p], l, rows[i], i, x0, vmax);
   }
   s << "</svg>\n";
   return s.str();

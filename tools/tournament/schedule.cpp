@@ -47,10 +47,13 @@ std::string slug(const std::string& name) {
   return s.empty() ? "x" : s;
 }
 
-proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::string& base_dir) {
-  auto fail = [](const std::string& what) { throw ConfigError("tournament spec: " + what); };
-  if (spec.teams_size() < 2) fail("teams: at least two teams are needed");
-  if (spec.tracks_size() < 1) fail("tracks: at least one track is needed");
+namespace {
+
+[[noreturn]] void fail(const std::string& what) { throw ConfigError("tournament spec: " + what); }
+
+// Every team named once, with a controller and the same number (1..4) of
+// karts; returns that number.
+uint32_t check_teams(const proto::TournamentSpec& spec) {
   std::set<std::string> names;
   const uint32_t per_team = spec.teams(0).karts();
   for (int i = 0; i < spec.teams_size(); ++i) {
@@ -61,23 +64,34 @@ proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::stri
     if (t.karts() < 1 || t.karts() > 4) fail(f + ".karts: must be 1..4");
     if (t.karts() != per_team) fail(f + ".karts: every team must have the same number of karts");
   }
+  return per_team;
+}
+
+// Track files made absolute against base_dir and readable, names unique,
+// laps and time limit defaulted by the kind of circuit (ovals: 4 laps, 120 s).
+void normalise_tracks(proto::TournamentSpec& spec, const std::string& base_dir) {
   std::set<std::string> track_names;
   for (int i = 0; i < spec.tracks_size(); ++i) {
     auto* t = spec.mutable_tracks(i);
+    const std::string f = "tracks[" + std::to_string(i) + "]";
     fs::path p(t->track());
     if (p.is_relative()) p = fs::path(base_dir) / p;
     p = p.lexically_normal();
-    if (auto bad = unreadable(p.string())) fail("tracks[" + std::to_string(i) + "].track: " + *bad);
+    if (auto bad = unreadable(p.string())) fail(f + ".track: " + *bad);
     t->set_track(fs::absolute(p).string());
     if (!t->has_name()) t->set_name(p.stem().string());
-    if (!track_names.insert(slug(t->name())).second)
-      fail("tracks[" + std::to_string(i) + "].name: \"" + t->name() + "\" is used twice");
+    if (!track_names.insert(slug(t->name())).second) fail(f + ".name: \"" + t->name() + "\" is used twice");
     const bool oval = slug(t->name()).rfind("oval", 0) == 0;
     if (!t->has_laps()) t->set_laps(oval ? 4 : 3);
     if (!t->has_time_limit_s()) t->set_time_limit_s(oval ? 120.0 : 150.0);
-    if (t->laps() < 1 || !(t->time_limit_s() > 0))
-      fail("tracks[" + std::to_string(i) + "]: laps and time_limit_s must be positive");
+    if (t->laps() < 1 || !(t->time_limit_s() > 0)) fail(f + ": laps and time_limit_s must be positive");
   }
+}
+
+// Races per pairing defaulted (twice the grid orders of one pairing) and the
+// whole schedule within kMaxScheduledRaces; workers, batch and the DDS
+// domains in range.
+void normalise_schedule(proto::TournamentSpec& spec, uint32_t per_team) {
   if (!spec.has_races_per_pairing())
     spec.set_races_per_pairing(static_cast<uint32_t>(2 * factorial(static_cast<int>(2 * per_team))));
   if (spec.races_per_pairing() < 1) fail("races_per_pairing: must be at least 1");
@@ -90,7 +104,11 @@ proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::stri
   if (spec.batch() < 1) fail("batch: must be at least 1");
   if (spec.domain_span() < 1 || spec.domain_base() + spec.domain_span() > 233)
     fail("domain_base + domain_span must stay within DDS domains 0..232");
-  if (!spec.has_name()) spec.set_name("tournament");
+}
+
+// keystore or make_keystore ("encrypt" or "sign"), not both; a keystore
+// folder made absolute against base_dir.
+void normalise_keystore(proto::TournamentSpec& spec, const std::string& base_dir) {
   if (spec.has_keystore() && spec.has_make_keystore()) fail("keystore, make_keystore: one or the other");
   if (spec.has_make_keystore() && spec.make_keystore() != "encrypt" && spec.make_keystore() != "sign")
     fail("make_keystore: \"encrypt\" or \"sign\", not \"" + spec.make_keystore() + "\"");
@@ -99,6 +117,18 @@ proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::stri
     if (p.is_relative()) p = fs::path(base_dir) / p;
     spec.set_keystore(fs::absolute(p).lexically_normal().string());
   }
+}
+
+}  // namespace
+
+proto::TournamentSpec normalise_spec(proto::TournamentSpec spec, const std::string& base_dir) {
+  if (spec.teams_size() < 2) fail("teams: at least two teams are needed");
+  if (spec.tracks_size() < 1) fail("tracks: at least one track is needed");
+  const uint32_t per_team = check_teams(spec);
+  normalise_tracks(spec, base_dir);
+  normalise_schedule(spec, per_team);
+  if (!spec.has_name()) spec.set_name("tournament");
+  normalise_keystore(spec, base_dir);
   return spec;
 }
 

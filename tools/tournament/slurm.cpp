@@ -142,6 +142,36 @@ std::string submit_array(const proto::Schedule& schedule, const std::vector<uint
   return id;
 }
 
+namespace {
+
+// Whether squeue's answer says the job has left the queue (no task line, or
+// "Invalid job id specified" once it is purged); a failure otherwise is logged.
+bool job_gone(int rc, const std::string& output) {
+  const bool gone = (rc == 0 && output.find_first_not_of(" \n") == std::string::npos) ||
+                    (rc != 0 && output.find("Invalid job id") != std::string::npos);
+  if (rc != 0 && !gone) tlog().warn("squeue failed (exit {}): {}", rc, output);
+  return gone;
+}
+
+int count_of(const std::string& text, const std::string& word) {
+  int n = 0;
+  for (size_t p = 0; (p = text.find(word, p)) != std::string::npos; p += word.size()) ++n;
+  return n;
+}
+
+// The job's task lines by state and the records written so far.
+void log_progress(const std::string& job_id, const std::string& squeue_output, const proto::Schedule& schedule,
+                  const SlurmOptions& opt, double elapsed) {
+  uint32_t done = 0, failed = 0;
+  for (const auto& race : schedule.races())
+    if (auto r = load_record(opt.out_dir, race)) (r->status() == "finished" ? done : failed) += 1;
+  tlog().info("job {}: {} running, {} pending task lines; records: {} finished, {} failed of {} ({:.0f} s)", job_id,
+              count_of(squeue_output, "RUNNING"), count_of(squeue_output, "PENDING"), done, failed,
+              schedule.races_size(), elapsed);
+}
+
+}  // namespace
+
 bool wait_for_job(const std::string& job_id, const proto::Schedule& schedule, const SlurmOptions& opt) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -149,21 +179,9 @@ bool wait_for_job(const std::string& job_id, const proto::Schedule& schedule, co
   for (;;) {
     std::string output;
     const int rc = run_command({"squeue", "-h", "-j", job_id, "-o", "%T"}, output);
-    // After the job is purged squeue says "Invalid job id specified" (exit 1).
-    const bool gone = (rc == 0 && output.find_first_not_of(" \n") == std::string::npos) ||
-                      (rc != 0 && output.find("Invalid job id") != std::string::npos);
-    if (rc != 0 && !gone) tlog().warn("squeue failed (exit {}): {}", rc, output);
-    if (gone) return true;
+    if (job_gone(rc, output)) return true;
     if (Clock::now() - last_log > std::chrono::seconds(10)) {
-      uint32_t done = 0, failed = 0;
-      for (const auto& race : schedule.races())
-        if (auto r = load_record(opt.out_dir, race)) (r->status() == "finished" ? done : failed) += 1;
-      int running = 0, queued = 0;
-      for (size_t p = 0; (p = output.find("RUNNING", p)) != std::string::npos; p += 7) ++running;
-      for (size_t p = 0; (p = output.find("PENDING", p)) != std::string::npos; p += 7) ++queued;
-      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-      tlog().info("job {}: {} running, {} pending task lines; records: {} finished, {} failed of {} ({:.0f} s)", job_id,
-                  running, queued, done, failed, schedule.races_size(), elapsed);
+      log_progress(job_id, output, schedule, opt, std::chrono::duration<double>(Clock::now() - start).count());
       last_log = Clock::now();
     }
     if (opt.timeout_s > 0 && std::chrono::duration<double>(Clock::now() - start).count() > opt.timeout_s) return false;
