@@ -53,7 +53,24 @@ struct Run {
   bool finished = false;
 };
 
-// The kart's passage `passed`: waiting predictions by passage counter.
+// The kart's passages after `passed` up to its current one: each scores the
+// predictions waiting for it (by passage counter) and counts whether the plan
+// in force had a waypoint there, on the racing line or not.
+void score_passages(const Track& track, const proto::KartState& me, uint32_t passed,
+                    const std::optional<proto::Plan>& in_force, std::multimap<uint32_t, double>& predicted, Run& run) {
+  for (uint32_t p = passed + 1; p <= me.passed(); ++p) {
+    const int cp = static_cast<int>(p % static_cast<uint32_t>(track.num_checkpoints()));
+    const double t = me.checkpoint_times(cp);
+    auto [lo, hi] = predicted.equal_range(p);
+    for (auto it = lo; it != hi; ++it) run.errors.push_back(t - it->second);
+    predicted.erase(lo, hi);
+    if (const proto::Waypoint* w = in_force ? plan::waypoint_at(in_force->waypoints(), p) : nullptr) {
+      ++run.passages;
+      run.on_line += w->racing_line() ? 1 : 0;
+    }
+  }
+}
+
 Run drive(const Track& track, const proto::RaceConfig& config) {
   sim::RaceSim sim(track, config);
   Controller ctl = make_controller(track, config, 0);
@@ -67,20 +84,8 @@ Run drive(const Track& track, const proto::RaceConfig& config) {
   while (!sim.over()) {
     sim.fill_state(state);
     const auto& me = state.karts(0);
-    if (me.passed() != passed) {
-      for (uint32_t p = passed + 1; p <= me.passed(); ++p) {
-        const int cp = static_cast<int>(p % static_cast<uint32_t>(track.num_checkpoints()));
-        const double t = me.checkpoint_times(cp);
-        auto [lo, hi] = predicted.equal_range(p);
-        for (auto it = lo; it != hi; ++it) run.errors.push_back(t - it->second);
-        predicted.erase(lo, hi);
-        if (const proto::Waypoint* w = in_force ? plan::waypoint_at(in_force->waypoints(), p) : nullptr) {
-          ++run.passages;
-          run.on_line += w->racing_line() ? 1 : 0;
-        }
-      }
-      passed = me.passed();
-    }
+    score_passages(track, me, passed, in_force, predicted, run);
+    passed = me.passed();
     if (ctl.planner && state.tick() % period == 0) {
       in_force = pending;
       pending = ctl.planner->plan(state);
@@ -104,8 +109,24 @@ Run drive(const Track& track, const proto::RaceConfig& config) {
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5));
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::lround(q * static_cast<double>(v.size() - 1))));
   return v[i];
+}
+
+// One row of the table: the run's arrival errors (median and p90 of their
+// size, the mean with sign), race time, illegal changes, share on the line.
+void print_row(const char* track, const std::string& controller, const Run& r) {
+  std::vector<double> abs_err;
+  double sum = 0.0;
+  for (double e : r.errors) {
+    abs_err.push_back(std::abs(e));
+    sum += e;
+  }
+  const double mean = r.errors.empty() ? 0.0 : sum / static_cast<double>(r.errors.size());
+  std::printf("  %-14s %-10s %6zu %12.3f %10.3f %11.3f %9.2f %8d %7.0f%%\n", track, controller.c_str(), r.errors.size(),
+              quantile(abs_err, 0.5), mean, quantile(abs_err, 0.9), r.finished ? r.race_time : -1.0, r.illegal,
+              r.passages > 0 ? 100.0 * r.on_line / r.passages : 0.0);
+  std::fflush(stdout);
 }
 
 int bench_plan_time(const Args& a) {
@@ -120,20 +141,8 @@ int bench_plan_time(const Args& a) {
   for (const Case& c : cases) {
     const std::string path = a.source_dir + "/tracks/" + c.track + ".track";
     const Track track = Track::load(path);
-    for (const std::string& ctl : controllers) {
-      const Run r = drive(track, solo(path, ctl, a.quick ? 1 : c.laps));
-      std::vector<double> abs_err;
-      double sum = 0.0;
-      for (double e : r.errors) {
-        abs_err.push_back(std::abs(e));
-        sum += e;
-      }
-      const double mean = r.errors.empty() ? 0.0 : sum / static_cast<double>(r.errors.size());
-      std::printf("  %-14s %-10s %6zu %12.3f %10.3f %11.3f %9.2f %8d %7.0f%%\n", c.track, ctl.c_str(), r.errors.size(),
-                  quantile(abs_err, 0.5), mean, quantile(abs_err, 0.9), r.finished ? r.race_time : -1.0, r.illegal,
-                  r.passages > 0 ? 100.0 * r.on_line / r.passages : 0.0);
-      std::fflush(stdout);
-    }
+    for (const std::string& ctl : controllers)
+      print_row(c.track, ctl, drive(track, solo(path, ctl, a.quick ? 1 : c.laps)));
   }
   std::printf(
       "  (error = achieved - predicted arrival %u checkpoints ahead of the kart's last one at planning;\n"

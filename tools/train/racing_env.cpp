@@ -20,6 +20,10 @@ namespace {
 
 constexpr int kKarts = 4;
 
+// Kart i's place in env e's share of the learner arrays (karts 0 and 1) or
+// of the opponent arrays (karts 2 and 3): two places per env.
+size_t slot(int e, int i) { return static_cast<size_t>(e) * 2 + static_cast<size_t>(i < 2 ? i : i - 2); }
+
 }  // namespace
 
 namespace {
@@ -257,11 +261,10 @@ void RacingEnv::observe_one(int e) {
         r.targets->ahead(ks, &r.plan[static_cast<size_t>(i)], spec_.observation.targets);
     const Eigen::VectorXf& x = r.observers[static_cast<size_t>(i)].push(track, r.config, r.state, i, targets);
     const bool acting = !r.karts[static_cast<size_t>(i)].done && !over[static_cast<size_t>(e)];
-    float* dst =
-        i < 2 ? &obs[static_cast<size_t>((e * 2 + i) * D)] : &opponent_obs[static_cast<size_t>((e * 2 + i - 2) * D)];
+    const size_t at = slot(e, i) * static_cast<size_t>(D);
+    float* dst = i < 2 ? &obs[at] : &opponent_obs[at];
     std::copy(x.data(), x.data() + D, dst);
-    (i < 2 ? active[static_cast<size_t>(e * 2 + i)] : opponent_active[static_cast<size_t>(e * 2 + i - 2)]) =
-        acting ? 1 : 0;
+    (i < 2 ? active : opponent_active)[slot(e, i)] = acting ? 1 : 0;
   }
 }
 
@@ -290,8 +293,7 @@ void RacingEnv::apply_actions(int e, const std::vector<AgentAction>& learner_act
     if (!r.traffic.empty() && r.traffic[static_cast<size_t>(i)]) {
       if (!r.karts[static_cast<size_t>(i)].done) cmd = r.traffic[static_cast<size_t>(i)]->control(r.state, nullptr);
     } else if (!r.karts[static_cast<size_t>(i)].done) {
-      const AgentAction& a = i < 2 ? learner_actions[static_cast<size_t>(e * 2 + i)]
-                                   : opponent_actions[static_cast<size_t>(e * 2 + i - 2)];
+      const AgentAction& a = (i < 2 ? learner_actions : opponent_actions)[slot(e, i)];
       cmd = policy::to_controls(policy::Action{a.steer, std::clamp(a.pedal, 0, 2)});
     }
     r.sim->set_control(i, cmd);
@@ -340,7 +342,7 @@ double RacingEnv::decision_reward(int e, int i) const {
   in.lane_changes = static_cast<int>(ks.lane_changes());
   in.lane_change_limit = lane_change_limit(track, r.config);
   // The rays are the newest frame's last 9 values.
-  const float* rays = &obs[static_cast<size_t>((e * 2 + i) * D + frame - 9)];
+  const float* rays = &obs[slot(e, i) * static_cast<size_t>(D) + static_cast<size_t>(frame - 9)];
   std::copy(rays, rays + 9, in.rays.begin());
   in.forward = ray_forward_;
   in.edge = ray_edge_;
@@ -349,56 +351,70 @@ double RacingEnv::decision_reward(int e, int i) const {
   return step_reward(w, in).total();
 }
 
-void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
-                         const std::vector<AgentAction>& opponent_actions) {
-  if (over[static_cast<size_t>(e)]) return;
-  Race& r = *races_[static_cast<size_t>(e)];
-  const Track& track = r.track->track;
-  const auto& w = config_.rewards();
-  apply_actions(e, learner_actions, opponent_actions);
-  // Event rewards as the referee raises them.
-  std::array<double, kKarts> rew{};
+// Per kart: the event rewards of one decision, whether it finished; the
+// learners' shared checkpoint reward.
+struct RacingEnv::EventRewards {
+  std::array<double, kKarts> kart{};
   double group = 0.0;
   std::array<bool, kKarts> finished{};
+};
+
+RacingEnv::EventRewards RacingEnv::run_ticks(Race& r) const {
+  const auto& w = config_.rewards();
+  EventRewards out;
   for (int t = 0; t < spec_.decision_ticks && !r.sim->over(); ++t) {
     for (const auto& ev : r.sim->step()) {
       const int i = static_cast<int>(ev.kart()) - 1;
       if (i < 0 || i >= kKarts) continue;
-      if (ev.kind() == proto::Event::FINISH) finished[static_cast<size_t>(i)] = true;
+      const auto k = static_cast<size_t>(i);
+      if (ev.kind() == proto::Event::FINISH) out.finished[k] = true;
       if (ev.kind() == proto::Event::COLLISION) {  // kart = the one at fault
-        rew[static_cast<size_t>(i)] -= w.collision_at_fault();
-        ++r.karts[static_cast<size_t>(i)].collisions;
+        out.kart[k] -= w.collision_at_fault();
+        ++r.karts[k].collisions;
       }
       if (ev.kind() == proto::Event::TRACK_LIMIT) {
-        rew[static_cast<size_t>(i)] -= w.track_limit();
-        ++r.karts[static_cast<size_t>(i)].track_limits;
+        out.kart[k] -= w.track_limit();
+        ++r.karts[k].track_limits;
       }
       if (ev.kind() != proto::Event::CHECKPOINT) continue;
       const CheckpointTerms terms = passage_reward(r, i, ev);
-      rew[static_cast<size_t>(i)] += terms.total();
-      if (i < 2) group += terms.group;
+      out.kart[k] += terms.total();
+      if (i < 2) out.group += terms.group;
     }
   }
+  return out;
+}
+
+void RacingEnv::settle_learner(int e, int i, const EventRewards& events, bool race_over) {
+  Race& r = *races_[static_cast<size_t>(e)];
+  auto& k = r.karts[static_cast<size_t>(i)];
+  if (k.done) return;
+  const Track& track = r.track->track;
+  const auto& ks = r.state.karts(i);
+  double total = events.kart[static_cast<size_t>(i)] + events.group + decision_reward(e, i);
+  // Driving back over a checkpoint.
+  const int section = track.checkpoint_at(ks.s());
+  const int n = track.num_checkpoints();
+  if (section == (k.section - 1 + n) % n) total -= config_.rewards().reverse();
+  k.section = section;
+  reward[slot(e, i)] = static_cast<float>(total);
+  k.ret += total;
+  ++k.length;
+  const bool stuck = r.sim->time() - k.last_progress > config_.stuck_after_s();
+  if (events.finished[static_cast<size_t>(i)] || ks.finished()) k.finished = true;
+  if (k.finished || ks.dnf() || stuck || race_over) k.done = true;
+}
+
+void RacingEnv::step_one(int e, const std::vector<AgentAction>& learner_actions,
+                         const std::vector<AgentAction>& opponent_actions) {
+  if (over[static_cast<size_t>(e)]) return;
+  Race& r = *races_[static_cast<size_t>(e)];
+  apply_actions(e, learner_actions, opponent_actions);
+  const EventRewards events = run_ticks(r);
   r.sim->fill_state(r.state);
   const bool race_over = r.sim->over();
   observe_one(e);  // per-decision rewards read the new observation
-  for (int i = 0; i < 2; ++i) {
-    auto& k = r.karts[static_cast<size_t>(i)];
-    if (k.done) continue;
-    const auto& ks = r.state.karts(i);
-    double total = rew[static_cast<size_t>(i)] + group + decision_reward(e, i);
-    // Driving back over a checkpoint.
-    const int section = track.checkpoint_at(ks.s());
-    const int n = track.num_checkpoints();
-    if (section == (k.section - 1 + n) % n) total -= w.reverse();
-    k.section = section;
-    reward[static_cast<size_t>(e * 2 + i)] = static_cast<float>(total);
-    k.ret += total;
-    ++k.length;
-    const bool stuck = r.sim->time() - k.last_progress > config_.stuck_after_s();
-    if (finished[static_cast<size_t>(i)] || ks.finished()) k.finished = true;
-    if (k.finished || ks.dnf() || stuck || race_over) k.done = true;
-  }
+  for (int i = 0; i < 2; ++i) settle_learner(e, i, events, race_over);
   end_step(e, race_over);
 }
 
@@ -415,8 +431,7 @@ void RacingEnv::end_step(int e, bool race_over) {
   // Next step's acting flags.
   for (int i = 0; i < kKarts; ++i) {
     const bool acting = !r.karts[static_cast<size_t>(i)].done && !over[static_cast<size_t>(e)];
-    (i < 2 ? active[static_cast<size_t>(e * 2 + i)] : opponent_active[static_cast<size_t>(e * 2 + i - 2)]) =
-        acting ? 1 : 0;
+    (i < 2 ? active : opponent_active)[slot(e, i)] = acting ? 1 : 0;
   }
 }
 

@@ -85,6 +85,11 @@ class RacingEnv final : public VecEnv {
   CheckpointTerms passage_reward(Race& r, int i, const proto::Event& ev) const;
   // Learner i's per-decision reward terms from the new state and observation.
   double decision_reward(int e, int i) const;
+  struct EventRewards;
+  // One decision's physics ticks: the referee's events as rewards.
+  EventRewards run_ticks(Race& r) const;
+  // Learner i's reward for the decision, its return and its episode's end.
+  void settle_learner(int e, int i, const EventRewards& events, bool race_over);
   // Opponents' episode ends, the env's end, the next acting flags.
   void end_step(int e, bool race_over);
 
