@@ -1,5 +1,6 @@
 #include "server/recorder.h"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -82,34 +83,44 @@ void Recorder::answered(uint64_t tick, time_point now) {
     latency_us_.push_back(static_cast<float>(std::chrono::duration<double, std::micro>(now - it->second).count()));
 }
 
+namespace {
+
+// The race log's line for each kind of event it shows: the level and the
+// text after "t=<time>", its fields named (kart, other, count, position, lap).
+struct EventLine {
+  proto::Event::Kind kind;
+  spdlog::level::level_enum level;
+  const char* text;
+};
+
+constexpr EventLine kEventLines[] = {
+    {proto::Event::COLLISION, spdlog::level::info, "collision: {kart} at fault against {other}"},
+    {proto::Event::ILLEGAL_LANE_CHANGE, spdlog::level::info,
+     "illegal lane change by {kart} ({count} on this straight)"},
+    {proto::Event::TRACK_LIMIT, spdlog::level::info, "{kart} touched a wall"},
+    {proto::Event::FINISH, spdlog::level::info, "{kart} finished P{position}"},
+    {proto::Event::DNF, spdlog::level::info, "{kart} did not finish"},
+    {proto::Event::LAP, spdlog::level::debug, "{kart} completed lap {lap}"},
+};
+
+}  // namespace
+
 void Recorder::log_event(const proto::Event& e) const {
   const auto kname = [&](uint32_t id) {
     const int i = kart_index(config_, id);
     return i < 0 ? std::to_string(id) : kart_name(config_.karts(i));
   };
-  switch (e.kind()) {
-    case proto::Event::COLLISION:
-      spdlog::info("t={:.2f} collision: {} at fault against {}", e.time(), kname(e.kart()), kname(e.other()));
-      break;
-    case proto::Event::ILLEGAL_LANE_CHANGE:
-      spdlog::info("t={:.2f} illegal lane change by {} ({} on this straight)", e.time(), kname(e.kart()), e.count());
-      break;
-    case proto::Event::TRACK_LIMIT:
-      spdlog::info("t={:.2f} {} touched a wall", e.time(), kname(e.kart()));
-      break;
-    case proto::Event::FINISH:
-      spdlog::info("t={:.2f} {} finished P{}", e.time(), kname(e.kart()), e.position());
-      break;
-    case proto::Event::DNF:
-      spdlog::info("t={:.2f} {} did not finish", e.time(), kname(e.kart()));
-      break;
-    case proto::Event::LAP:
-      spdlog::debug("t={:.2f} {} completed lap {}", e.time(), kname(e.kart()), e.lap());
-      break;
-    default:
-      spdlog::trace("t={:.2f} event {} kart {}", e.time(), static_cast<int>(e.kind()), e.kart());
-      break;
+  const auto* line = std::find_if(std::begin(kEventLines), std::end(kEventLines),
+                                  [&](const EventLine& l) { return l.kind == e.kind(); });
+  if (line == std::end(kEventLines)) {
+    spdlog::trace("t={:.2f} event {} kart {}", e.time(), static_cast<int>(e.kind()), e.kart());
+    return;
   }
+  if (!spdlog::should_log(line->level)) return;
+  const std::string text =
+      fmt::format(fmt::runtime(line->text), fmt::arg("kart", kname(e.kart())), fmt::arg("other", kname(e.other())),
+                  fmt::arg("count", e.count()), fmt::arg("position", e.position()), fmt::arg("lap", e.lap()));
+  spdlog::log(line->level, "t={:.2f} {}", e.time(), text);
 }
 
 void Recorder::progress_log(const RaceSim& sim) const {
