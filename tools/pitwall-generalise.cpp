@@ -195,30 +195,25 @@ int main(int argc, char** argv) try {
     }
     b.params[p.substr(0, colon)][p.substr(colon + 1, eq - colon - 1)] = p.substr(eq + 1);
   }
-  try {
-    const std::vector<TrackEntry> tracks = make_tracks(b);
-    std::vector<Outcome> all;
-    std::ofstream csv(fs::path(b.out) / "results.csv");
-    csv << "controller,track,seed,wear,finished,time_s,lap_over_line,checkpoints,wall_contacts\n";
-    for (const auto& c : b.controllers)
-      for (const auto& t : tracks)
-        for (int s = 1; s <= b.seeds; ++s) {
-          const Outcome o = race_one(b, c, t, static_cast<uint64_t>(s));
-          spdlog::info("{} on {} seed {}: {} {:.2f} s (lap {:.2f} of line), {} wall contacts", c, t.name, s,
-                       o.ran ? (o.finished ? "finished" : "DNF") : "failed", o.time, o.ratio, o.walls);
-          csv << c << "," << t.name << "," << s << "," << num(o.wear) << "," << (o.finished ? 1 : 0) << ","
-              << num(o.time) << "," << num(o.ratio, 3) << "," << o.checkpoints << "," << o.walls << "\n"
-              << std::flush;
-          all.push_back(o);
-          std::ofstream(fs::path(b.out) / "report.md") << report(b, tracks, all);
-        }
-    spdlog::info("wrote {}/report.md", b.out);
-    return 0;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
-} catch (const std::exception& e) {  // the options' set-up
+  const std::vector<TrackEntry> tracks = make_tracks(b);
+  std::vector<Outcome> all;
+  std::ofstream csv(fs::path(b.out) / "results.csv");
+  csv << "controller,track,seed,wear,finished,time_s,lap_over_line,checkpoints,wall_contacts\n";
+  for (const auto& c : b.controllers)
+    for (const auto& t : tracks)
+      for (int s = 1; s <= b.seeds; ++s) {
+        const Outcome o = race_one(b, c, t, static_cast<uint64_t>(s));
+        spdlog::info("{} on {} seed {}: {} {:.2f} s (lap {:.2f} of line), {} wall contacts", c, t.name, s,
+                     o.ran ? (o.finished ? "finished" : "DNF") : "failed", o.time, o.ratio, o.walls);
+        csv << c << "," << t.name << "," << s << "," << num(o.wear) << "," << (o.finished ? 1 : 0) << "," << num(o.time)
+            << "," << num(o.ratio, 3) << "," << o.checkpoints << "," << o.walls << "\n"
+            << std::flush;
+        all.push_back(o);
+        std::ofstream(fs::path(b.out) / "report.md") << report(b, tracks, all);
+      }
+  spdlog::info("wrote {}/report.md", b.out);
+  return 0;
+} catch (const std::exception& e) {  // the options' set-up and the run
   spdlog::error("{}", e.what());
   return 1;
 }

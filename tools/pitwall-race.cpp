@@ -26,24 +26,19 @@ int main(int argc, char** argv) try {
   pitwall::cli::add_log_level(app, opt.log_level, "log level of the children");
   CLI11_PARSE(app, argc, argv);
   pitwall::init_logging("race");
-  try {
-    std::vector<std::string> registered;
-    for (const auto& [name, what] : pitwall::Registry::instance().list()) registered.push_back(name);
-    pitwall::check_controllers(pitwall::load_race_config(opt.config_path), registered);
-    const auto r = pitwall::launch_race(opt);
-    if (r.results.karts_size() > 0) std::fputs(pitwall::format_results(r.results).c_str(), stdout);
-    if (!r.ok) {
-      spdlog::error("{}", r.error);
-      return 1;
-    }
-    std::printf("  wrote %s/results.json, %s/race.replay, %s/race.svg\n", opt.out_dir.c_str(), opt.out_dir.c_str(),
-                opt.out_dir.c_str());
-    return 0;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
+  std::vector<std::string> registered;
+  for (const auto& [name, what] : pitwall::Registry::instance().list()) registered.push_back(name);
+  pitwall::check_controllers(pitwall::load_race_config(opt.config_path), registered);
+  const auto r = pitwall::launch_race(opt);
+  if (r.results.karts_size() > 0) std::fputs(pitwall::format_results(r.results).c_str(), stdout);
+  if (!r.ok) {
+    spdlog::error("{}", r.error);
     return 1;
   }
-} catch (const std::exception& e) {  // the options' set-up
+  std::printf("  wrote %s/results.json, %s/race.replay, %s/race.svg\n", opt.out_dir.c_str(), opt.out_dir.c_str(),
+              opt.out_dir.c_str());
+  return 0;
+} catch (const std::exception& e) {  // the options' set-up and the run
   spdlog::error("{}", e.what());
   return 1;
 }

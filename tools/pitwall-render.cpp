@@ -22,18 +22,13 @@ int main(int argc, char** argv) try {
   CLI11_PARSE(app, argc, argv);
   opt.plans = !no_plans;
   pitwall::init_logging("render");
-  try {
-    const std::string svg = pitwall::render_replay_svg(replay, opt);
-    std::ofstream f(out);
-    f << svg;
-    if (!f) throw std::runtime_error(out + ": cannot write");
-    spdlog::info("wrote {}", out);
-    return 0;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return pitwall::failure_exit(e);
-  }
-} catch (const std::exception& e) {  // the options' set-up
+  const std::string svg = pitwall::render_replay_svg(replay, opt);
+  std::ofstream f(out);
+  f << svg;
+  if (!f) throw std::runtime_error(out + ": cannot write");
+  spdlog::info("wrote {}", out);
+  return 0;
+} catch (const std::exception& e) {  // the options' set-up and the run
   spdlog::error("{}", e.what());
   return pitwall::failure_exit(e);
 }

@@ -83,85 +83,80 @@ int main(int argc, char** argv) try {
   // Progress through the tournament logger; the per-race launcher lines only at debug.
   tlog();
   if (spdlog::get_level() == spdlog::level::info) spdlog::set_level(spdlog::level::warn);
-  try {
-    opt.out_dir = out;
-    opt.workers = workers;
-    // Resolved once: a rebuild replacing this executable mid-run must not lose the siblings.
-    if (opt.bin_dir.empty()) opt.bin_dir = executable_dir();
-    fs::create_directories(out);
-    auto schedule_from_spec = [&] {
-      if (spec_path.empty()) throw std::runtime_error("--spec is required");
-      auto spec = load_spec(spec_path);
-      if (batch > 0) spec.set_batch(static_cast<uint32_t>(batch));
-      check_team_controllers(spec);
-      return prepare_schedule(spec, out);
-    };
-    if (run_task >= 0) {
-      const auto schedule = fs::exists(out + "/schedule.json") ? load_schedule(out) : schedule_from_spec();
-      const auto s = pitwall::tournament::run_task(schedule, static_cast<uint32_t>(run_task), opt);
-      tlog().info("task {}: {}", run_task, s.line());
-      // A task succeeds when its own races have records; the others are not its business.
-      return s.interrupted ? 130 : 0;
-    }
-    if (aggregate) {
-      const auto schedule = spec_path.empty() ? load_schedule(out) : schedule_from_spec();
-      const auto report = aggregate_dir(schedule, out, recompute, accept_damaged);
-      std::fputs(markdown_table(report.overall()).c_str(), stdout);
-      std::printf("%s; wrote %s/report.{md,csv,json} and charts\n", report_line(report).c_str(), out.c_str());
-      return exit_code(report.failed(), report.missing(), false);
-    }
-    const auto schedule = schedule_from_spec();
-    if (plan_only) {
-      std::printf("%d races in %u array tasks of %u; schedule in %s/schedule.json\n", schedule.races_size(),
-                  schedule.tasks(), schedule.spec().batch(), out.c_str());
-      return 0;
-    }
-    if (backend == "local") {
-      // Every race of this run starts the same server and agent: copies made
-      // now, so a rebuild while the tournament runs (which used to make the
-      // races starting during the link fail, "Permission denied") changes
-      // nothing. A later run copies afresh.
-      const std::string snap = out + "/bin";
-      fs::create_directories(snap);
-      for (const char* prog : {"pitwall-server", "pitwall-agent"}) {
-        const fs::path tmp = fs::path(snap) / (std::string(prog) + ".tmp");
-        fs::copy_file(fs::path(opt.bin_dir) / prog, tmp, fs::copy_options::overwrite_existing);
-        fs::rename(tmp, fs::path(snap) / prog);
-      }
-      opt.bin_dir = snap;
-      const auto s = run_local(schedule, opt);
-      if (!s.interrupted) {
-        const auto report = aggregate_dir(schedule, out, false, accept_damaged);
-        std::fputs(markdown_table(report.overall()).c_str(), stdout);
-      }
-      tlog().info("{}", s.line());
-      std::printf("%s\n", s.line().c_str());
-      return exit_code(s.failed, s.missing, s.interrupted);
-    }
-    // Slurm.
-    SlurmOptions so;
-    so.out_dir = out;
-    so.self = executable_dir() + "/pitwall-tournament";
-    so.poll_s = poll_s;
-    so.timeout_s = slurm_timeout_s;
-    const auto tasks = pending_tasks(schedule, out);
-    if (!tasks.empty()) {
-      const std::string job = submit_array(schedule, tasks, so);
-      if (!wait_for_job(job, schedule, so))
-        throw std::runtime_error("Slurm job " + job + " did not end within --slurm-timeout");
-      tlog().info("Slurm job {} has ended; aggregating", job);
-    } else {
-      tlog().info("every race is done already; aggregating");
-    }
-    const auto report = aggregate_dir(schedule, out, false, accept_damaged);
-    std::fputs(markdown_table(report.overall()).c_str(), stdout);
-    std::printf("%s\n", report_line(report).c_str());
-    return exit_code(report.failed(), report.missing(), false);
-  } catch (const std::exception& e) {
-    tlog().error("{}", e.what());
-    return pitwall::failure_exit(e);
+  opt.out_dir = out;
+  opt.workers = workers;
+  // Resolved once: a rebuild replacing this executable mid-run must not lose the siblings.
+  if (opt.bin_dir.empty()) opt.bin_dir = executable_dir();
+  fs::create_directories(out);
+  auto schedule_from_spec = [&] {
+    if (spec_path.empty()) throw std::runtime_error("--spec is required");
+    auto spec = load_spec(spec_path);
+    if (batch > 0) spec.set_batch(static_cast<uint32_t>(batch));
+    check_team_controllers(spec);
+    return prepare_schedule(spec, out);
+  };
+  if (run_task >= 0) {
+    const auto schedule = fs::exists(out + "/schedule.json") ? load_schedule(out) : schedule_from_spec();
+    const auto s = pitwall::tournament::run_task(schedule, static_cast<uint32_t>(run_task), opt);
+    tlog().info("task {}: {}", run_task, s.line());
+    // A task succeeds when its own races have records; the others are not its business.
+    return s.interrupted ? 130 : 0;
   }
-} catch (const std::exception& e) {  // the options' set-up
+  if (aggregate) {
+    const auto schedule = spec_path.empty() ? load_schedule(out) : schedule_from_spec();
+    const auto report = aggregate_dir(schedule, out, recompute, accept_damaged);
+    std::fputs(markdown_table(report.overall()).c_str(), stdout);
+    std::printf("%s; wrote %s/report.{md,csv,json} and charts\n", report_line(report).c_str(), out.c_str());
+    return exit_code(report.failed(), report.missing(), false);
+  }
+  const auto schedule = schedule_from_spec();
+  if (plan_only) {
+    std::printf("%d races in %u array tasks of %u; schedule in %s/schedule.json\n", schedule.races_size(),
+                schedule.tasks(), schedule.spec().batch(), out.c_str());
+    return 0;
+  }
+  if (backend == "local") {
+    // Every race of this run starts the same server and agent: copies made
+    // now, so a rebuild while the tournament runs (which used to make the
+    // races starting during the link fail, "Permission denied") changes
+    // nothing. A later run copies afresh.
+    const std::string snap = out + "/bin";
+    fs::create_directories(snap);
+    for (const char* prog : {"pitwall-server", "pitwall-agent"}) {
+      const fs::path tmp = fs::path(snap) / (std::string(prog) + ".tmp");
+      fs::copy_file(fs::path(opt.bin_dir) / prog, tmp, fs::copy_options::overwrite_existing);
+      fs::rename(tmp, fs::path(snap) / prog);
+    }
+    opt.bin_dir = snap;
+    const auto s = run_local(schedule, opt);
+    if (!s.interrupted) {
+      const auto report = aggregate_dir(schedule, out, false, accept_damaged);
+      std::fputs(markdown_table(report.overall()).c_str(), stdout);
+    }
+    tlog().info("{}", s.line());
+    std::printf("%s\n", s.line().c_str());
+    return exit_code(s.failed, s.missing, s.interrupted);
+  }
+  // Slurm.
+  SlurmOptions so;
+  so.out_dir = out;
+  so.self = executable_dir() + "/pitwall-tournament";
+  so.poll_s = poll_s;
+  so.timeout_s = slurm_timeout_s;
+  const auto tasks = pending_tasks(schedule, out);
+  if (!tasks.empty()) {
+    const std::string job = submit_array(schedule, tasks, so);
+    if (!wait_for_job(job, schedule, so))
+      throw std::runtime_error("Slurm job " + job + " did not end within --slurm-timeout");
+    tlog().info("Slurm job {} has ended; aggregating", job);
+  } else {
+    tlog().info("every race is done already; aggregating");
+  }
+  const auto report = aggregate_dir(schedule, out, false, accept_damaged);
+  std::fputs(markdown_table(report.overall()).c_str(), stdout);
+  std::printf("%s\n", report_line(report).c_str());
+  return exit_code(report.failed(), report.missing(), false);
+} catch (const std::exception& e) {  // the options' set-up and the run
   tlog().error("{}", e.what());
   return pitwall::failure_exit(e);
 }
