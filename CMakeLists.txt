@@ -46,6 +46,11 @@ if(PITWALL_SANITIZE)
   add_compile_options(-fsanitize=${PITWALL_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -O1 -g1)
   add_link_options(-fsanitize=${PITWALL_SANITIZE})
 endif()
+# TSan and Debian's uninstrumented libprotobuf agree on the layout of map
+# fields only with protobuf's TSan members left out (cmake/tsan-protobuf.h).
+if(PITWALL_SANITIZE MATCHES "thread")
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-include;${PROJECT_SOURCE_DIR}/cmake/tsan-protobuf.h>")
+endif()
 
 # libFuzzer targets (tests/fuzz/, run by tools/fuzz.sh) in a build folder of
 # their own: clang, every project source instrumented for the fuzzer and

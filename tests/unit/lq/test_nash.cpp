@@ -18,7 +18,7 @@
 // __libc_malloc family does the work). Sanitizer builds (ASan, TSan) own
 // malloc themselves and run before any hook could, so there the hooks are
 // left out and the allocation test is skipped.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if defined(__SANITIZE_ADDRESS__) || defined(PITWALL_TSAN)  // cmake/tsan-protobuf.h
 constexpr bool kSanitized = true;
 #else
 constexpr bool kSanitized = false;
@@ -26,7 +26,7 @@ constexpr bool kSanitized = false;
 namespace {
 std::atomic<long> g_allocations{0};
 }
-#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+#if !defined(__SANITIZE_ADDRESS__) && !defined(PITWALL_TSAN)
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
