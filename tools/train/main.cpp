@@ -210,109 +210,103 @@ int main(int argc, char** argv) try {
   }
   init_logging("train", log_level);
   if (bench > 0) return bench_update(bench, bench_threads);
-  try {
-    if (!plot_logs.empty()) return plot(plot_logs, svg_path);
-    if (!describe_files.empty()) return describe(describe_files);
-    if (!spec_files.empty()) return add_driver_specs(spec_files);
-    if (config_path.empty() || out_dir.empty()) throw ConfigError("--config and --out are required (or --plot)");
-    proto::TrainConfig config;
-    parse_text_file(config_path, config);
-    if (config.name().empty()) config.set_name(fs::path(config_path).stem().string());
-    const auto tracks = train::load_training_tracks(config, fs::path(config_path).parent_path().string());
-    train::RacingEnv env(config, tracks);
-    train::poca::TrainerOptions opt;
-    opt.poca = config.poca();
-    opt.self_play = config.self_play();
-    opt.seed = config.seed();
-    opt.max_steps = config.max_steps();
-    train::poca::Trainer trainer(env, opt);
+  if (!plot_logs.empty()) return plot(plot_logs, svg_path);
+  if (!describe_files.empty()) return describe(describe_files);
+  if (!spec_files.empty()) return add_driver_specs(spec_files);
+  if (config_path.empty() || out_dir.empty()) throw ConfigError("--config and --out are required (or --plot)");
+  proto::TrainConfig config;
+  parse_text_file(config_path, config);
+  if (config.name().empty()) config.set_name(fs::path(config_path).stem().string());
+  const auto tracks = train::load_training_tracks(config, fs::path(config_path).parent_path().string());
+  train::RacingEnv env(config, tracks);
+  train::poca::TrainerOptions opt;
+  opt.poca = config.poca();
+  opt.self_play = config.self_play();
+  opt.seed = config.seed();
+  opt.max_steps = config.max_steps();
+  train::poca::Trainer trainer(env, opt);
 
-    fs::create_directories(out_dir);
-    const std::string ckpt = (fs::path(out_dir) / "checkpoint.pt").string();
-    const std::string log_path = (fs::path(out_dir) / "log.jsonl").string();
-    const std::string policy_path = (fs::path(out_dir) / (config.name() + ".policy")).string();
-    const std::string curves_path = (fs::path(out_dir) / "curves.svg").string();
-    if (resume && fs::exists(ckpt)) {
-      trainer.load(ckpt);
-      // Log lines written after the checkpoint are from iterations that are run again.
-      std::string kept;
-      if (fs::exists(log_path))
-        for (const auto& r : train::read_log(log_path))
-          if (r.iteration() <= trainer.iteration()) {
-            kept += pitwall::to_json(r) + "\n";
-          }
-      write_atomic(log_path, kept);
-      spdlog::info("resumed {} at iteration {}, {} steps", ckpt, trainer.iteration(), trainer.steps());
-    } else if (resume) {
-      spdlog::warn("--resume: no {} yet, starting a new run", ckpt);
-    } else if (fs::exists(ckpt)) {
-      throw ConfigError(ckpt + " exists: pass --resume to continue that run, or choose another --out");
-    } else {
-      write_atomic(log_path, "");
-    }
-    // Where this run's networks started: the earlier run's policy provenance
-    // (kept in this run's policy file, so a resumed run still knows it).
-    std::optional<proto::PolicyProvenance> initialised_from;
-    if (!init_from.empty() && !(resume && trainer.iteration() > 0)) {
-      const std::string from_ckpt = (fs::path(init_from) / "checkpoint.pt").string();
-      if (!fs::exists(from_ckpt)) throw ConfigError("--init-from: " + from_ckpt + " does not exist");
-      trainer.load_weights(from_ckpt);
-      initialised_from = policy_provenance_in(init_from);
-      spdlog::info("initialised from {} ({} steps, git {})", from_ckpt, initialised_from->steps(),
-                   initialised_from->git_revision());
-    } else if (resume && trainer.iteration() > 0 && fs::exists(policy_path)) {
-      proto::Policy mine;
-      if (mine.ParseFromString(pitwall::read_file(policy_path)) && mine.provenance().has_initialised_from())
-        initialised_from = mine.provenance().initialised_from();
-    }
-    // The code that trains is the code this process started with.
-    const std::string revision = git_revision();
-    spdlog::info("training {}: {} envs, {} inputs, up to {} steps, git {}", config.name(), env.envs(), env.obs_size(),
-                 config.max_steps(), revision);
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-
-    const std::string config_text = pitwall::read_file(config_path);
-    auto checkpoint = [&] {
-      trainer.save(ckpt);
-      proto::Policy policy = trainer.export_policy();
-      policy.set_name(config.name());
-      *policy.mutable_driver() = policy::to_proto(train::driver_spec(config));
-      auto* prov = policy.mutable_provenance();
-      prov->set_config_text(config_text);
-      prov->set_seed(config.seed());
-      prov->set_steps(trainer.steps());
-      prov->set_git_revision(revision);
-      prov->set_trainer("pitwall-train MA-POCA, libtorch " TORCH_VERSION);
-      if (initialised_from) *prov->mutable_initialised_from() = *initialised_from;
-      write_atomic(policy_path, policy.SerializeAsString());
-      write_atomic(curves_path, train::curves_svg({{config.name(), train::read_log(log_path)}}));
-    };
-    long done = 0;
-    while (!trainer.finished() && (iterations < 0 || done < iterations) && !stop_requested) {
-      const proto::TrainRecord rec = trainer.iterate();
-      ++done;
-      std::ofstream(log_path, std::ios::app) << pitwall::to_json(rec) << "\n";
-      const double rate = rec.steps_per_s();
-      const double eta =
-          rate > 0 ? static_cast<double>(config.max_steps() - std::min(config.max_steps(), rec.steps())) / rate : 0;
-      spdlog::info(
-          "it {} | steps {}/{} | return {:.1f} | length {:.0f} | finish {:.0f}% | cps {:.1f} | vloss {:.3f} | ent "
-          "{:.2f} | {:.0f} steps/s (rollout {:.1f} s, update {:.1f} s) | ETA {:.0f} min",
-          rec.iteration(), rec.steps(), config.max_steps(), rec.mean_return(), rec.mean_length(),
-          100 * rec.finish_rate(), rec.checkpoints(), rec.value_loss(), rec.entropy(), rate, rec.rollout_s(),
-          rec.update_s(), eta / 60);
-      if (rec.iteration() % std::max(1u, config.checkpoint_every()) == 0) checkpoint();
-    }
-    checkpoint();
-    spdlog::info("{} at iteration {}, {} steps, {:.0f} s of training: {}", trainer.finished() ? "finished" : "stopped",
-                 trainer.iteration(), trainer.steps(), trainer.wall_seconds(), policy_path);
-    return 0;
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
+  fs::create_directories(out_dir);
+  const std::string ckpt = (fs::path(out_dir) / "checkpoint.pt").string();
+  const std::string log_path = (fs::path(out_dir) / "log.jsonl").string();
+  const std::string policy_path = (fs::path(out_dir) / (config.name() + ".policy")).string();
+  const std::string curves_path = (fs::path(out_dir) / "curves.svg").string();
+  if (resume && fs::exists(ckpt)) {
+    trainer.load(ckpt);
+    // Log lines written after the checkpoint are from iterations that are run again.
+    std::string kept;
+    if (fs::exists(log_path))
+      for (const auto& r : train::read_log(log_path))
+        if (r.iteration() <= trainer.iteration()) {
+          kept += pitwall::to_json(r) + "\n";
+        }
+    write_atomic(log_path, kept);
+    spdlog::info("resumed {} at iteration {}, {} steps", ckpt, trainer.iteration(), trainer.steps());
+  } else if (resume) {
+    spdlog::warn("--resume: no {} yet, starting a new run", ckpt);
+  } else if (fs::exists(ckpt)) {
+    throw ConfigError(ckpt + " exists: pass --resume to continue that run, or choose another --out");
+  } else {
+    write_atomic(log_path, "");
   }
-} catch (const std::exception& e) {  // the options' set-up
+  // Where this run's networks started: the earlier run's policy provenance
+  // (kept in this run's policy file, so a resumed run still knows it).
+  std::optional<proto::PolicyProvenance> initialised_from;
+  if (!init_from.empty() && !(resume && trainer.iteration() > 0)) {
+    const std::string from_ckpt = (fs::path(init_from) / "checkpoint.pt").string();
+    if (!fs::exists(from_ckpt)) throw ConfigError("--init-from: " + from_ckpt + " does not exist");
+    trainer.load_weights(from_ckpt);
+    initialised_from = policy_provenance_in(init_from);
+    spdlog::info("initialised from {} ({} steps, git {})", from_ckpt, initialised_from->steps(),
+                 initialised_from->git_revision());
+  } else if (resume && trainer.iteration() > 0 && fs::exists(policy_path)) {
+    proto::Policy mine;
+    if (mine.ParseFromString(pitwall::read_file(policy_path)) && mine.provenance().has_initialised_from())
+      initialised_from = mine.provenance().initialised_from();
+  }
+  // The code that trains is the code this process started with.
+  const std::string revision = git_revision();
+  spdlog::info("training {}: {} envs, {} inputs, up to {} steps, git {}", config.name(), env.envs(), env.obs_size(),
+               config.max_steps(), revision);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  const std::string config_text = pitwall::read_file(config_path);
+  auto checkpoint = [&] {
+    trainer.save(ckpt);
+    proto::Policy policy = trainer.export_policy();
+    policy.set_name(config.name());
+    *policy.mutable_driver() = policy::to_proto(train::driver_spec(config));
+    auto* prov = policy.mutable_provenance();
+    prov->set_config_text(config_text);
+    prov->set_seed(config.seed());
+    prov->set_steps(trainer.steps());
+    prov->set_git_revision(revision);
+    prov->set_trainer("pitwall-train MA-POCA, libtorch " TORCH_VERSION);
+    if (initialised_from) *prov->mutable_initialised_from() = *initialised_from;
+    write_atomic(policy_path, policy.SerializeAsString());
+    write_atomic(curves_path, train::curves_svg({{config.name(), train::read_log(log_path)}}));
+  };
+  long done = 0;
+  while (!trainer.finished() && (iterations < 0 || done < iterations) && !stop_requested) {
+    const proto::TrainRecord rec = trainer.iterate();
+    ++done;
+    std::ofstream(log_path, std::ios::app) << pitwall::to_json(rec) << "\n";
+    const double rate = rec.steps_per_s();
+    const double eta =
+        rate > 0 ? static_cast<double>(config.max_steps() - std::min(config.max_steps(), rec.steps())) / rate : 0;
+    spdlog::info(
+        "it {} | steps {}/{} | return {:.1f} | length {:.0f} | finish {:.0f}% | cps {:.1f} | vloss {:.3f} | ent "
+        "{:.2f} | {:.0f} steps/s (rollout {:.1f} s, update {:.1f} s) | ETA {:.0f} min",
+        rec.iteration(), rec.steps(), config.max_steps(), rec.mean_return(), rec.mean_length(), 100 * rec.finish_rate(),
+        rec.checkpoints(), rec.value_loss(), rec.entropy(), rate, rec.rollout_s(), rec.update_s(), eta / 60);
+    if (rec.iteration() % std::max(1u, config.checkpoint_every()) == 0) checkpoint();
+  }
+  checkpoint();
+  spdlog::info("{} at iteration {}, {} steps, {:.0f} s of training: {}", trainer.finished() ? "finished" : "stopped",
+               trainer.iteration(), trainer.steps(), trainer.wall_seconds(), policy_path);
+  return 0;
+} catch (const std::exception& e) {  // the options' set-up and the run
   spdlog::error("{}", e.what());
   return 1;
 }
