@@ -82,7 +82,9 @@ TEST_CASE("damaged replays and records are refused by every tool, and read with 
   for (size_t i = 1; i <= 8; ++i) flipped[flipped.size() * i / 10] ^= static_cast<char>(1 << (i % 8));
   const std::vector<std::pair<std::string, std::string>> damaged{{"flipped", flipped},
                                                                  {"halved", whole.substr(0, whole.size() / 2)}};
-  for (const auto& [name, bytes] : damaged) {
+  for (const auto& entry : damaged) {
+    const std::string& name = entry.first;  // not a binding: INFO's lambda captures it (clang < 16)
+    const std::string& bytes = entry.second;
     INFO(name);
     const std::string path = out + "/" + name + ".replay", log = out + "/" + name;
     write(path, bytes);

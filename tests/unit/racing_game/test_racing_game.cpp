@@ -560,11 +560,15 @@ TEST_CASE("the racing game conforms to mcts::Game (random simulation, as any gam
       {&complex, {{.checkpoint = 40, .lap = 2, .lane = 3, .speed = 15.0, .wear = 0.9}}},
   };
   uint64_t seed = 1;
-  for (const auto& [track, karts] : starts) {
+  // Not a structured binding: CAPTURE's lambda cannot capture one before
+  // clang 16 (clang-tidy 14 refuses the file).
+  for (const auto& start : starts) {
+    const Track& track = *start.first;
+    const std::vector<KartSpec>& karts = start.second;
     for (int ego = 0; ego < static_cast<int>(karts.size()); ++ego) {
-      const RacingGame g = make_game(world(*track, karts), *track, config_for(*track), ego);
+      const RacingGame g = make_game(world(track, karts), track, config_for(track), ego);
       const auto violations = mcts::conformance_violations(g, 100, seed++);
-      CAPTURE(track->name());
+      CAPTURE(track.name());
       CAPTURE(ego);
       CHECK(violations.empty());
       for (const auto& v : violations) MESSAGE(v);

@@ -208,7 +208,9 @@ TEST_CASE("a wall contact the referee charges to a learner costs track_limit") {
 TEST_CASE("the committed policies carry the driver spec their training config trains") {
   const std::vector<std::pair<std::string, TargetKind>> policies = {
       {"mcts-rl", TargetKind::Plan}, {"fixed-rl", TargetKind::RacingLine}, {"e2e", TargetKind::Checkpoints}};
-  for (const auto& [name, kind] : policies) {
+  for (const auto& entry : policies) {
+    const std::string& name = entry.first;  // not a binding: CAPTURE's lambda captures it (clang < 16)
+    const TargetKind kind = entry.second;
     CAPTURE(name);
     proto::Policy p;
     REQUIRE(p.ParseFromString(read_file(std::string(PITWALL_SOURCE_DIR) + "/policies/" + name + ".policy")));
