@@ -30,6 +30,30 @@ struct RaceOutcome {
   int passages = 0;
 };
 
+// Kart i's planner at a planning tick: the plan in force moves on, a new
+// one is pending (counted while the kart races).
+void plan_step(Controller& c, const proto::WorldState& state, int i, std::optional<proto::Plan>& pending,
+               std::optional<proto::Plan>& in_force, RaceOutcome& out) {
+  in_force = pending;
+  pending = c.planner->plan(state);
+  pending->set_tick(state.tick());
+  if (state.karts(i).finished()) return;
+  ++out.plans;
+  if (pending->waypoints_size() > 0) ++out.plans_with_waypoints;
+}
+
+// A checkpoint passage against the waypoint in force for it: lane distance
+// beyond 1.3 m and speed difference.
+void score_passage(const Track& track, const proto::KartState& me, const proto::Plan& in_force, RaceOutcome& out) {
+  for (const auto& w : in_force.waypoints())
+    if (w.passed() == me.passed()) {
+      out.lane_distance_sum +=
+          std::max(std::abs(me.offset() - track.lane_offset(static_cast<int>(w.lane()))) - 1.3, 0.0);
+      out.speed_diff_sum += std::abs(me.speed() - w.speed());
+      ++out.passages;
+    }
+}
+
 // Lockstep as agents/control_loop.h: the planner plans from the state of
 // ticks 0, P, 2P, ... and that plan is in force from T + P; trackers run at
 // the state rate.
@@ -48,24 +72,10 @@ RaceOutcome drive(const Track& track, const proto::RaceConfig& config) {
     for (size_t i = 0; i < controllers.size(); ++i) {
       auto& c = controllers[i];
       const auto& me = state.karts(static_cast<int>(i));
-      if (c.planner && state.tick() % period == 0) {
-        in_force[i] = pending[i];
-        pending[i] = c.planner->plan(state);
-        pending[i]->set_tick(state.tick());
-        if (!me.finished()) {
-          ++out.plans;
-          if (pending[i]->waypoints_size() > 0) ++out.plans_with_waypoints;
-        }
-      }
-      if (c.planner && me.passed() != passed[i] && in_force[i] && !me.finished()) {
-        for (const auto& w : in_force[i]->waypoints())
-          if (w.passed() == me.passed()) {
-            out.lane_distance_sum +=
-                std::max(std::abs(me.offset() - track.lane_offset(static_cast<int>(w.lane()))) - 1.3, 0.0);
-            out.speed_diff_sum += std::abs(me.speed() - w.speed());
-            ++out.passages;
-          }
-      }
+      if (c.planner && state.tick() % period == 0)
+        plan_step(c, state, static_cast<int>(i), pending[i], in_force[i], out);
+      if (c.planner && me.passed() != passed[i] && in_force[i] && !me.finished())
+        score_passage(track, me, *in_force[i], out);
       passed[i] = me.passed();
       const Controls cmd = c.tracker->control(state, in_force[i] ? &*in_force[i] : nullptr);
       sim.set_control(static_cast<int>(i), Controls{cmd.throttle, cmd.steer});

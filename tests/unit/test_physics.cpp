@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -49,7 +50,7 @@ std::vector<Vec> corners(const KartDynamics& d, double length = 2.0, double widt
   return out;
 }
 
-bool bit_equal(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool bit_equal(double a, double b) { return std::bit_cast<uint64_t>(a) == std::bit_cast<uint64_t>(b); }
 
 bool bit_equal(const KartDynamics& a, const KartDynamics& b) {
   return bit_equal(a.position.x(), b.position.x()) && bit_equal(a.position.y(), b.position.y()) &&

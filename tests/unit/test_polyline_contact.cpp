@@ -16,17 +16,22 @@ using Lines = std::vector<std::vector<Vec>>;
 
 namespace {
 
+// Whether a segment of p touches one of q; of one line (same), neighbours
+// are passed over.
+bool segments_of_touch(const std::vector<Vec>& p, const std::vector<Vec>& q, bool same) {
+  for (size_t i = 0; i < p.size(); ++i)
+    for (size_t j = same ? i + 1 : 0; j < q.size(); ++j) {
+      if (same && (j == i + 1 || (i == 0 && j == p.size() - 1))) continue;  // neighbours
+      if (segments_touch(p[i], p[(i + 1) % p.size()], q[j], q[(j + 1) % q.size()])) return true;
+    }
+  return false;
+}
+
 // Every pair of segments, the way the check was written before the grid.
 bool any_contact_brute_force(const Lines& lines) {
   for (size_t l = 0; l < lines.size(); ++l)
-    for (size_t m = l; m < lines.size(); ++m) {
-      const auto &p = lines[l], &q = lines[m];
-      for (size_t i = 0; i < p.size(); ++i)
-        for (size_t j = l == m ? i + 1 : 0; j < q.size(); ++j) {
-          if (l == m && (j == i + 1 || (i == 0 && j == p.size() - 1))) continue;  // neighbours
-          if (segments_touch(p[i], p[(i + 1) % p.size()], q[j], q[(j + 1) % q.size()])) return true;
-        }
-    }
+    for (size_t m = l; m < lines.size(); ++m)
+      if (segments_of_touch(lines[l], lines[m], l == m)) return true;
   return false;
 }
 

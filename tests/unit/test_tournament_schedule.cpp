@@ -85,7 +85,7 @@ TEST_CASE("grid assignments: all 24 for 2v2, each of the 6 team placements in ev
   };
   for (int block = 0; block < 4; ++block) {
     std::set<std::vector<int>> seen;
-    for (int i = 0; i < 6; ++i) seen.insert(placement(g[static_cast<size_t>(block * 6 + i)]));
+    for (int i = 0; i < 6; ++i) seen.insert(placement(g[static_cast<size_t>(block) * 6 + static_cast<size_t>(i)]));
     CHECK(seen.size() == 6);
   }
   // 1v1: 2 assignments; 3v3: 6! = 720 with C(6,3) = 20 placements.

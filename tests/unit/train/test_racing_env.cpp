@@ -89,7 +89,7 @@ TEST_CASE("learners see exactly what an agent's observer sees") {
     const auto& x =
         obs.push(sim.track(), sim.config(), state, i, source.ahead(state.karts(i), nullptr, spec.observation.targets));
     REQUIRE(x.size() == env.obs_size());
-    const float* got = &env.obs[static_cast<size_t>(i * env.obs_size())];
+    const float* got = &env.obs[static_cast<size_t>(i) * static_cast<size_t>(env.obs_size())];
     CHECK(std::equal(x.data(), x.data() + x.size(), got));
   }
   CHECK(env.critic_obs_size() == 78);
