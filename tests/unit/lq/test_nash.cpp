@@ -28,10 +28,12 @@ std::atomic<long> g_allocations{0};
 }
 #if !defined(__SANITIZE_ADDRESS__) && !defined(PITWALL_TSAN)
 extern "C" {
+// NOLINTBEGIN(bugprone-reserved-identifier): glibc's own allocator entry points, declared to forward to.
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
 void __libc_free(void*);
+// NOLINTEND(bugprone-reserved-identifier)
 void* malloc(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   return __libc_malloc(size);
