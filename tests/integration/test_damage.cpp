@@ -79,7 +79,10 @@ TEST_CASE("damaged replays and records are refused by every tool, and read with 
   CHECK(run("pitwall-tournament", aggregate, out + "/aggregate-whole.log").ok());
 
   std::string flipped = whole;
-  for (size_t i = 1; i <= 8; ++i) flipped[flipped.size() * i / 10] ^= static_cast<char>(1 << (i % 8));
+  for (size_t i = 1; i <= 8; ++i) {
+    char& c = flipped[flipped.size() * i / 10];
+    c = static_cast<char>(c ^ (1 << (i % 8)));
+  }
   const std::vector<std::pair<std::string, std::string>> damaged{{"flipped", flipped},
                                                                  {"halved", whole.substr(0, whole.size() / 2)}};
   for (const auto& entry : damaged) {
