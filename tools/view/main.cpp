@@ -4,7 +4,6 @@
 //   pitwall-view --replay F [--port P] [--accept-damaged]
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
