@@ -8,25 +8,37 @@
 //   pitwall-generalise --out out/g --tracks 4 --seeds 1 --laps 1 --controllers fixed-lqng,e2e
 //   pitwall-generalise --out out/g --param e2e:stuck_s=0          # a controller's parameter (reflex off)
 //
+// Races run `--workers` at a time (worker i on DDS domain --domain + i); the
+// report lists them in the same order whatever finishes first. A rerun into
+// the same OUT resumes: a race whose folder holds results of the same config
+// (domain aside) is read back, not raced again.
+//
 // The held-out tracks are pitwall-track --generate --seed 9001.. (seeds the
 // training configs never use: docs/tracks.md), written with their racing lines
 // to OUT/tracks/. Writes OUT/report.md, OUT/results.csv and each race's folder
-// under OUT/races/CONTROLLER/TRACK/seed-N.
+// under OUT/races/CONTROLLER/TRACK/seed-N, and a picture of every held-out
+// track, OUT/tracks/NAME.svg.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <sstream>
+#include <thread>
 
 #include "common/cli.h"
+#include "common/config.h"
 #include "common/log.h"
 #include "common/raceline.h"
 #include "common/textproto.h"
 #include "common/track.h"
 #include "common/track_generator.h"
 #include "tools/lib/launch.h"
+#include "tools/lib/render.h"
 
 using namespace pitwall;
 namespace fs = std::filesystem;
@@ -38,7 +50,7 @@ struct Bench {
   std::vector<std::string> controllers{"mcts-rl", "mcts-lqng", "e2e", "fixed-rl", "fixed-lqng"};
   std::map<std::string, std::map<std::string, std::string>> params;  // controller -> key -> value
   uint64_t first_track = kFirstHeldOutSeed;
-  int tracks = 10, seeds = 5, laps = 3, domain = 170;
+  int tracks = 10, seeds = 5, laps = 3, domain = 170, workers = 2;
   std::string length = "400:900", complex = "tracks/complex.track", log_level = "warn";
 };
 
@@ -51,7 +63,7 @@ struct TrackEntry {
 struct Outcome {
   std::string controller, track;
   uint64_t seed = 0;
-  bool ran = false, finished = false;
+  bool ran = false, finished = false, earlier = false;  // earlier: read back from an earlier run
   double time = 0.0, lap = 0.0, ratio = 0.0, wear = 0.0;
   uint32_t walls = 0, checkpoints = 0;
 };
@@ -72,6 +84,10 @@ std::vector<TrackEntry> make_tracks(const Bench& b) {
                         << to_text(t.spec());
     const RacingLine line = optimise_racing_line(t);
     save_racing_line(line, racing_line_path(path));
+    TrackPictureOptions pic;
+    pic.line = &line;
+    pic.title = t.name() + " (held out, generator seed " + std::to_string(b.first_track + static_cast<uint64_t>(i)) + ")";
+    std::ofstream((fs::path(b.out) / "tracks" / (t.name() + ".svg")).string()) << render_track_svg(t, pic);
     out.push_back({t.name(), path, line.lap_time(), true});
   }
   const Track complex = Track::load(b.complex);
@@ -79,7 +95,26 @@ std::vector<TrackEntry> make_tracks(const Bench& b) {
   return out;
 }
 
-Outcome race_one(const Bench& b, const std::string& controller, const TrackEntry& t, uint64_t seed) {
+// The results of an earlier run of the same race in `dir` (same config, the
+// DDS domain aside), if it finished cleanly.
+std::optional<proto::Results> earlier_results(const proto::RaceConfig& config, const std::string& dir) {
+  const fs::path race = fs::path(dir) / "race.race", results = fs::path(dir) / "results.json";
+  if (!fs::exists(race) || !fs::exists(results)) return std::nullopt;
+  try {
+    proto::RaceConfig before = load_race_config(race.string()), now = config;
+    before.mutable_transport()->clear_domain();
+    now.mutable_transport()->clear_domain();
+    if (before.SerializeAsString() != now.SerializeAsString()) return std::nullopt;
+    proto::Results r = load_results_json(results.string());
+    if (!r.error().empty() || r.karts_size() != 1) return std::nullopt;
+    return r;
+  } catch (const std::exception& e) {
+    spdlog::warn("{}: racing it again ({})", dir, e.what());
+    return std::nullopt;
+  }
+}
+
+Outcome race_one(const Bench& b, const std::string& controller, const TrackEntry& t, uint64_t seed, int domain) {
   SoloRace r;
   r.controller = controller;
   if (b.params.count(controller)) r.params = b.params.at(controller);
@@ -87,19 +122,26 @@ Outcome race_one(const Bench& b, const std::string& controller, const TrackEntry
   r.laps = b.laps;
   r.time_limit_s = 30.0 + 4.0 * b.laps * t.line_lap;
   r.seed = seed;
-  r.domain = b.domain;
+  r.domain = domain;
   Outcome o{controller, t.name, seed};
   const proto::RaceConfig c = solo_config(r, o.wear);
   const std::string dir = (fs::path(b.out) / "races" / controller / t.name / ("seed-" + std::to_string(seed))).string();
-  const LaunchResult res = launch_in(c, dir, b.log_level);
-  if (!res.ok || res.results.karts_size() != 1) {
-    spdlog::error("{} on {} seed {}: {}", controller, t.name, seed, res.error.empty() ? "no result" : res.error);
-    return o;
+  proto::Results results;
+  if (auto earlier = earlier_results(c, dir)) {
+    results = std::move(*earlier);
+    o.earlier = true;
+  } else {
+    const LaunchResult res = launch_in(c, dir, b.log_level);
+    if (!res.ok || res.results.karts_size() != 1) {
+      spdlog::error("{} on {} seed {}: {}", controller, t.name, seed, res.error.empty() ? "no result" : res.error);
+      return o;
+    }
+    results = res.results;
   }
-  const auto& k = res.results.karts(0);
+  const auto& k = results.karts(0);
   o.ran = true;
   o.finished = k.finished();
-  o.time = k.finished() ? k.finish_time() : res.results.race_time();
+  o.time = k.finished() ? k.finish_time() : results.race_time();
   o.lap = o.time / b.laps;
   o.ratio = o.lap / t.line_lap;
   o.walls = k.track_limits();
@@ -149,8 +191,10 @@ std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const 
     for (const auto& c : b.controllers) md << summary_row(all, c, h, held);
     md << "\n";
   }
-  md << "## Tracks\n\n| track | racing-line lap (s) |\n|---|---:|\n";
-  for (const auto& t : tracks) md << "| " << t.name << " | " << num(t.line_lap) << " |\n";
+  md << "## Tracks\n\n| track | racing-line lap (s) | picture |\n|---|---:|---|\n";
+  for (const auto& t : tracks)
+    md << "| " << t.name << " | " << num(t.line_lap) << " | "
+       << (t.held_out ? "[" + t.name + ".svg](tracks/" + t.name + ".svg)" : std::string()) << " |\n";
   md << "\n## Races\n\n| controller | track | seed | wear | finished | time (s) | lap / line | checkpoints | walls |\n"
      << "|---|---|---:|---:|---|---:|---:|---:|---:|\n";
   for (const Outcome& o : all)
@@ -158,6 +202,50 @@ std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const 
        << (o.ran ? (o.finished ? "yes" : "no") : "race failed") << " | " << num(o.time) << " | " << num(o.ratio)
        << " | " << o.checkpoints << " | " << o.walls << " |\n";
   return md.str();
+}
+
+void write_outputs(const Bench& b, const std::vector<TrackEntry>& tracks, const std::vector<Outcome>& done) {
+  std::ofstream csv(fs::path(b.out) / "results.csv");
+  csv << "controller,track,seed,wear,finished,time_s,lap_over_line,checkpoints,wall_contacts\n";
+  for (const Outcome& o : done)
+    csv << o.controller << "," << o.track << "," << o.seed << "," << num(o.wear) << "," << (o.finished ? 1 : 0) << ","
+        << num(o.time) << "," << num(o.ratio, 3) << "," << o.checkpoints << "," << o.walls << "\n";
+  std::ofstream(fs::path(b.out) / "report.md") << report(b, tracks, done);
+}
+
+// Every (controller, track, seed) race, `b.workers` at a time; the outputs are
+// rewritten after each race with the races done so far, in schedule order.
+void run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
+  struct Job {
+    std::string controller;
+    const TrackEntry* track;
+    uint64_t seed;
+  };
+  std::vector<Job> jobs;
+  for (const auto& c : b.controllers)
+    for (const auto& t : tracks)
+      for (int s = 1; s <= b.seeds; ++s) jobs.push_back({c, &t, static_cast<uint64_t>(s)});
+  std::vector<std::optional<Outcome>> outcomes(jobs.size());
+  std::atomic<size_t> next{0};
+  std::mutex m;
+  size_t finished_races = 0;
+  auto work = [&](int worker) {
+    for (size_t i = next++; i < jobs.size(); i = next++) {
+      const Job& j = jobs[i];
+      const Outcome o = race_one(b, j.controller, *j.track, j.seed, b.domain + worker);
+      const std::lock_guard lock(m);
+      outcomes[i] = o;
+      spdlog::info("[{}/{}] {} on {} seed {}: {} {:.2f} s (lap {:.2f} of line), {} wall contacts{}", ++finished_races,
+                   jobs.size(), j.controller, j.track->name, j.seed,
+                   o.ran ? (o.finished ? "finished" : "DNF") : "failed", o.time, o.ratio, o.walls, o.earlier ? " (earlier run)" : "");
+      std::vector<Outcome> done;
+      for (const auto& d : outcomes)
+        if (d) done.push_back(*d);
+      write_outputs(b, tracks, done);
+    }
+  };
+  std::vector<std::jthread> pool;
+  for (int w = 0; w < b.workers; ++w) pool.emplace_back(work, w);
 }
 
 }  // namespace
@@ -178,7 +266,8 @@ int main(int argc, char** argv) try {
   app.add_option("--seeds", b.seeds, "races per controller and track")->check(CLI::Range(1, 1000));
   app.add_option("--laps", b.laps, "laps per race")->check(CLI::Range(1, 100));
   app.add_option("--complex", b.complex, "the complex track (its racing line beside it)");
-  pitwall::cli::add_domain(app, b.domain, "DDS domain id of the races");
+  app.add_option("--workers", b.workers, "races at once (worker i on domain --domain + i)")->check(CLI::Range(1, 32));
+  pitwall::cli::add_domain(app, b.domain, "DDS domain id of the races (the first worker's)");
   pitwall::cli::add_log_level(app, b.log_level, "log level of the children");
   CLI11_PARSE(app, argc, argv);
   init_logging("generalise", "info");
@@ -196,21 +285,7 @@ int main(int argc, char** argv) try {
     b.params[p.substr(0, colon)][p.substr(colon + 1, eq - colon - 1)] = p.substr(eq + 1);
   }
   const std::vector<TrackEntry> tracks = make_tracks(b);
-  std::vector<Outcome> all;
-  std::ofstream csv(fs::path(b.out) / "results.csv");
-  csv << "controller,track,seed,wear,finished,time_s,lap_over_line,checkpoints,wall_contacts\n";
-  for (const auto& c : b.controllers)
-    for (const auto& t : tracks)
-      for (int s = 1; s <= b.seeds; ++s) {
-        const Outcome o = race_one(b, c, t, static_cast<uint64_t>(s));
-        spdlog::info("{} on {} seed {}: {} {:.2f} s (lap {:.2f} of line), {} wall contacts", c, t.name, s,
-                     o.ran ? (o.finished ? "finished" : "DNF") : "failed", o.time, o.ratio, o.walls);
-        csv << c << "," << t.name << "," << s << "," << num(o.wear) << "," << (o.finished ? 1 : 0) << "," << num(o.time)
-            << "," << num(o.ratio, 3) << "," << o.checkpoints << "," << o.walls << "\n"
-            << std::flush;
-        all.push_back(o);
-        std::ofstream(fs::path(b.out) / "report.md") << report(b, tracks, all);
-      }
+  run_all(b, tracks);
   spdlog::info("wrote {}/report.md", b.out);
   return 0;
 } catch (const std::exception& e) {  // the options' set-up and the run
