@@ -7,31 +7,13 @@
 #include <cmath>
 
 #include "common/config.h"
+#include "common/enum_names.h"
 
 namespace pitwall {
 
 const char* describe(StateProblem p) {
-  switch (p) {
-    case StateProblem::None:
-      return "ok";
-    case StateProblem::Untrusted:
-      return "untrusted";
-    case StateProblem::Malformed:
-      return "malformed";
-    case StateProblem::Karts:
-      return "karts";
-    case StateProblem::NonFinite:
-      return "non-finite";
-    case StateProblem::OutOfRange:
-      return "out-of-range";
-    case StateProblem::TickBeyondRace:
-      return "tick-beyond-race";
-    case StateProblem::TickBackwards:
-      return "tick-backwards";
-    case StateProblem::TickJump:
-      return "tick-jump";
-  }
-  return "?";
+  return enum_name<kLastStateProblem>(p, {"ok", "untrusted", "malformed", "karts", "non-finite", "out-of-range",
+                                          "tick-beyond-race", "tick-backwards", "tick-jump"});
 }
 
 StateBounds StateBounds::of(const proto::RaceConfig& config, const Track& track) {

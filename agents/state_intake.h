@@ -38,7 +38,8 @@ enum class StateProblem {
   TickBackwards,   // older than the newest state taken
   TickJump,        // further ahead than the server could have simulated since the previous state
 };
-constexpr int kNumStateProblems = 9;
+constexpr StateProblem kLastStateProblem = StateProblem::TickJump;  // keep it the last value
+constexpr int kNumStateProblems = static_cast<int>(kLastStateProblem) + 1;
 const char* describe(StateProblem p);
 
 // The bounds a state of one race keeps.

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "common/enum_names.h"
 #include "common/log.h"
 #include "frame.h"
 
@@ -98,23 +99,8 @@ Guid guid_of(const dds_guid_t& g) {
 }  // namespace
 
 const char* topic_name(Topic t) {
-  switch (t) {
-    case Topic::State:
-      return "pitwall_state";
-    case Topic::Control:
-      return "pitwall_control";
-    case Topic::Plan:
-      return "pitwall_plan";
-    case Topic::Announce:
-      return "pitwall_announce";
-    case Topic::Results:
-      return "pitwall_results";
-    case Topic::Track:
-      return "pitwall_track";
-    case Topic::Events:
-      return "pitwall_events";
-  }
-  return "pitwall_unknown";
+  return enum_name<kLastTopic>(t, {"pitwall_state", "pitwall_control", "pitwall_plan", "pitwall_announce",
+                                   "pitwall_results", "pitwall_track", "pitwall_events"});
 }
 
 bool is_kart_topic(Topic t) { return t == Topic::Control || t == Topic::Plan || t == Topic::Announce; }
@@ -324,8 +310,8 @@ void Reader::init_partitioned(Participant& p, Topic t) {
 Reader::Reader(Participant& p, Topic t, bool reliable_state, std::optional<Keys> keys) {
   init_partitioned(p, t);
   Qos qos(TopicQos::for_topic(t, reliable_state), Side::Reader);
-  reader_ = check(dds_create_reader(p.subscriber(t), topic_for(p, t, std::move(keys)), qos.qos, nullptr),
-                  "create reader");
+  reader_ =
+      check(dds_create_reader(p.subscriber(t), topic_for(p, t, std::move(keys)), qos.qos, nullptr), "create reader");
 }
 
 Reader::Reader(Participant& p, Topic t, bool reliable_state, OnData on_data) : on_data_(std::move(on_data)) {

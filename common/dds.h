@@ -35,7 +35,8 @@ enum class Topic {
   Events,    // server -> anyone: Event, one per sample; reliable, transient-local, writer keep-last 4096 per
              // kart, readers keep all
 };
-constexpr int kNumTopics = 7;
+constexpr Topic kLastTopic = Topic::Events;  // keep it the last value
+constexpr int kNumTopics = static_cast<int>(kLastTopic) + 1;
 
 // The liveliness lease of every control writer (automatic liveliness: the
 // DDS library asserts it while the process runs). The server sees a dead
@@ -185,8 +186,7 @@ class Reader {
   Reader(Participant& p, Topic t, bool reliable_state, OnData on_data);
   // With a data listener and a liveliness listener (matched writers gaining
   // or losing liveliness, writers unmatched).
-  Reader(Participant& p, Topic t, OnData on_data, OnLiveliness on_liveliness,
-         std::optional<Keys> keys = std::nullopt);
+  Reader(Participant& p, Topic t, OnData on_data, OnLiveliness on_liveliness, std::optional<Keys> keys = std::nullopt);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;

@@ -8,23 +8,12 @@
 #include <cmath>
 
 #include "common/config.h"
+#include "common/enum_names.h"
 
 namespace pitwall::sim {
 
 const char* describe(ControlProblem p) {
-  switch (p) {
-    case ControlProblem::None:
-      return "ok";
-    case ControlProblem::Malformed:
-      return "malformed";
-    case ControlProblem::UnknownKart:
-      return "unknown kart";
-    case ControlProblem::NonFinite:
-      return "non-finite";
-    case ControlProblem::OutOfRange:
-      return "out of range";
-  }
-  return "?";
+  return enum_name<ControlProblem::OutOfRange>(p, {"ok", "malformed", "unknown kart", "non-finite", "out of range"});
 }
 
 ControlProblem check_control(bool parsed, const proto::Control& c, uint32_t key, const proto::RaceConfig& config) {

@@ -63,7 +63,7 @@ enum class ControlProblem {
   Malformed,    // the payload did not parse, or its kart differs from the envelope's key
   UnknownKart,  // no such kart in the race
   NonFinite,    // NaN or infinite throttle or steer
-  OutOfRange,   // throttle or steer outside [-1, 1]
+  OutOfRange,   // throttle or steer outside [-1, 1]; the last value (describe names 0..OutOfRange)
 };
 
 const char* describe(ControlProblem p);

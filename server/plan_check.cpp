@@ -3,21 +3,13 @@
 #include <cmath>
 
 #include "common/config.h"
+#include "common/enum_names.h"
 
 namespace pitwall::sim {
 
 const char* describe(PlanProblem p) {
-  switch (p) {
-    case PlanProblem::None:
-      return "ok";
-    case PlanProblem::TooLong:
-      return "too many waypoints";
-    case PlanProblem::BeyondHorizon:
-      return "beyond the race's horizon";
-    case PlanProblem::Invalid:
-      return "invalid waypoint";
-  }
-  return "?";
+  return enum_name<PlanProblem::Invalid>(p,
+                                         {"ok", "too many waypoints", "beyond the race's horizon", "invalid waypoint"});
 }
 
 uint64_t plan_horizon(const proto::RaceConfig& config, const Track& track) {

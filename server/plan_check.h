@@ -17,7 +17,9 @@ enum class PlanProblem {
   None,
   TooLong,        // more than kMaxPlanWaypoints waypoints in one list (Rejections.plan_too_long)
   BeyondHorizon,  // a waypoint past the race's horizon (Rejections.plan_beyond_horizon)
-  Invalid,        // a non-finite number, or a checkpoint, lane or kart out of range (Rejections.plan_invalid)
+  // a non-finite number, or a checkpoint, lane or kart out of range (Rejections.plan_invalid); the last
+  // value (describe names 0..Invalid)
+  Invalid,
 };
 
 const char* describe(PlanProblem p);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "agents/parts/plan_reader.h"
+#include "common/enum_names.h"
 
 namespace pitwall {
 namespace {
@@ -38,15 +39,7 @@ std::vector<Target> raceline_targets(const Track& track, const RacingLine& line,
 }  // namespace
 
 std::string target_kind_name(TargetKind kind) {
-  switch (kind) {
-    case TargetKind::Plan:
-      return "plan";
-    case TargetKind::RacingLine:
-      return "racing line";
-    case TargetKind::Checkpoints:
-      return "checkpoints";
-  }
-  return "?";
+  return enum_name<TargetKind::Checkpoints>(kind, {"plan", "racing line", "checkpoints"});
 }
 
 TargetSource::TargetSource(TargetKind kind, const Track& track, const RacingLine* line, double top_speed,

@@ -30,7 +30,7 @@ struct Target {
   double speed = 0.0;
 };
 
-enum class TargetKind { Plan, RacingLine, Checkpoints };
+enum class TargetKind { Plan, RacingLine, Checkpoints };  // Checkpoints last (target_kind_name)
 std::string target_kind_name(TargetKind kind);
 
 class TargetSource {
