@@ -86,7 +86,8 @@ std::vector<TrackEntry> make_tracks(const Bench& b) {
     save_racing_line(line, racing_line_path(path));
     TrackPictureOptions pic;
     pic.line = &line;
-    pic.title = t.name() + " (held out, generator seed " + std::to_string(b.first_track + static_cast<uint64_t>(i)) + ")";
+    pic.title =
+        t.name() + " (held out, generator seed " + std::to_string(b.first_track + static_cast<uint64_t>(i)) + ")";
     std::ofstream((fs::path(b.out) / "tracks" / (t.name() + ".svg")).string()) << render_track_svg(t, pic);
     out.push_back({t.name(), path, line.lap_time(), true});
   }
@@ -213,31 +214,41 @@ void write_outputs(const Bench& b, const std::vector<TrackEntry>& tracks, const 
   std::ofstream(fs::path(b.out) / "report.md") << report(b, tracks, done);
 }
 
-// Every (controller, track, seed) race, `b.workers` at a time; the outputs are
-// rewritten after each race with the races done so far, in schedule order.
-void run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
-  struct Job {
-    std::string controller;
-    const TrackEntry* track;
-    uint64_t seed;
-  };
+struct Job {
+  std::string controller;
+  const TrackEntry* track;
+  uint64_t seed;
+};
+
+// Every (controller, track, seed) race, in report order.
+std::vector<Job> schedule(const Bench& b, const std::vector<TrackEntry>& tracks) {
   std::vector<Job> jobs;
   for (const auto& c : b.controllers)
     for (const auto& t : tracks)
       for (int s = 1; s <= b.seeds; ++s) jobs.push_back({c, &t, static_cast<uint64_t>(s)});
+  return jobs;
+}
+
+void log_outcome(size_t done, size_t total, const Outcome& o) {
+  spdlog::info("[{}/{}] {} on {} seed {}: {} {:.2f} s (lap {:.2f} of line), {} wall contacts{}", done, total,
+               o.controller, o.track, o.seed, o.ran ? (o.finished ? "finished" : "DNF") : "failed", o.time, o.ratio,
+               o.walls, o.earlier ? " (earlier run)" : "");
+}
+
+// Every race of schedule(), `b.workers` at a time; the outputs are rewritten
+// after each race with the races done so far, in schedule order.
+void run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
+  const std::vector<Job> jobs = schedule(b, tracks);
   std::vector<std::optional<Outcome>> outcomes(jobs.size());
   std::atomic<size_t> next{0};
   std::mutex m;
   size_t finished_races = 0;
   auto work = [&](int worker) {
     for (size_t i = next++; i < jobs.size(); i = next++) {
-      const Job& j = jobs[i];
-      const Outcome o = race_one(b, j.controller, *j.track, j.seed, b.domain + worker);
+      const Outcome o = race_one(b, jobs[i].controller, *jobs[i].track, jobs[i].seed, b.domain + worker);
       const std::lock_guard lock(m);
       outcomes[i] = o;
-      spdlog::info("[{}/{}] {} on {} seed {}: {} {:.2f} s (lap {:.2f} of line), {} wall contacts{}", ++finished_races,
-                   jobs.size(), j.controller, j.track->name, j.seed,
-                   o.ran ? (o.finished ? "finished" : "DNF") : "failed", o.time, o.ratio, o.walls, o.earlier ? " (earlier run)" : "");
+      log_outcome(++finished_races, jobs.size(), o);
       std::vector<Outcome> done;
       for (const auto& d : outcomes)
         if (d) done.push_back(*d);

@@ -43,12 +43,9 @@ void symmetrise(Eigen::MatrixXd& m) {
     }
 }
 
-// Solves S X = Y and S x = y in place (X over Y, x over y; S is destroyed)
-// by Gaussian elimination with partial pivoting. The coupled systems are
-// small (M = 2N), where Eigen's blocked LU and triangular solves spent more
-// in set-up than in arithmetic. A zero pivot gives non-finite results, which
-// the caller reports; zero multipliers (block-structured S) are skipped.
-void eliminate(Eigen::MatrixXd& S, Eigen::MatrixXd& Y, Eigen::VectorXd& y) {
+// The forward pass of eliminate(): S upper triangular, the same row
+// operations on Y and y.
+void forward_eliminate(Eigen::MatrixXd& S, Eigen::MatrixXd& Y, Eigen::VectorXd& y) {
   const Eigen::Index M = S.rows(), n = Y.cols();
   for (Eigen::Index k = 0; k < M; ++k) {
     Eigen::Index p = k;
@@ -67,6 +64,11 @@ void eliminate(Eigen::MatrixXd& S, Eigen::MatrixXd& Y, Eigen::VectorXd& y) {
       y(r) -= f * y(k);
     }
   }
+}
+
+// The back substitution of eliminate(), on the upper triangular S.
+void back_substitute(const Eigen::MatrixXd& S, Eigen::MatrixXd& Y, Eigen::VectorXd& y) {
+  const Eigen::Index M = S.rows(), n = Y.cols();
   for (Eigen::Index k = M - 1; k >= 0; --k) {
     for (Eigen::Index j = k + 1; j < M; ++j) {
       const double s = S(k, j);
@@ -77,6 +79,16 @@ void eliminate(Eigen::MatrixXd& S, Eigen::MatrixXd& Y, Eigen::VectorXd& y) {
     for (Eigen::Index c = 0; c < n; ++c) Y(k, c) /= d;
     y(k) /= d;
   }
+}
+
+// Solves S X = Y and S x = y in place (X over Y, x over y; S is destroyed)
+// by Gaussian elimination with partial pivoting. The coupled systems are
+// small (M = 2N), where Eigen's blocked LU and triangular solves spent more
+// in set-up than in arithmetic. A zero pivot gives non-finite results, which
+// the caller reports; zero multipliers (block-structured S) are skipped.
+void eliminate(Eigen::MatrixXd& S, Eigen::MatrixXd& Y, Eigen::VectorXd& y) {
+  forward_eliminate(S, Y, y);
+  back_substitute(S, Y, y);
 }
 
 }  // namespace

@@ -27,12 +27,11 @@ namespace {
 
 using clock = std::chrono::steady_clock;
 
-lq::Game make_game(int players, int horizon, uint64_t seed, bool block_sparse) {
-  lq::Dimensions d{4 * players, std::vector<int>(static_cast<size_t>(players), 2), horizon};
-  lq::Game g(d);
-  std::mt19937_64 gen(seed);
+// Near-identity A, small B (block-sparse: input j of player j / 2 drives only
+// state 4 (j / 2) + 2 + j % 2, as in the racing game).
+void random_dynamics(lq::Game& g, int horizon, bool block_sparse, std::mt19937_64& gen) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const int n = d.states, M = g.total_inputs();
+  const int n = g.states(), M = g.total_inputs();
   for (int t = 0; t < horizon; ++t) {
     g.A(t).setIdentity();
     for (int i = 0; i < n; ++i)
@@ -44,6 +43,12 @@ lq::Game make_game(int players, int horizon, uint64_t seed, bool block_sparse) {
         if (!block_sparse || i == 4 * (j / 2) + 2 + j % 2) g.B(t)(i, j) = b;
       }
   }
+}
+
+// Random positive semi-definite Q, linear terms, R = I (own) or 0.1 I (others').
+void random_costs(lq::Game& g, int players, int horizon, std::mt19937_64& gen) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = g.states();
   for (int i = 0; i < players; ++i) {
     for (int t = 0; t <= horizon; ++t) {
       Eigen::MatrixXd G(n, n);
@@ -58,6 +63,13 @@ lq::Game make_game(int players, int horizon, uint64_t seed, bool block_sparse) {
         g.r(i, j, t) << u(gen), u(gen);
       }
   }
+}
+
+lq::Game make_game(int players, int horizon, uint64_t seed, bool block_sparse) {
+  lq::Game g(lq::Dimensions{4 * players, std::vector<int>(static_cast<size_t>(players), 2), horizon});
+  std::mt19937_64 gen(seed);
+  random_dynamics(g, horizon, block_sparse, gen);
+  random_costs(g, players, horizon, gen);
   return g;
 }
 
