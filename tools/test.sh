@@ -1,25 +1,34 @@
 #!/usr/bin/env bash
 # Install what is missing, build everything and run every test through ctest;
-# then the tests once more under sanitizers, each in its own build folder:
-#   build-asan  -DPITWALL_SANITIZE=address,undefined: every test (the build
-#               target pitwall-tests: the test executables and the programs
-#               the tests start; tools no test runs are not built) except
-#               the trainer's (tests/unit/poca): libtorch is not built with
-#               the sanitizers, so a sanitizer build leaves pitwall-train and
-#               its tests out (CMakeLists.txt). The trainer's environment,
-#               rewards and returns (tests/unit/train) do run.
-#   build-tsan  -DPITWALL_SANITIZE=thread: the tests whose code runs threads
-#               of its own: the agent's planner and control threads
-#               (test_control_loop), the training environment's stepping
-#               threads (train_test_racing_env), and the races over DDS (the
-#               server's receive thread, the agents' threads:
+# the fuzz targets a short run each; then tests once more under sanitizers,
+# each pass in its own build folder. SANITIZERS chooses the passes:
+#   layers (the default, what CI runs)
+#               build-asan  -DPITWALL_SANITIZE=address,undefined: the unit
+#               tests of the layers below the agent side (ctest label
+#               `layers`, build target pitwall-tests-layers: every test that
+#               links only its own libraries: tracks, rules, physics,
+#               referee, server core, recorder, integrity, DDS security,
+#               scheduling, and tests/unit/{lq,lq_game,mcts,parts,policy,
+#               racing_game,view}).
+#   1 (all)     build-asan  every test (build target pitwall-tests: the test
+#               executables and the programs the tests start) except the
+#               trainer's (tests/unit/poca): libtorch is not built with the
+#               sanitizers, so a sanitizer build leaves pitwall-train and its
+#               tests out (CMakeLists.txt);
+#               build-tsan  -DPITWALL_SANITIZE=thread: the tests whose code
+#               runs threads of its own: the agent's planner and control
+#               threads (test_control_loop), the training environment's
+#               stepping threads (train_test_racing_env), and the races over
+#               DDS (the server's receive thread, the agents' threads:
 #               integration.test_races). The other tests are single-threaded.
-# Any sanitizer report fails its test; ctest's time limits grow under the
-# sanitizers (tests/CMakeLists.txt). The two passes are off by default
-# (SANITIZERS=1 runs them): from a clean clone without a ccache they do not
-# fit in CI's 90 minutes beside the main build, its tests and the fuzz run
-# (the measured parts: docs/testing.md, Sanitizers). Each part prints its
-# wall time as it ends.
+#   0           none.
+# What `layers` leaves out, and why: the tests that link the whole agent side
+# (controllers, integration races, tournament, trainer env) need the agent
+# and tools libraries built once more per sanitizer, which from a clean clone
+# without a ccache does not fit in CI's 90 minutes beside the main build, its
+# tests and the fuzz run (docs/testing.md, Sanitizers, has the measured
+# parts). Any sanitizer report fails its test; ctest's time limits grow
+# under the sanitizers (tests/CMakeLists.txt). Each part prints its wall time.
 #   tools/test.sh [CTEST_ARGS...]   (ctest arguments apply to the first pass)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -49,7 +58,9 @@ timed "main ctest" run_ctest "$BUILD_DIR" "$@"
 # inputs, default 20000; FUZZ=0 skips them): tools/fuzz.sh, docs/testing.md.
 [ "${FUZZ:-1}" = 0 ] || timed "fuzz build and runs" "$ROOT/tools/fuzz.sh" "${FUZZ_RUNS:-20000}"
 
-if [ "${SANITIZERS:-0}" != 1 ]; then exit 0; fi
+SANITIZERS="${SANITIZERS:-layers}"
+case "$SANITIZERS" in 0 | layers | 1) ;; *) echo "SANITIZERS: 0, layers or 1, not $SANITIZERS" >&2; exit 2 ;; esac
+if [ "$SANITIZERS" = 0 ]; then exit 0; fi
 
 # A sanitizer build: configured once with its option (build() keeps the cache).
 sanitized() {
@@ -63,6 +74,11 @@ sanitized() {
 
 export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+if [ "$SANITIZERS" = layers ]; then
+  timed "ASan + UBSan build (layers)" sanitized "$ROOT/build-asan" address,undefined --target pitwall-tests-layers
+  timed "ASan + UBSan ctest (layers)" run_ctest "$ROOT/build-asan" -L layers
+  exit 0
+fi
 timed "ASan + UBSan build" sanitized "$ROOT/build-asan" address,undefined --target pitwall-tests
 timed "ASan + UBSan ctest" run_ctest "$ROOT/build-asan"
 
