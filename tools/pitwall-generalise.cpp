@@ -11,7 +11,8 @@
 // Races run `--workers` at a time (worker i on DDS domain --domain + i); the
 // report lists them in the same order whatever finishes first. A rerun into
 // the same OUT resumes: a race whose folder holds results of the same config
-// (domain aside) is read back, not raced again.
+// (domain aside) is read back, not raced again. The config does not name the
+// policy files (the agents find them), so race new policies into a new OUT.
 //
 // The held-out tracks are pitwall-track --generate --seed 9001.. (seeds the
 // training configs never use: docs/tracks.md), written with their racing lines
