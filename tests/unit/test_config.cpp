@@ -5,14 +5,14 @@
 #include <fstream>
 
 #include "common/config.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 
 namespace {
 
 std::string write_temp(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "pitwall-test-config";
-  std::filesystem::create_directories(dir);
+  const auto dir = test::scratch_dir("pitwall-test-config");
   const auto path = (dir / name).string();
   std::ofstream(path) << text;
   return path;

@@ -8,6 +8,7 @@
 #include "common/config.h"
 #include "common/dds.h"
 #include "common/dds_security.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 
@@ -49,8 +50,7 @@ TEST_CASE("an interface config: multicast without peers, unicast with them") {
 
 TEST_CASE("a race config's keystore: made absolute, checked, and said") {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "pitwall-test-dds-security";
-  fs::remove_all(dir);
+  const fs::path dir = test::scratch_dir("pitwall-test-dds-security");
   fs::create_directories(dir / "keys");
   const std::string track = std::string(PITWALL_SOURCE_DIR) + "/tracks/oval.track";
   const auto write = [&](const std::string& transport) {

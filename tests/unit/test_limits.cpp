@@ -12,15 +12,14 @@
 #include "common/track.h"
 #include "proto/tournament.pb.h"
 #include "tools/tournament/schedule.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 
 namespace {
 
 std::filesystem::path temp_dir() {
-  const auto dir = std::filesystem::temp_directory_path() / "pitwall-test-limits";
-  std::filesystem::create_directories(dir);
-  return dir;
+  return test::scratch_dir("pitwall-test-limits");
 }
 
 std::string write_temp(const std::string& name, const std::string& text) {

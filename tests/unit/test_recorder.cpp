@@ -7,6 +7,7 @@
 
 #include "common/replay.h"
 #include "server/recorder.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 
@@ -33,8 +34,7 @@ proto::Plan plan(uint32_t kart, uint64_t effective) {
 }  // namespace
 
 TEST_CASE("recorder: plans in (effective tick, kart) order, none after the kart stopped, results last") {
-  const auto dir = std::filesystem::temp_directory_path() / "pitwall_test_recorder";
-  std::filesystem::remove_all(dir);
+  const auto dir = test::scratch_dir("pitwall-test-recorder") / "out";
   const auto cfg = two_karts();
   const Track track = Track::load(std::string(PITWALL_SOURCE_DIR) + "/tracks/oval.track");
   ServerOptions options;

@@ -8,6 +8,7 @@
 
 #include "common/replay.h"
 #include "common/textproto.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 
@@ -15,7 +16,7 @@ namespace {
 
 // A header and 300 states; finished (with its trailer) when `finish`.
 std::string write_replay(const std::string& name, bool finish) {
-  const auto path = (std::filesystem::temp_directory_path() / name).string();
+  const auto path = (test::scratch_dir("pitwall-test-replay") / name).string();
   ReplayWriter w(path);
   proto::ReplayRecord h;
   h.mutable_header()->set_format("pitwall-replay-1");
@@ -93,7 +94,7 @@ TEST_CASE("a replay with a flipped bit, or bytes after its trailer, is corrupt")
 }
 
 TEST_CASE("the writer flushes at least once a period, so a crash loses at most that") {
-  const auto path = (std::filesystem::temp_directory_path() / "pitwall-flush.replay").string();
+  const auto path = (test::scratch_dir("pitwall-test-replay") / "flush.replay").string();
   ReplayWriter w(path, 0.0);  // flush on every write
   proto::ReplayRecord r;
   r.mutable_state()->set_tick(1);

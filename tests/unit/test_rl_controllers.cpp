@@ -16,6 +16,7 @@
 #include "common/config.h"
 #include "proto/policy.pb.h"
 #include "server/race_sim.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 
@@ -61,7 +62,7 @@ std::string write_policy(const std::string& name, proto::DriverSpec::Targets tar
     for (int i = 0; i < inputs; ++i) l->add_weights(o == 0 && i == 0 ? 1.0f : 0.0f);
   for (float b : {0.0f, 0.0f, 0.0f, 1.0f}) l->add_bias(b);
   set_driver(p, targets);
-  const auto path = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".policy");
+  const auto path = test::scratch_dir("pitwall-test-rl-controllers") / (name + ".policy");
   std::ofstream(path, std::ios::binary) << p.SerializeAsString();
   return path.string();
 }
@@ -214,8 +215,7 @@ TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corn
     for (int i = 0; i < 624; ++i) l->add_weights(o == 0 && i == 60 ? 1.0f : 0.0f);
   for (float b : {0.0f, 0.0f, 0.0f, 1.0f}) l->add_bias(b);
   set_driver(p, proto::DriverSpec::TARGETS_RACING_LINE);
-  const auto path =
-      (std::filesystem::temp_directory_path() / ("lateral-" + std::to_string(::getpid()) + ".policy")).string();
+  const auto path = (test::scratch_dir("pitwall-test-rl-controllers") / "lateral.policy").string();
   std::ofstream(path, std::ios::binary) << p.SerializeAsString();
   auto steer_with = [&](const char* radius) {
     auto c = race("fixed-rl", path);

@@ -14,6 +14,7 @@
 #include "common/textproto.h"
 #include "tools/tournament/schedule.h"
 #include "tools/tournament/slurm.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 using namespace pitwall::tournament;
@@ -45,8 +46,7 @@ std::vector<std::string> lines_of(const std::string& path) {
 }  // namespace
 
 TEST_CASE("a hostile spec name or sbatch argument runs nothing: no shell text is built") {
-  const fs::path dir = fs::temp_directory_path() / "pitwall-test-slurm";
-  fs::remove_all(dir);
+  const fs::path dir = test::scratch_dir("pitwall-test-slurm");
   fs::create_directories(dir / "bin");
   const std::string marks = (dir / "pwned").string();
   // sbatch: records its arguments one a line, runs the script as task 3 in --chdir.

@@ -11,6 +11,7 @@
 #include "tools/tournament/metrics.h"
 #include "tools/tournament/report.h"
 #include "tools/tournament/shadow.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 using namespace pitwall::tournament;
@@ -211,7 +212,7 @@ TEST_CASE("plan tracking: the plan in force, the 1.3 m dead zone, |v - planned v
   CHECK_FALSE(b.has_lane_distance());
 
   // The same from a replay file.
-  const auto path = (std::filesystem::temp_directory_path() / "pitwall-test-tournament.replay").string();
+  const auto path = (test::scratch_dir("pitwall-test-tournament") / "race.replay").string();
   {
     ReplayWriter w(path);
     proto::ReplayRecord h;

@@ -13,6 +13,7 @@
 #include "common/config.h"
 #include "common/textproto.h"
 #include "tools/tournament/schedule.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 using namespace pitwall::tournament;
@@ -170,8 +171,8 @@ TEST_CASE("array tasks: batches cover every race exactly once") {
 }
 
 TEST_CASE("DDS domains: unique among leases held at once, preferred slot first, freed on release") {
-  const auto dir = (std::filesystem::temp_directory_path() / "pitwall-test-domains").string();
-  std::filesystem::remove_all(dir);  // the first lease creates it, mode 0700
+  // The first lease creates the folder, mode 0700.
+  const auto dir = (test::scratch_dir("pitwall-test-domains") / "locks").string();
   {
     // Four workers of one runner ask for base + slot; a fifth finds what is left.
     std::vector<DomainLease> held;
@@ -188,9 +189,7 @@ TEST_CASE("DDS domains: unique among leases held at once, preferred slot first, 
 
 TEST_CASE("DDS domain locks live in a folder no other user can enter") {
   namespace fs = std::filesystem;
-  const auto base = fs::temp_directory_path() / "pitwall-test-lockdirs";
-  fs::remove_all(base);
-  fs::create_directories(base);
+  const auto base = test::scratch_dir("pitwall-test-lockdirs");
   const auto error_of = [](const std::string& dir) {
     try {
       DomainLease lease(200, 2, 200, dir);

@@ -11,6 +11,7 @@
 
 #include "common/track.h"
 #include "tests/unit/track_text.h"
+#include "tests/unit/scratch_dir.h"
 
 using pitwall::SectionType;
 using pitwall::Track;
@@ -28,15 +29,17 @@ const std::string kTracks = std::string(PITWALL_SOURCE_DIR) + "/tracks/";
 
 Track load(const std::string& name) { return Track::load(kTracks + name + ".track"); }
 
+std::string bad_track_path() { return (pitwall::test::scratch_dir("pitwall-test-track") / "bad.track").string(); }
+
 std::string error_of_file(const std::string& text) {
-  const auto path = std::filesystem::temp_directory_path() / "pitwall_test_track_bad.track";
+  const auto path = bad_track_path();
   {
     std::ofstream out(path);
     out << text;
   }
   std::string msg;
   try {
-    Track::load(path.string());
+    Track::load(path);
   } catch (const TrackError& e) {
     msg = e.what();
   }
@@ -531,8 +534,8 @@ TEST_CASE("load: file errors name the path, syntax errors the line") {
   }
   // Syntax error on line 3.
   const std::string msg = error_of_file("name: \"x\"\nwidth: 10\nwidth: ten\n");
-  CHECK(contains(msg, "pitwall_test_track_bad.track:3:"));
+  CHECK(contains(msg, bad_track_path() + ":3:"));
   // Validation errors from a file carry the path too.
   const std::string msg2 = error_of_file("width: 10\n");
-  CHECK(contains(msg2, "pitwall_test_track_bad.track: name: required"));
+  CHECK(contains(msg2, bad_track_path() + ": name: required"));
 }

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "common/track_info.h"
+#include "tests/unit/scratch_dir.h"
 
 using namespace pitwall;
 
@@ -105,8 +106,7 @@ TEST_CASE("track info: the racing line beside the track, and none that does not 
   CHECK(info.racing_line().stations(3).offset() == doctest::Approx(line->station(3).offset));
   CHECK(make_track_info(track, proto::RaceConfig{}, nullptr).racing_line().stations_size() == 0);
   // The small oval's line beside a copy of the oval: another length, not published.
-  const auto dir = std::filesystem::temp_directory_path() / "pitwall_test_track_info";
-  std::filesystem::create_directories(dir);
+  const auto dir = test::scratch_dir("pitwall-test-track-info");
   std::filesystem::copy_file(kTracks + "oval.track", dir / "oval.track",
                              std::filesystem::copy_options::overwrite_existing);
   std::filesystem::copy_file(kTracks + "oval-small.raceline", dir / "oval.raceline",
