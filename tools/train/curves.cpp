@@ -26,8 +26,15 @@ std::vector<proto::TrainRecord> read_log(const std::string& path) {
   return out;
 }
 
-std::string curves_svg(const std::vector<Run>& runs) {
-  const std::vector<std::pair<std::string, std::function<double(const proto::TrainRecord&)>>> panels{
+namespace {
+
+struct Panel {
+  const char* title;
+  std::function<double(const proto::TrainRecord&)> value;
+};
+
+const std::vector<Panel>& panels() {
+  static const std::vector<Panel> all{
       {"mean episode reward", [](const proto::TrainRecord& r) { return r.mean_return(); }},
       {"mean episode length (decisions)", [](const proto::TrainRecord& r) { return r.mean_length(); }},
       {"value loss", [](const proto::TrainRecord& r) { return r.value_loss(); }},
@@ -35,59 +42,77 @@ std::string curves_svg(const std::vector<Run>& runs) {
       {"checkpoints per episode", [](const proto::TrainRecord& r) { return r.checkpoints(); }},
       {"collisions at fault per episode", [](const proto::TrainRecord& r) { return r.collisions(); }},
       {"wall contacts per episode", [](const proto::TrainRecord& r) { return r.track_limits(); }}};
-  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
-                                  "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"};
-  constexpr size_t kColours = sizeof colours / sizeof colours[0];
-  constexpr int kLegendPerRow = 5;
-  const int W = 460, H = 260, cols = 2, rows = static_cast<int>(panels.size() + cols - 1) / cols;
+  return all;
+}
+
+constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
+                                    "#ff7f0e", "#8c564b", "#17becf", "#7f7f7f"};
+constexpr size_t kNumColours = sizeof kColours / sizeof kColours[0];
+constexpr int kLegendPerRow = 5;
+constexpr int W = 460, H = 260, kCols = 2;
+
+// The panel's value range over every run, never empty.
+std::pair<double, double> value_range(const std::vector<Run>& runs, const Panel& panel) {
+  double lo = 1e300, hi = -1e300;
+  for (const auto& run : runs)
+    for (const auto& r : run.records) {
+      const double v = panel.value(r);
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+  if (lo > hi) lo = 0, hi = 1;
+  if (hi - lo < 1e-9) hi = lo + 1;
+  return {lo, hi};
+}
+
+// Panel number p: its title, frame, axis labels and one line per run.
+void draw_panel(std::ostream& o, const std::vector<Run>& runs, size_t p, double max_steps) {
+  const Panel& panel = panels()[p];
+  const int x0 = static_cast<int>(p % kCols) * W + 60, y0 = static_cast<int>(p / kCols) * H + 30;
+  const int w = W - 90, h = H - 70;
+  const auto [lo, hi] = value_range(runs, panel);
+  o << "<text x=\"" << x0 << "\" y=\"" << y0 - 8 << "\" font-weight=\"bold\">" << svg::escape(panel.title)
+    << "</text>\n";
+  o << "<rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << w << "\" height=\"" << h
+    << "\" fill=\"none\" stroke=\"#999\"/>\n";
+  for (int k = 0; k <= 4; ++k) {
+    const double v = lo + (hi - lo) * k / 4.0;
+    const double y = y0 + h - h * k / 4.0;
+    o << "<text x=\"" << x0 - 4 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">"
+      << svg::num(v, std::abs(hi - lo) < 10 ? 2 : 0) << "</text>\n";
+    const double s = max_steps * k / 4.0;
+    o << "<text x=\"" << x0 + w * k / 4.0 << "\" y=\"" << y0 + h + 16 << "\" text-anchor=\"middle\">"
+      << svg::num(s / 1e6, 2) << "M</text>\n";
+  }
+  for (size_t r = 0; r < runs.size(); ++r) {
+    o << "<polyline fill=\"none\" stroke=\"" << kColours[r % kNumColours] << "\" stroke-width=\"1.5\" points=\"";
+    for (const auto& rec : runs[r].records) {
+      const double v = panel.value(rec);
+      if (!std::isfinite(v)) continue;
+      o << svg::num(x0 + w * static_cast<double>(rec.steps()) / max_steps) << ','
+        << svg::num(y0 + h - h * (v - lo) / (hi - lo)) << ' ';
+    }
+    o << "\"/>\n";
+  }
+}
+
+}  // namespace
+
+std::string curves_svg(const std::vector<Run>& runs) {
+  const int rows = static_cast<int>(panels().size() + kCols - 1) / kCols;
   const int legend_rows = std::max(1, static_cast<int>(runs.size() + kLegendPerRow - 1) / kLegendPerRow);
   const int legend_y = H * rows + 30, footer = legend_y + 18 * legend_rows + 4;
   std::ostringstream o;
-  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W * cols << "\" height=\"" << footer + 10
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W * kCols << "\" height=\"" << footer + 10
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   double max_steps = 1;
   for (const auto& run : runs)
     for (const auto& r : run.records) max_steps = std::max(max_steps, static_cast<double>(r.steps()));
-  for (size_t p = 0; p < panels.size(); ++p) {
-    const int x0 = static_cast<int>(p % cols) * W + 60, y0 = static_cast<int>(p / cols) * H + 30;
-    const int w = W - 90, h = H - 70;
-    double lo = 1e300, hi = -1e300;
-    for (const auto& run : runs)
-      for (const auto& r : run.records) {
-        const double v = panels[p].second(r);
-        if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-      }
-    if (lo > hi) lo = 0, hi = 1;
-    if (hi - lo < 1e-9) hi = lo + 1;
-    o << "<text x=\"" << x0 << "\" y=\"" << y0 - 8 << "\" font-weight=\"bold\">" << svg::escape(panels[p].first)
-      << "</text>\n";
-    o << "<rect x=\"" << x0 << "\" y=\"" << y0 << "\" width=\"" << w << "\" height=\"" << h
-      << "\" fill=\"none\" stroke=\"#999\"/>\n";
-    for (int k = 0; k <= 4; ++k) {
-      const double v = lo + (hi - lo) * k / 4.0;
-      const double y = y0 + h - h * k / 4.0;
-      o << "<text x=\"" << x0 - 4 << "\" y=\"" << y + 4 << "\" text-anchor=\"end\">"
-        << svg::num(v, std::abs(hi - lo) < 10 ? 2 : 0) << "</text>\n";
-      const double s = max_steps * k / 4.0;
-      o << "<text x=\"" << x0 + w * k / 4.0 << "\" y=\"" << y0 + h + 16 << "\" text-anchor=\"middle\">"
-        << svg::num(s / 1e6, 2) << "M</text>\n";
-    }
-    for (size_t r = 0; r < runs.size(); ++r) {
-      o << "<polyline fill=\"none\" stroke=\"" << colours[r % kColours] << "\" stroke-width=\"1.5\" points=\"";
-      for (const auto& rec : runs[r].records) {
-        const double v = panels[p].second(rec);
-        if (!std::isfinite(v)) continue;
-        o << svg::num(x0 + w * static_cast<double>(rec.steps()) / max_steps) << ','
-          << svg::num(y0 + h - h * (v - lo) / (hi - lo)) << ' ';
-      }
-      o << "\"/>\n";
-    }
-  }
+  for (size_t p = 0; p < panels().size(); ++p) draw_panel(o, runs, p, max_steps);
   for (size_t r = 0; r < runs.size(); ++r)
     o << "<text x=\"" << 60 + 170 * static_cast<int>(r % kLegendPerRow) << "\" y=\""
-      << legend_y + 18 * static_cast<int>(r / kLegendPerRow) << "\" fill=\"" << colours[r % kColours] << "\">"
+      << legend_y + 18 * static_cast<int>(r / kLegendPerRow) << "\" fill=\"" << kColours[r % kNumColours] << "\">"
       << svg::escape(runs[r].name) << "</text>\n";
-  o << "<text x=\"" << W * cols - 10 << "\" y=\"" << footer
+  o << "<text x=\"" << W * kCols - 10 << "\" y=\"" << footer
     << "\" text-anchor=\"end\" fill=\"#666\">x: learner decisions</text>\n";
   o << "</svg>\n";
   return o.str();
