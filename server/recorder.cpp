@@ -96,7 +96,7 @@ struct EventLine {
 constexpr EventLine kEventLines[] = {
     {proto::Event::COLLISION, spdlog::level::info, "collision: {kart} at fault against {other}"},
     {proto::Event::ILLEGAL_LANE_CHANGE, spdlog::level::info,
-     "illegal lane change by {kart} ({count} on this straight)"},
+     "illegal lane change by {kart} at checkpoint {checkpoint} ({count} on this straight)"},
     {proto::Event::TRACK_LIMIT, spdlog::level::info, "{kart} touched a wall"},
     {proto::Event::FINISH, spdlog::level::info, "{kart} finished P{position}"},
     {proto::Event::DNF, spdlog::level::info, "{kart} did not finish"},
@@ -119,7 +119,8 @@ void Recorder::log_event(const proto::Event& e) const {
   if (!spdlog::should_log(line->level)) return;
   const std::string text =
       fmt::format(fmt::runtime(line->text), fmt::arg("kart", kname(e.kart())), fmt::arg("other", kname(e.other())),
-                  fmt::arg("count", e.count()), fmt::arg("position", e.position()), fmt::arg("lap", e.lap()));
+                  fmt::arg("count", e.count()), fmt::arg("position", e.position()), fmt::arg("lap", e.lap()),
+                  fmt::arg("checkpoint", e.checkpoint()));
   spdlog::log(line->level, "t={:.2f} {}", e.time(), text);
 }
 

@@ -2,7 +2,7 @@
 // held-out generated tracks and on the complex track, in lockstep (real races:
 // server + one agent over DDS, as pitwall-solo), over a few seeds; reports the
 // finish rate, the lap time against the racing line's (its speed profile's
-// lap time) and the wall contacts.
+// lap time), the wall contacts and the illegal lane changes.
 //
 //   pitwall-generalise --out out/generalise                       # 10 tracks (seeds 9001-9010), 5 seeds, 3 laps
 //   pitwall-generalise --out out/g --tracks 4 --seeds 1 --laps 1 --controllers fixed-lqng,e2e
@@ -66,7 +66,7 @@ struct Outcome {
   uint64_t seed = 0;
   bool ran = false, finished = false, earlier = false;  // earlier: read back from an earlier run
   double time = 0.0, lap = 0.0, ratio = 0.0, wear = 0.0;
-  uint32_t walls = 0, checkpoints = 0;
+  uint32_t walls = 0, checkpoints = 0, illegal = 0;  // illegal: lane changes beyond the limit
 };
 
 // The held-out tracks (generated, with their racing lines) and the complex track.
@@ -147,6 +147,7 @@ Outcome race_one(const Bench& b, const std::string& controller, const TrackEntry
   o.lap = o.time / b.laps;
   o.ratio = o.lap / t.line_lap;
   o.walls = k.track_limits();
+  o.illegal = k.illegal_lane_changes();
   o.checkpoints = k.checkpoints();
   return o;
 }
@@ -157,16 +158,17 @@ std::string num(double v, int d = 2) {
   return buf;
 }
 
-// Finish rate, lap time ratio (finished races) and wall contacts per lap of
-// one controller over the races `pick` selects.
+// Finish rate, lap time ratio (finished races), wall contacts and illegal
+// lane changes per race of one controller on the held-out tracks or not.
 std::string summary_row(const std::vector<Outcome>& all, const std::string& controller, bool held_out,
                         const std::map<std::string, bool>& is_held_out) {
   int races = 0, finished = 0;
-  double ratio = 0.0, ratio_min = 1e9, ratio_max = 0.0, walls = 0.0;
+  double ratio = 0.0, ratio_min = 1e9, ratio_max = 0.0, walls = 0.0, illegal = 0.0;
   for (const Outcome& o : all) {
     if (o.controller != controller || is_held_out.at(o.track) != held_out || !o.ran) continue;
     ++races;
     walls += o.walls;
+    illegal += o.illegal;
     if (!o.finished) continue;
     ++finished;
     ratio += o.ratio;
@@ -174,7 +176,8 @@ std::string summary_row(const std::vector<Outcome>& all, const std::string& cont
   }
   std::string row = "| " + controller + " | " + std::to_string(finished) + " of " + std::to_string(races) + " | ";
   row += finished ? num(ratio / finished) + " (" + num(ratio_min) + "-" + num(ratio_max) + ")" : std::string("-");
-  return row + " | " + (races ? num(walls / races, 1) : std::string("-")) + " |\n";
+  if (races == 0) return row + " | - | - |\n";
+  return row + " | " + num(walls / races, 1) + " | " + num(illegal / races) + " |\n";
 }
 
 std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const std::vector<Outcome>& all) {
@@ -189,7 +192,7 @@ std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const 
   for (const bool h : {true, false}) {
     md << "## " << (h ? "Held-out generated tracks" : "The complex track") << "\n\n"
        << "| controller | finished | lap time / racing line (min-max) | wall contacts per race "
-          "|\n|---|---:|---|---:|\n";
+          "| illegal lane changes per race |\n|---|---:|---|---:|---:|\n";
     for (const auto& c : b.controllers) md << summary_row(all, c, h, held);
     md << "\n";
   }
@@ -197,21 +200,21 @@ std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const 
   for (const auto& t : tracks)
     md << "| " << t.name << " | " << num(t.line_lap) << " | "
        << (t.held_out ? "[" + t.name + ".svg](tracks/" + t.name + ".svg)" : std::string()) << " |\n";
-  md << "\n## Races\n\n| controller | track | seed | wear | finished | time (s) | lap / line | checkpoints | walls |\n"
-     << "|---|---|---:|---:|---|---:|---:|---:|---:|\n";
+  md << "\n## Races\n\n| controller | track | seed | wear | finished | time (s) | lap / line | checkpoints | walls | illegal lane changes |\n"
+     << "|---|---|---:|---:|---|---:|---:|---:|---:|---:|\n";
   for (const Outcome& o : all)
     md << "| " << o.controller << " | " << o.track << " | " << o.seed << " | " << num(o.wear) << " | "
        << (o.ran ? (o.finished ? "yes" : "no") : "race failed") << " | " << num(o.time) << " | " << num(o.ratio)
-       << " | " << o.checkpoints << " | " << o.walls << " |\n";
+       << " | " << o.checkpoints << " | " << o.walls << " | " << o.illegal << " |\n";
   return md.str();
 }
 
 void write_outputs(const Bench& b, const std::vector<TrackEntry>& tracks, const std::vector<Outcome>& done) {
   std::ofstream csv(fs::path(b.out) / "results.csv");
-  csv << "controller,track,seed,wear,finished,time_s,lap_over_line,checkpoints,wall_contacts\n";
+  csv << "controller,track,seed,wear,finished,time_s,lap_over_line,checkpoints,wall_contacts,illegal_lane_changes\n";
   for (const Outcome& o : done)
     csv << o.controller << "," << o.track << "," << o.seed << "," << num(o.wear) << "," << (o.finished ? 1 : 0) << ","
-        << num(o.time) << "," << num(o.ratio, 3) << "," << o.checkpoints << "," << o.walls << "\n";
+        << num(o.time) << "," << num(o.ratio, 3) << "," << o.checkpoints << "," << o.walls << "," << o.illegal << "\n";
   std::ofstream(fs::path(b.out) / "report.md") << report(b, tracks, done);
 }
 
