@@ -36,11 +36,13 @@
 // the game from its pure-pursuit reference towards that wall (the separation
 // term pushing it out) is not applied.
 //
-// Lane guard (mcts-lqng only: fixed-lqng drives as before): the tracker wears
-// the lane guard (agents/controllers/lane_guard.h): at the lane-change limit
-// on a straight a steer across the lane's edge is clamped to the steer back
-// to the lane centre; in a pack the separation term pushed karts across lane
-// boundaries the plan kept, illegal changes the planner never proposed.
+// Lane guard: both trackers wear it (agents/controllers/lane_guard.h): at the
+// lane-change limit on a straight a steer across the lane's edge is clamped
+// to the steer back to the lane centre. In a pack the separation term pushed
+// karts across lane boundaries the plan kept, illegal changes the planner
+// never proposed; fixed-lqng's racing line, which counts a straight's gentle
+// kinks as part of the straight, crossed lane edges on its own (5.15 illegal
+// changes per kart per race on the held-out circuits without it).
 //
 // Parts: the racing line (sources.h), mcts-lqng's planner is the shared
 // tactical planner (mcts_planner.h), the others' targets come from the plan
@@ -309,10 +311,11 @@ class LqngTracker : public Tracker {
 
 const RegisterController reg_fixed({"fixed-lqng",
                                     "LQ Nash game low level on the precomputed racing line",
-                                    {&lqng_part(), &racing_line_part()}},
+                                    {&lqng_part(), &racing_line_part(), &lane_guard_part()}},
                                    [](ControllerContext& ctx) {
                                      Controller c;
-                                     c.tracker = std::make_unique<LqngTracker>(ctx, Mode::Fixed);
+                                     c.tracker = wear_lane_guard(ctx, std::make_unique<LqngTracker>(ctx, Mode::Fixed),
+                                                                 racing_line_for(ctx, "fixed-lqng"));
                                      return c;
                                    });
 

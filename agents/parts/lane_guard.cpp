@@ -1,5 +1,8 @@
 #include "agents/parts/lane_guard.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "agents/parts/plan_reader.h"
 #include "common/config.h"
 #include "common/rules.h"
@@ -12,6 +15,7 @@ const PartSpec& lane_guard_part() {
       "lane-guard",
       "at the lane-change limit on a straight: no move across the lane's edge",
       {{"lane_guard", "0.6", "guard within this distance of the lane's edge, m (0: off)"},
+       {"lane_guard_time", "0.4", "and within the distance covered towards the edge in this time, s"},
        {"lane_guard_lookahead", "8", "steer back to the lane centre at this distance ahead, m"}}};
   return part;
 }
@@ -20,8 +24,15 @@ LaneGuard::LaneGuard(const Track& track, const proto::RaceConfig& config, const 
     : track_(track),
       limit_(lane_change_limit(track, config)),
       margin_(params.number("lane_guard")),
+      time_(params.number("lane_guard_time")),
       lookahead_(params.number("lane_guard_lookahead")) {
   if (!(lookahead_ > 0.0)) throw ConfigError(params.owner() + ": lane_guard_lookahead must be positive");
+  if (!(time_ >= 0.0)) throw ConfigError(params.owner() + ": lane_guard_time must be 0 or more");
+}
+
+double LaneGuard::offset_rate(const proto::KartState& me) const {
+  const double off_course = me.heading() - track_.heading(me.s());
+  return me.speed() * std::sin(off_course) + me.lateral_speed() * std::cos(off_course);
 }
 
 std::optional<int> LaneGuard::intended_lane(const proto::KartState& me, const proto::Plan* plan,
@@ -39,18 +50,23 @@ bool LaneGuard::guarded(const proto::KartState& me, std::optional<int> intended)
   const int k = static_cast<int>(me.checkpoint());
   if (!(margin_ > 0.0) || !track_.is_straight(k) || !track_.is_straight(k + 1)) return false;
   const int count = static_cast<int>(me.lane_changes());
-  return count >= limit_ || (count == limit_ - 1 && intended == static_cast<int>(me.lane()));
+  if (count >= limit_) return true;
+  if (!intended) return false;
+  const int step = std::abs(*intended - static_cast<int>(me.lane()));
+  return step == 0 ? count == limit_ - 1 : count + step > limit_;
 }
 
 int LaneGuard::held_side(const proto::KartState& me, std::optional<int> intended) const {
   const int z = static_cast<int>(me.lane());
   if (z < 0 || z >= track_.num_lanes() || !guarded(me, intended)) return 0;
   const double own = track_.lane_offset(z);
+  const double rate = offset_rate(me);
   for (const int n : {z - 1, z + 1}) {
     if (n < 0 || n >= track_.num_lanes()) continue;
     const double edge = 0.5 * (own + track_.lane_offset(n));
     const bool up = track_.lane_offset(n) > own;
-    if (up ? me.offset() > edge - margin_ : me.offset() < edge + margin_) return up ? 1 : -1;
+    const double reach = margin_ + time_ * std::max(0.0, up ? rate : -rate);
+    if (up ? me.offset() > edge - reach : me.offset() < edge + reach) return up ? 1 : -1;
   }
   return 0;
 }

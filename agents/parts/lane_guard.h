@@ -1,10 +1,16 @@
 // The lane guard, a reflex any tracker can wear (agents/controllers/
 // lane_guard.h wears it): on a straight before a straight, where the next
 // lane change at a checkpoint passage would use up or break the lane-change
-// limit L (the referee's count at L or more, or at L - 1 while the kart means
-// to keep its lane at the next passage), the kart must not move across the
+// limit L (the referee's count at L or more; at L - 1 while the kart means
+// to keep its lane at the next passage; or where the lane it means to reach
+// is more lanes away than the changes left: the referee counts each lane
+// crossed at a passage, and a plan made from a stale state can ask for two
+// lanes in one section), the kart must not move across the
 // edge of its lane (the lane of its last passage, KartState.lane) within
-// `lane_guard` metres of that edge. In a pack the LQ game's separation term
+// `lane_guard` metres of that edge, plus the distance it covers towards the
+// edge in `lane_guard_time` seconds: at 15 m/s a kart crossing at 20 degrees
+// closes 5 m/s, and 0.6 m alone left too little room to turn back (gen-9002:
+// guarded from 1.75 m, the edge at 2.35 m, it reached 2.70 m). In a pack the LQ game's separation term
 // and a learned policy's weaving crossed lane edges the plan kept: illegal
 // changes no planner proposed (docs/mcts.md, "In traffic").
 //
@@ -28,7 +34,8 @@ const PartSpec& lane_guard_part();
 
 class LaneGuard {
  public:
-  // Reads lane_guard and lane_guard_lookahead; L is the race's (common/rules.h).
+  // Reads lane_guard, lane_guard_time and lane_guard_lookahead; L is the
+  // race's (common/rules.h).
   LaneGuard(const Track& track, const proto::RaceConfig& config, const Params& params);
 
   // The lane the kart means to be in at its next passage: the plan's next
@@ -45,10 +52,13 @@ class LaneGuard {
 
  private:
   bool guarded(const proto::KartState& me, std::optional<int> intended) const;
+  // How fast the kart's offset grows, m/s (its velocity across the centre line).
+  double offset_rate(const proto::KartState& me) const;
 
   const Track& track_;
   int limit_;
   double margin_;
+  double time_;
   double lookahead_;
 };
 

@@ -117,7 +117,7 @@ Run drive_first_straight(int limit) {
 
 }  // namespace
 
-TEST_CASE("lane guard rule: held side at L - 1 on a straight, free below, in curves and when changing") {
+TEST_CASE("lane guard rule: held at L - 1 on a straight, free below, in curves and when changing, held for more lanes than changes left") {
   const Track track = Track::load(long_straight());  // L = 3; checkpoints 0-14 straight, 15-16 curve
   proto::RaceConfig config = race(3);
   google::protobuf::Map<std::string, std::string> values;
@@ -135,8 +135,38 @@ TEST_CASE("lane guard rule: held side at L - 1 on a straight, free below, in cur
   CHECK(guard.held_side(kart_at(track, 3, z, 2, near_up), z + 1) == 0);  // L - 1, a legal change meant
   CHECK(guard.held_side(kart_at(track, 3, z, 2, near_up), std::nullopt) == 0);
   CHECK(guard.held_side(kart_at(track, 3, z, 3, near_up), z + 1) != 0);  // at L every change is illegal
+  CHECK(guard.held_side(kart_at(track, 3, z, 2, near_up), z + 2) != 0);  // two lanes with one change left
+  CHECK(guard.held_side(kart_at(track, 3, z, 1, near_up), z + 2) == 0);  // two lanes, two changes left
   CHECK(guard.held_side(kart_at(track, 15, z, 3, near_up), z) == 0);     // curves are free
   CHECK(guard.held_side(kart_at(track, 14, z, 3, near_up), z) == 0);     // the next section is a curve
+}
+
+TEST_CASE("lane guard rule: a kart closing on the edge is held from the distance it covers in lane_guard_time") {
+  const Track track = Track::load(long_straight());
+  const proto::RaceConfig config = race(3);
+  google::protobuf::Map<std::string, std::string> values;  // lane_guard 0.6 m, lane_guard_time 0.4 s
+  const LaneGuard guard(track, config, Params(values, "test", {&lane_guard_part()}));
+  values["lane_guard_time"] = "0.0";
+  const LaneGuard margin_only(track, config, Params(values, "test", {&lane_guard_part()}));
+  const int z = 1;
+  const double own = track.lane_offset(z), other = track.lane_offset(z + 1);
+  const double edge = 0.5 * (own + other), towards = other > own ? 1.0 : -1.0;
+  // 1.0 m from the edge, 15 m/s at 0.3 rad across the centre line towards it:
+  // it closes at 15 sin 0.3 = 4.43 m/s, so 0.6 + 0.4 * 4.43 = 2.37 m > 1.0 m.
+  proto::KartState k = kart_at(track, 3, z, 2, edge - towards * 1.0);
+  k.set_speed(15.0);
+  k.set_heading(track.heading(k.s()) + towards * 0.3);
+  CHECK(guard.held_side(k, z) == static_cast<int>(towards));
+  CHECK(margin_only.held_side(k, z) == 0);  // 1.0 m > 0.6 m
+  // Its lateral (body) velocity counts too: 3 m/s sideways, heading straight: 0.6 + 1.2 > 1.0.
+  k.set_heading(track.heading(k.s()));
+  k.set_lateral_speed(towards * 3.0);
+  CHECK(guard.held_side(k, z) == static_cast<int>(towards));
+  // Moving away from that edge at 4.43 m/s it is the other edge, 1.5 m away, that it closes on.
+  k.set_lateral_speed(0.0);
+  k.set_heading(track.heading(k.s()) - towards * 0.3);
+  CHECK(guard.held_side(k, z) == -static_cast<int>(towards));
+  CHECK(margin_only.held_side(k, z) == 0);
 }
 
 TEST_CASE("lane guard in RaceSim: kept in its lane at a count of L - 1, not touched below") {
