@@ -7,7 +7,7 @@
 # Left out as well: the sources that include libtorch, directly or through a
 # project header (tools/train/poca/, tools/train/main.cpp, tests/unit/poca/).
 # clang-tidy 14 cannot parse libtorch's headers (every such file reports
-# clang-diagnostic-error before any check runs); the list is found from the
+# clang-diagnostic-error before any check runs; clang-tidy 19 too); the list is found from the
 # includes on each run and printed, so a new such file is left out and said.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
