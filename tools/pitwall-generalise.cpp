@@ -200,7 +200,8 @@ std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const 
   for (const auto& t : tracks)
     md << "| " << t.name << " | " << num(t.line_lap) << " | "
        << (t.held_out ? "[" + t.name + ".svg](tracks/" + t.name + ".svg)" : std::string()) << " |\n";
-  md << "\n## Races\n\n| controller | track | seed | wear | finished | time (s) | lap / line | checkpoints | walls | illegal lane changes |\n"
+  md << "\n## Races\n\n| controller | track | seed | wear | finished | time (s) | lap / line | checkpoints | walls | "
+        "illegal lane changes |\n"
      << "|---|---|---:|---:|---|---:|---:|---:|---:|---:|\n";
   for (const Outcome& o : all)
     md << "| " << o.controller << " | " << o.track << " | " << o.seed << " | " << num(o.wear) << " | "

@@ -19,7 +19,9 @@
 //              waypoint and speed capped by that; the others' come from their
 //              predicted moves in the plan (Plan.others), or the racing line
 //              when the plan has none for them. Without a plan in force (the
-//              first planner period) it drives like fixed-lqng.
+//              first planner period) it drives like fixed-lqng, and so it
+//              does while it wears the plan gate (plan_gate.h) with no rival
+//              ahead within plan_gap (15 m): the plan is for a pass.
 //
 // Speed targets are capped by what the path allows (reference construction,
 // not part of the game): the racing-line profile rebuilt at grip_margin of
@@ -61,6 +63,7 @@
 #include "agents/parts/plan_reader.h"
 #include "agents/controllers/lane_guard.h"
 #include "agents/controllers/mcts_planner.h"
+#include "agents/controllers/plan_gate.h"
 #include "agents/controllers/pursuit.h"
 #include "agents/controllers/sources.h"
 #include "common/raceline.h"
@@ -321,11 +324,16 @@ const RegisterController reg_fixed({"fixed-lqng",
 
 const RegisterController reg_mcts({"mcts-lqng",
                                    "MCTS tactical planner + LQ Nash game low level on its waypoints",
-                                   {&mcts_planner_part(), &lqng_part(), &racing_line_part(), &lane_guard_part()}},
+                                   {&mcts_planner_part(), &lqng_part(), &racing_line_part(), &plan_gate_part(),
+                                    &lane_guard_part()}},
                                   [](ControllerContext& ctx) {
                                     Controller c;
                                     c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-lqng");
-                                    c.tracker = wear_lane_guard(ctx, std::make_unique<LqngTracker>(ctx, Mode::Planned));
+                                    // The gate outside the guard: without the plan, the guard reads the line.
+                                    auto guarded =
+                                        wear_lane_guard(ctx, std::make_unique<LqngTracker>(ctx, Mode::Planned),
+                                                        racing_line_for(ctx, "mcts-lqng"));
+                                    c.tracker = wear_plan_gate(ctx, std::move(guarded));
                                     return c;
                                   });
 

@@ -14,7 +14,8 @@
 //   fixed-rl  the policy tracker on racing-line targets (min_lane_radius
 //             default 0: off), the lane guard, the recovery reflex
 //   e2e       the policy tracker on checkpoint targets (the policy sees only
-//             the track ahead), the recovery reflex
+//             the track ahead), the lane guard (at a count of L only), the
+//             recovery reflex
 //
 // The reflex is beside the policy, not part of it: the agent logs each
 // recovery, and the committed evaluations are given with and without it.
@@ -133,15 +134,18 @@ class PolicyTracker : public Tracker {
   Controls held_;
 };
 
-// A policy controller: the policy tracker on `kind` targets wearing the
-// recovery reflex, under the MCTS planner for plan targets; on plan and
-// racing-line targets it wears the lane guard under the reflex.
+// A policy controller: the policy tracker on `kind` targets wearing the lane
+// guard under the recovery reflex, under the MCTS planner for plan targets.
+// The guard reads the kart's intended lane from the plan (plan targets) or
+// the racing line (racing-line targets); e2e has neither, so it is guarded
+// only where the referee's count is at L.
 Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind kind) {
   Controller c;
   if (kind == TargetKind::Plan) c.planner = std::make_unique<MctsPlanner>(ctx, name);
   std::unique_ptr<Tracker> policy = std::make_unique<PolicyTracker>(ctx, name, kind);
-  if (kind == TargetKind::Plan) policy = wear_lane_guard(ctx, std::move(policy));
-  if (kind == TargetKind::RacingLine) policy = wear_lane_guard(ctx, std::move(policy), racing_line_for(ctx, name));
+  std::optional<RacingLine> line;
+  if (kind == TargetKind::RacingLine) line = racing_line_for(ctx, name);
+  policy = wear_lane_guard(ctx, std::move(policy), std::move(line));
   c.tracker = wear_recovery(ctx, std::move(policy));
   return c;
 }
@@ -160,7 +164,7 @@ const RegisterController reg_fixed_rl(
 
 const RegisterController reg_e2e({"e2e",
                                   "MARL (MA-POCA) policy end to end: sees only the checkpoints ahead",
-                                  {&policy_part(), &recovery_part()}},
+                                  {&policy_part(), &recovery_part(), &lane_guard_part()}},
                                  [](ControllerContext& ctx) { return make_rl(ctx, "e2e", TargetKind::Checkpoints); });
 
 }  // namespace

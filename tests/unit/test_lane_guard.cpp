@@ -117,7 +117,9 @@ Run drive_first_straight(int limit) {
 
 }  // namespace
 
-TEST_CASE("lane guard rule: held at L - 1 on a straight, free below, in curves and when changing, held for more lanes than changes left") {
+TEST_CASE(
+    "lane guard rule: held at L - 1 on a straight, free below, in curves and when changing, held for more lanes than "
+    "changes left") {
   const Track track = Track::load(long_straight());  // L = 3; checkpoints 0-14 straight, 15-16 curve
   proto::RaceConfig config = race(3);
   google::protobuf::Map<std::string, std::string> values;

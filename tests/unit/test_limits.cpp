@@ -18,9 +18,7 @@ using namespace pitwall;
 
 namespace {
 
-std::filesystem::path temp_dir() {
-  return test::scratch_dir("pitwall-test-limits");
-}
+std::filesystem::path temp_dir() { return test::scratch_dir("pitwall-test-limits"); }
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const auto path = (temp_dir() / name).string();

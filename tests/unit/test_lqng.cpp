@@ -83,6 +83,7 @@ TEST_CASE("mcts-lqng alone completes 3 laps of the complex track without touchin
   proto::RaceConfig c = base_config(3, 200);
   auto* k = add_kart(c, 1, 1, "mcts-lqng");
   (*k->mutable_params())["iterations"] = "3000";
+  (*k->mutable_params())["plan_gap"] = "0";  // drive every plan: alone the gate would hand none
   const auto r = drive(track, c);
   print("mcts-lqng alone", r);
   REQUIRE(r.karts_size() == 1);

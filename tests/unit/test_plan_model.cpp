@@ -35,6 +35,8 @@ proto::RaceConfig solo(const std::string& track, const std::string& controller, 
   k->set_id(1);
   k->set_team(1);
   k->set_controller(controller);
+  // Plans the kart drives: alone, mcts-lqng's plan gate would hand it none.
+  if (controller == "mcts-lqng") k->mutable_params()->insert({"plan_gap", "0"});
   for (const auto& [key, value] : params) k->mutable_params()->insert({key, value});
   return c;
 }

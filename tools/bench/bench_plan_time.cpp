@@ -42,6 +42,9 @@ proto::RaceConfig solo(const std::string& track_path, const std::string& control
   k->set_id(1);
   k->set_team(1);
   k->set_controller(controller);
+  // The plan model is measured on plans the kart drives: alone, mcts-lqng's
+  // plan gate would hand it none (agents/controllers/plan_gate.h).
+  if (controller == "mcts-lqng") k->mutable_params()->insert({"plan_gap", "0"});
   return c;
 }
 

@@ -1,0 +1,30 @@
+// The plan gate, worn by a tracker: the plan in force is handed on only
+// while a kart of another team is ahead, more than a kart length and at most
+// `plan_gap` metres along the track: a pass to attempt. Otherwise (alone,
+// alongside, leading) the tracker drives as without a plan: its racing line.
+//
+// Why: the planner's lanes are tactics, and its discrete model of the lap is
+// no faster than the racing line it approximates. mcts-lqng driving every
+// plan lost the complex track 0-12 to fixed-lqng in 12-race probes, 2.5 s
+// behind over 3 laps; with the plan only alongside or within 8 m either way,
+// 2-10; with the gate, 6-6 (the grid decides, as between twins), while the
+// oval stays 10-2 (docs/mcts.md, "The plan gate").
+#pragma once
+
+#include <memory>
+
+#include "agents/controller.h"
+#include "agents/parts/params.h"
+
+namespace pitwall {
+
+const PartSpec& plan_gate_part();
+
+// Whether a kart of another team than the kart at `index` is ahead of it
+// along the track by more than `min_gap` and at most `max_gap` metres.
+bool rival_ahead(const Track& track, const proto::WorldState& state, int index, double min_gap, double max_gap);
+
+// `inner` wearing the gate; `inner` itself when plan_gap is 0.
+std::unique_ptr<Tracker> wear_plan_gate(ControllerContext& ctx, std::unique_ptr<Tracker> inner);
+
+}  // namespace pitwall
