@@ -3,7 +3,7 @@
 // clamped to the pure-pursuit steer back to the lane centre
 // (lane_guard_lookahead ahead), so the kart stays in its lane (or returns to
 // it) when another change would use up or break the limit. Worn by mcts-lqng,
-// fixed-lqng, mcts-rl and fixed-rl.
+// fixed-lqng, mcts-rl, fixed-rl and e2e.
 #pragma once
 
 #include <memory>

@@ -42,9 +42,9 @@
 // lane-change limit on a straight a steer across the lane's edge is clamped
 // to the steer back to the lane centre. In a pack the separation term pushed
 // karts across lane boundaries the plan kept, illegal changes the planner
-// never proposed; fixed-lqng's racing line, which counts a straight's gentle
-// kinks as part of the straight, crossed lane edges on its own (5.15 illegal
-// changes per kart per race on the held-out circuits without it).
+// never proposed, and fixed-lqng's karts off their racing line (5.15 illegal
+// changes per kart per race in the held-out tournament without it, none
+// alone).
 //
 // Parts: the racing line (sources.h), mcts-lqng's planner is the shared
 // tactical planner (mcts_planner.h), the others' targets come from the plan
