@@ -136,13 +136,14 @@ lq_game::Options game_options(ControllerContext& ctx) {
 
 class LqngTracker : public Tracker {
  public:
-  LqngTracker(ControllerContext& ctx, Mode mode)
+  // `line`: the controller's racing line, read once and shared with its lane guard.
+  LqngTracker(ControllerContext& ctx, Mode mode, RacingLine line)
       : track_(ctx.track),
         physics_(ctx.config.physics()),
         index_(ctx.kart_index),
         mode_(mode),
         game_(game_options(ctx)),
-        line_(racing_line_for(ctx, "lqng")) {
+        line_(std::move(line)) {
     const Params& p = ctx.params;
     lookahead_base_ = p.number("lookahead_base");
     lookahead_gain_ = p.number("lookahead_gain");
@@ -317,8 +318,9 @@ const RegisterController reg_fixed({"fixed-lqng",
                                     {&lqng_part(), &racing_line_part(), &lane_guard_part()}},
                                    [](ControllerContext& ctx) {
                                      Controller c;
-                                     c.tracker = wear_lane_guard(ctx, std::make_unique<LqngTracker>(ctx, Mode::Fixed),
-                                                                 racing_line_for(ctx, "fixed-lqng"));
+                                     const RacingLine line = racing_line_for(ctx, "fixed-lqng");
+                                     c.tracker = wear_lane_guard(
+                                         ctx, std::make_unique<LqngTracker>(ctx, Mode::Fixed, line), line);
                                      return c;
                                    });
 
@@ -330,9 +332,9 @@ const RegisterController reg_mcts({"mcts-lqng",
                                     Controller c;
                                     c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-lqng");
                                     // The gate outside the guard: without the plan, the guard reads the line.
-                                    auto guarded =
-                                        wear_lane_guard(ctx, std::make_unique<LqngTracker>(ctx, Mode::Planned),
-                                                        racing_line_for(ctx, "mcts-lqng"));
+                                    const RacingLine line = racing_line_for(ctx, "mcts-lqng");
+                                    auto guarded = wear_lane_guard(
+                                        ctx, std::make_unique<LqngTracker>(ctx, Mode::Planned, line), line);
                                     c.tracker = wear_plan_gate(ctx, std::move(guarded));
                                     return c;
                                   });

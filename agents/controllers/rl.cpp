@@ -73,8 +73,10 @@ proto::Policy load_policy_proto(const std::string& path) {
 
 class PolicyTracker : public Tracker {
  public:
-  PolicyTracker(ControllerContext& ctx, const std::string& name, TargetKind kind)
-      : track_(ctx.track), config_(ctx.config), index_(ctx.kart_index) {
+  // `line`: the controller's racing line (empty for checkpoint targets), read
+  // once and shared with its lane guard.
+  PolicyTracker(ControllerContext& ctx, const std::string& name, TargetKind kind, RacingLine line)
+      : track_(ctx.track), config_(ctx.config), index_(ctx.kart_index), line_(std::move(line)) {
     const std::string path = ctx.params.text("policy", default_policy_path(name));
     load(path, name, kind);
     if (ctx.config.karts_size() > spec_.observation.karts)
@@ -84,7 +86,6 @@ class PolicyTracker : public Tracker {
       throw ConfigError(name + ": policy " + path + " has " + std::to_string(mlp_->inputs()) + " inputs and " +
                         std::to_string(mlp_->outputs()) + " outputs, the observation needs " +
                         std::to_string(spec_.inputs()) + " and " + std::to_string(policy::kOutputs));
-    if (kind != TargetKind::Checkpoints) line_ = racing_line_for(ctx, name);
     source_.emplace(make_targets(ctx, kind, line_));
     observer_.emplace(spec_);
   }
@@ -142,10 +143,11 @@ class PolicyTracker : public Tracker {
 Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind kind) {
   Controller c;
   if (kind == TargetKind::Plan) c.planner = std::make_unique<MctsPlanner>(ctx, name);
-  std::unique_ptr<Tracker> policy = std::make_unique<PolicyTracker>(ctx, name, kind);
-  std::optional<RacingLine> line;
-  if (kind == TargetKind::RacingLine) line = racing_line_for(ctx, name);
-  policy = wear_lane_guard(ctx, std::move(policy), std::move(line));
+  RacingLine line;  // checkpoint targets need none
+  if (kind != TargetKind::Checkpoints) line = racing_line_for(ctx, name);
+  std::unique_ptr<Tracker> policy = std::make_unique<PolicyTracker>(ctx, name, kind, line);
+  policy = wear_lane_guard(ctx, std::move(policy),
+                           kind == TargetKind::RacingLine ? std::optional<RacingLine>(line) : std::nullopt);
   c.tracker = wear_recovery(ctx, std::move(policy));
   return c;
 }
