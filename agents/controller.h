@@ -85,7 +85,7 @@ class Registry {
 };
 
 // Registers a controller from a static initialiser:
-//   static const RegisterController reg({"lane-follower", "…", {&lane_follower_part()}},
+//   static const RegisterController reg({"lane-follower", "…", {&kLaneFollowerPart}},
 //                                       [](ControllerContext& c) {…});
 struct RegisterController {
   RegisterController(ControllerSpec spec, ControllerFactory factory) {

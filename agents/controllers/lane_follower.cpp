@@ -10,7 +10,7 @@
 // curvature 2 sin(alpha) / lookahead, steer = curvature * min_turn_radius.
 // Speed: proportional throttle towards the profile speed, and it backs off
 // behind a kart ahead in its corridor instead of hitting it.
-// Parameters: lane_follower_part() below.
+// Parameters: kLaneFollowerPart below.
 #include <algorithm>
 #include <cmath>
 
@@ -94,7 +94,7 @@ class LaneFollower : public Tracker {
 
 const RegisterController reg({"lane-follower",
                               "pure pursuit along one lane with a curvature speed profile",
-                              {&lane_follower_part()}},
+                              {&kLaneFollowerPart}},
                              [](ControllerContext& ctx) {
                                Controller c;
                                c.tracker = make_lane_follower(ctx);
@@ -103,25 +103,19 @@ const RegisterController reg({"lane-follower",
 
 }  // namespace
 
-const PartSpec& lane_follower_part() {
-  static const PartSpec part = [] {
-    PartSpec p{"tracker",
-               "lane-pursuit",
-               "pure pursuit along one lane, a curvature speed profile, backing off behind a kart",
-               {{"lane", "grid lane", "lane id to follow"}}};
-    const auto& profile = pursuit::profile_params();
-    p.params.insert(p.params.end(), profile.begin(), profile.end());
-    return p;
-  }();
-  return part;
-}
+const PartSpec kLaneFollowerPart =
+    with_params({"tracker",
+                 "lane-pursuit",
+                 "pure pursuit along one lane, a curvature speed profile, backing off behind a kart",
+                 {{"lane", "grid lane", "lane id to follow"}}},
+                pursuit::profile_params());
 
 std::unique_ptr<Tracker> make_lane_follower(ControllerContext& ctx) { return std::make_unique<LaneFollower>(ctx); }
 
 std::unique_ptr<Tracker> make_lane_follower(const Track& track, const proto::RaceConfig& config, int kart_index,
                                             const google::protobuf::Map<std::string, std::string>& params,
                                             const std::string& owner) {
-  const Params p(params, owner, {&lane_follower_part()});
+  const Params p(params, owner, {&kLaneFollowerPart});
   ControllerContext ctx{track, config, config.karts(kart_index), kart_index, p};
   return make_lane_follower(ctx);
 }

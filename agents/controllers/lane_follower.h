@@ -11,11 +11,11 @@
 
 namespace pitwall {
 
-const PartSpec& lane_follower_part();
+extern const PartSpec kLaneFollowerPart;
 
 std::unique_ptr<Tracker> make_lane_follower(ControllerContext& ctx);
 // The same for kart `kart_index` of `config` with these params (keys of
-// lane_follower_part()), for code that drives karts outside a controller.
+// kLaneFollowerPart), for code that drives karts outside a controller.
 std::unique_ptr<Tracker> make_lane_follower(const Track& track, const proto::RaceConfig& config, int kart_index,
                                             const google::protobuf::Map<std::string, std::string>& params,
                                             const std::string& owner);

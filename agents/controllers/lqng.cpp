@@ -49,7 +49,7 @@
 // Parts: the racing line (sources.h), mcts-lqng's planner is the shared
 // tactical planner (mcts_planner.h), the others' targets come from the plan
 // reader (agents/parts/plan_reader.h); the tracker's parameters are
-// lqng_part() below (the game's own defaults from lq_game::Options).
+// kLqngPart below (the game's own defaults from lq_game::Options).
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -73,38 +73,35 @@ namespace {
 
 enum class Mode { Fixed, Planned };
 
-const PartSpec& lqng_part() {
-  const lq_game::Options o;
+// The table, its defaults those of the LQ game.
+PartSpec lqng_spec(const lq_game::Options& o) {
   const lq_game::Weights& w = o.weights;
-  static const PartSpec part{
-      "tracker",
-      "lqng",
-      "the paper's LQ Nash game low level around the ego, on the racing line or the plan's waypoints",
-      {pursuit::profile_param("lookahead_base"),
-       pursuit::profile_param("lookahead_gain"),
-       pursuit::profile_param("grip_margin"),
-       pursuit::profile_param("brake_margin"),
-       pursuit::profile_param("follow_gap"),
-       {"grip_reach", "30", "planned lane: grip limit over this far ahead, m"},
-       {"plan_speed_bonus", "4", "planned speed + this, m/s (the authors' value)"},
-       {"wall_guard", "1", "no push towards a wall this close to the kart's side, m"},
-       {"solve_every", "1", "solve every this many state messages (hold between)"},
-       {"steps", num(o.steps), "game horizon, steps"},
-       {"dt", num(o.dt), "game step, s"},
-       {"radius", num(o.radius), "karts within this distance are in the game, m"},
-       {"max_players", num(o.max_players), "ego + the nearest others"},
-       {"separation_scale", num(o.separation_scale), "separation weight scale, m"},
-       {"speed_gain", num(o.speed_gain), "k_v of the reference acceleration, 1/s"},
-       {"rho1", num(w.rho1), "own waypoint distance"},
-       {"rho2", num(w.rho2), "own speed error"},
-       {"rho3", num(w.rho3), "own heading error"},
-       {"rho4", num(w.rho4), "teammates' waypoint distance (help)"},
-       {"rho5", num(w.rho5), "opponents' waypoint distance (hinder)"},
-       {"rho6", num(w.rho6), "separation from every other kart"},
-       {"r_accel", num(w.r_accel), "acceleration effort"},
-       {"r_yaw", num(w.r_yaw), "yaw-rate effort"}}};
-  return part;
+  const PartSpec own{"tracker",
+                     "lqng",
+                     "the paper's LQ Nash game low level around the ego, on the racing line or the plan's waypoints",
+                     {{"grip_reach", "30", "planned lane: grip limit over this far ahead, m"},
+                      {"plan_speed_bonus", "4", "planned speed + this, m/s (the authors' value)"},
+                      {"wall_guard", "1", "no push towards a wall this close to the kart's side, m"},
+                      {"solve_every", "1", "solve every this many state messages (hold between)"},
+                      {"steps", num(o.steps), "game horizon, steps"},
+                      {"dt", num(o.dt), "game step, s"},
+                      {"radius", num(o.radius), "karts within this distance are in the game, m"},
+                      {"max_players", num(o.max_players), "ego + the nearest others"},
+                      {"separation_scale", num(o.separation_scale), "separation weight scale, m"},
+                      {"speed_gain", num(o.speed_gain), "k_v of the reference acceleration, 1/s"},
+                      {"rho1", num(w.rho1), "own waypoint distance"},
+                      {"rho2", num(w.rho2), "own speed error"},
+                      {"rho3", num(w.rho3), "own heading error"},
+                      {"rho4", num(w.rho4), "teammates' waypoint distance (help)"},
+                      {"rho5", num(w.rho5), "opponents' waypoint distance (hinder)"},
+                      {"rho6", num(w.rho6), "separation from every other kart"},
+                      {"r_accel", num(w.r_accel), "acceleration effort"},
+                      {"r_yaw", num(w.r_yaw), "yaw-rate effort"}}};
+  return with_params(
+      own, pursuit::profile_params({"lookahead_base", "lookahead_gain", "grip_margin", "brake_margin", "follow_gap"}));
 }
+
+const PartSpec kLqngPart = lqng_spec({});
 
 lq_game::Options game_options(ControllerContext& ctx) {
   lq_game::Options o;
@@ -315,7 +312,7 @@ class LqngTracker : public Tracker {
 
 const RegisterController reg_fixed({"fixed-lqng",
                                     "LQ Nash game low level on the precomputed racing line",
-                                    {&lqng_part(), &racing_line_part(), &lane_guard_part()}},
+                                    {&kLqngPart, &kRacingLinePart, &kLaneGuardPart}},
                                    [](ControllerContext& ctx) {
                                      Controller c;
                                      const RacingLine line = racing_line_for(ctx, "fixed-lqng");
@@ -326,8 +323,7 @@ const RegisterController reg_fixed({"fixed-lqng",
 
 const RegisterController reg_mcts({"mcts-lqng",
                                    "MCTS tactical planner + LQ Nash game low level on its waypoints",
-                                   {&mcts_planner_part(), &lqng_part(), &racing_line_part(), &plan_gate_part(),
-                                    &lane_guard_part()}},
+                                   {&kMctsPlannerPart, &kLqngPart, &kRacingLinePart, &kPlanGatePart, &kLaneGuardPart}},
                                   [](ControllerContext& ctx) {
                                     Controller c;
                                     c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-lqng");

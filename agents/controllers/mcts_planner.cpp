@@ -8,45 +8,48 @@
 
 namespace pitwall {
 
-const PartSpec& mcts_planner_part() {
-  const racing::GameParams g;
-  const racing::SearchParams s;
-  static const PartSpec part{
-      "planner",
-      "mcts",
-      "the paper's discrete racing game around the ego, solved by max^n MCTS; waypoints per checkpoint",
-      {{"iterations", num(static_cast<double>(s.iterations)), "search budget in lockstep (deterministic)"},
-       {"time_budget_s", "0.9/planner_hz", "search budget in real time, s (at most 0.9)"},
-       {"seed", "race seed", "mixed with the tick and the kart"},
-       {"zeta", num(g.zeta), "team weight of the objective"},
-       {"horizon", num(g.horizon), "checkpoints planned ahead of the ego"},
-       {"band_width", num(g.band_width), "speed band width, m/s"},
-       {"band_min", num(g.band_min), "lowest speed band, m/s"},
-       {"band_max", num(g.band_max), "highest speed band, m/s (top speed caps it)"},
-       {"collision_window_s", num(g.collision_window_s), "same lane at a checkpoint closer in time: ruled out"},
-       {"others_checkpoints", num(g.others_checkpoints), "others within this many checkpoints are in the game"},
-       {"others_radius_m", num(g.others_radius_m), "> 0: and within this distance along the track"},
-       {"exploration", num(s.exploration), "UCT exploration constant"},
-       {"time_scale_s", num(g.time_scale_s), "returns are the objective over this"},
-       {"max_nodes", num(static_cast<double>(s.max_nodes)), "search tree size cap"},
-       {"min_pv_visits", num(s.min_pv_visits), "principal-variation moves with fewer visits are continued"},
-       {"wear_straight", num(g.wear_straight), "tyre wear per m on straights"},
-       {"wear_curve", num(g.wear_curve), "tyre wear per m per m/s^2 in curves"},
-       // The planner departs from the game's neutral 0 here: a change counted
-       // early or late by the referee (a kart crossing a checkpoint
-       // mid-manoeuvre) stays legal, and the referee never reads an
-       // intermediate lane of a multi-lane jump as an extra change.
-       {"lane_change_reserve", "1", "plan with at most L - this many changes per straight"},
-       {"max_lane_step", "1", "at most this many lanes sideways per section (0: any)"},
-       // What the kart can drive (docs/mcts.md, "Time model"): the game's
-       // neutral values are the paper's (full grip and brake, no entry limit).
-       {"racing_line_choice", "1", "1: the racing line is a lateral choice beside the lanes (needs a racing line)"},
-       {"entry_limit", "1", "1: a checkpoint's speed is at most the v* of the section after it too"},
-       {"plan_grip_margin", "tracker's grip_margin, else 1", "fraction of the lateral limit the game's v* uses"},
-       {"plan_brake_margin", "tracker's brake_margin, else 1", "fraction of the braking limit the game uses"},
-       {"lane_change_margin_s", "0.1", "a change of lateral choice must gain more than this, s (hysteresis)"}}};
-  return part;
+namespace {
+
+// The table, its defaults those of the game and the search.
+PartSpec planner_spec(const racing::GameParams& g, const racing::SearchParams& s) {
+  return {"planner",
+          "mcts",
+          "the paper's discrete racing game around the ego, solved by max^n MCTS; waypoints per checkpoint",
+          {{"iterations", num(static_cast<double>(s.iterations)), "search budget in lockstep (deterministic)"},
+           {"time_budget_s", "0.9/planner_hz", "search budget in real time, s (at most 0.9)"},
+           {"seed", "race seed", "mixed with the tick and the kart"},
+           {"zeta", num(g.zeta), "team weight of the objective"},
+           {"horizon", num(g.horizon), "checkpoints planned ahead of the ego"},
+           {"band_width", num(g.band_width), "speed band width, m/s"},
+           {"band_min", num(g.band_min), "lowest speed band, m/s"},
+           {"band_max", num(g.band_max), "highest speed band, m/s (top speed caps it)"},
+           {"collision_window_s", num(g.collision_window_s), "same lane at a checkpoint closer in time: ruled out"},
+           {"others_checkpoints", num(g.others_checkpoints), "others within this many checkpoints are in the game"},
+           {"others_radius_m", num(g.others_radius_m), "> 0: and within this distance along the track"},
+           {"exploration", num(s.exploration), "UCT exploration constant"},
+           {"time_scale_s", num(g.time_scale_s), "returns are the objective over this"},
+           {"max_nodes", num(static_cast<double>(s.max_nodes)), "search tree size cap"},
+           {"min_pv_visits", num(s.min_pv_visits), "principal-variation moves with fewer visits are continued"},
+           {"wear_straight", num(g.wear_straight), "tyre wear per m on straights"},
+           {"wear_curve", num(g.wear_curve), "tyre wear per m per m/s^2 in curves"},
+           // The planner departs from the game's neutral 0 here: a change counted
+           // early or late by the referee (a kart crossing a checkpoint
+           // mid-manoeuvre) stays legal, and the referee never reads an
+           // intermediate lane of a multi-lane jump as an extra change.
+           {"lane_change_reserve", "1", "plan with at most L - this many changes per straight"},
+           {"max_lane_step", "1", "at most this many lanes sideways per section (0: any)"},
+           // What the kart can drive (docs/mcts.md, "Time model"): the game's
+           // neutral values are the paper's (full grip and brake, no entry limit).
+           {"racing_line_choice", "1", "1: the racing line is a lateral choice beside the lanes (needs a racing line)"},
+           {"entry_limit", "1", "1: a checkpoint's speed is at most the v* of the section after it too"},
+           {"plan_grip_margin", "tracker's grip_margin, else 1", "fraction of the lateral limit the game's v* uses"},
+           {"plan_brake_margin", "tracker's brake_margin, else 1", "fraction of the braking limit the game uses"},
+           {"lane_change_margin_s", "0.1", "a change of lateral choice must gain more than this, s (hysteresis)"}}};
 }
+
+}  // namespace
+
+const PartSpec kMctsPlannerPart = planner_spec({}, {});
 
 MctsPlanner::MctsPlanner(ControllerContext& ctx, std::string name)
     : track_(ctx.track),

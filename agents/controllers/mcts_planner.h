@@ -2,7 +2,7 @@
 // (mcts-pursuit, mcts-lqng, mcts-rl, mcts-stanley): the paper's discrete
 // racing game around the ego (racing::make_game), searched by max^n MCTS
 // (racing::TacticalPlanner), out as waypoints (racing::to_proto). Its
-// parameters and their defaults: mcts_planner_part() (the game's and the
+// parameters and their defaults: kMctsPlannerPart (the game's and the
 // search's own defaults, racing::GameParams and racing::SearchParams, except
 // where the table says the planner departs from them).
 #pragma once
@@ -16,7 +16,7 @@
 
 namespace pitwall {
 
-const PartSpec& mcts_planner_part();
+extern const PartSpec kMctsPlannerPart;
 
 class MctsPlanner : public Planner {
  public:

@@ -25,7 +25,7 @@
 // on the last plan once its waypoints run out (last planned lane); before the
 // first plan it holds its grid lane (or `lane`) like a lane follower.
 //
-// Parameters: mcts_planner_part() (mcts_planner.h) and waypoint_pursuit_part() below.
+// Parameters: kMctsPlannerPart (mcts_planner.h) and kWaypointPursuitPart below.
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -131,23 +131,17 @@ class WaypointTracker : public Tracker {
   bool have_plan_ = false;
 };
 
-const PartSpec& waypoint_pursuit_part() {
-  static const PartSpec part = [] {
-    PartSpec p{"tracker",
-               "waypoint-pursuit",
-               "pure pursuit toward the planned lanes, braking to the planned speeds and the grip limit",
-               {{"lane", "grid lane", "lane held before the first plan"},
-                {"blend_fraction", "0.5", "share of a section over which the offset moves to the next planned lane"}}};
-    const auto& profile = pursuit::profile_params();
-    p.params.insert(p.params.end(), profile.begin(), profile.end());
-    return p;
-  }();
-  return part;
-}
+const PartSpec kWaypointPursuitPart = with_params(
+    {"tracker",
+     "waypoint-pursuit",
+     "pure pursuit toward the planned lanes, braking to the planned speeds and the grip limit",
+     {{"lane", "grid lane", "lane held before the first plan"},
+      {"blend_fraction", "0.5", "share of a section over which the offset moves to the next planned lane"}}},
+    pursuit::profile_params());
 
 const RegisterController reg({"mcts-pursuit",
                               "MCTS tactical planner (the paper's discrete racing game) + waypoint pure pursuit",
-                              {&mcts_planner_part(), &waypoint_pursuit_part()}},
+                              {&kMctsPlannerPart, &kWaypointPursuitPart}},
                              [](ControllerContext& ctx) {
                                Controller c;
                                c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-pursuit");

@@ -30,21 +30,16 @@
 namespace pitwall {
 namespace {
 
-const PartSpec& stanley_part() {
-  static const PartSpec part{"tracker",
-                             "stanley",
-                             "Stanley steering onto the next waypoint's lane, braking to its planned speed",
-                             {{"lane", "grid lane", "lane held before the first plan"},
-                              {"gain", "0.5", "lateral error gain k, 1/s"},
-                              {"soft_speed", "1", "speed added under the error term, m/s"},
-                              {"steer_angle", "1", "heading correction of a full steer, rad"},
-                              {"grip_margin", "0.8", "fraction of the lateral limit used"},
-                              pursuit::profile_param("brake_margin"),
-                              pursuit::profile_param("speed_gain"),
-                              pursuit::profile_param("max_speed"),
-                              pursuit::profile_param("follow_gap")}};
-  return part;
-}
+const PartSpec kStanleyPart =
+    with_params({"tracker",
+                 "stanley",
+                 "Stanley steering onto the next waypoint's lane, braking to its planned speed",
+                 {{"lane", "grid lane", "lane held before the first plan"},
+                  {"gain", "0.5", "lateral error gain k, 1/s"},
+                  {"soft_speed", "1", "speed added under the error term, m/s"},
+                  {"steer_angle", "1", "heading correction of a full steer, rad"},
+                  {"grip_margin", "0.8", "fraction of the lateral limit used"}}},
+                pursuit::profile_params({"brake_margin", "speed_gain", "max_speed", "follow_gap"}));
 
 class StanleyTracker : public Tracker {
  public:
@@ -115,7 +110,7 @@ class StanleyTracker : public Tracker {
 const RegisterController reg(
     {"mcts-stanley",
      "MCTS tactical planner + Stanley steering onto its planned lanes (the newcomer's example)",
-     {&mcts_planner_part(), &stanley_part(), &recovery_part()}},
+     {&kMctsPlannerPart, &kStanleyPart, &kRecoveryPart}},
     [](ControllerContext& ctx) {
       Controller c;
       c.planner = std::make_unique<MctsPlanner>(ctx, "mcts-stanley");

@@ -27,14 +27,11 @@ class PlanGated : public Tracker {
 
 }  // namespace
 
-const PartSpec& plan_gate_part() {
-  static const PartSpec part{
-      "reflex",
-      "plan-gate",
-      "the plan only for a pass: a rival ahead within plan_gap; else the racing line",
-      {{"plan_gap", "15", "follow the plan while a rival is ahead by a kart length to this, m (0: always)"}}};
-  return part;
-}
+const PartSpec kPlanGatePart{
+    "reflex",
+    "plan-gate",
+    "the plan only for a pass: a rival ahead within plan_gap; else the racing line",
+    {{"plan_gap", "15", "follow the plan while a rival is ahead by a kart length to this, m (0: always)"}}};
 
 bool rival_ahead(const Track& track, const proto::WorldState& state, int index, double min_gap, double max_gap) {
   const auto& me = state.karts(index);

@@ -18,7 +18,7 @@
 
 namespace pitwall {
 
-const PartSpec& plan_gate_part();
+extern const PartSpec kPlanGatePart;
 
 // Whether a kart of another team than the kart at `index` is ahead of it
 // along the track by more than `min_gap` and at most `max_gap` metres.

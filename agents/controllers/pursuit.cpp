@@ -84,10 +84,15 @@ const std::vector<ParamSpec>& profile_params() {
   return params;
 }
 
-const ParamSpec& profile_param(std::string_view name) {
-  for (const auto& p : profile_params())
-    if (p.name == name) return p;
-  throw std::logic_error("no profile parameter " + std::string(name));
+std::vector<ParamSpec> profile_params(std::initializer_list<std::string_view> names) {
+  std::vector<ParamSpec> out;
+  for (const std::string_view name : names) {
+    const auto& all = profile_params();
+    const auto it = std::find_if(all.begin(), all.end(), [&](const ParamSpec& p) { return p.name == name; });
+    if (it == all.end()) throw std::logic_error("no profile parameter " + std::string(name));
+    out.push_back(*it);
+  }
+  return out;
 }
 
 int held_lane(const Params& params, const Track& track, std::string_view part) {

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <string_view>
 
@@ -20,8 +21,8 @@ namespace pitwall::pursuit {
 // brake_margin, lookahead_base, lookahead_gain, speed_gain, max_speed,
 // follow_gap.
 const std::vector<ParamSpec>& profile_params();
-// The profile parameter `name`, for a part that declares only some of them.
-const ParamSpec& profile_param(std::string_view name);
+// The profile parameters `names`, for a part that declares only some of them.
+std::vector<ParamSpec> profile_params(std::initializer_list<std::string_view> names);
 
 // The `lane` parameter of a tracker that holds a lane: -1 (not given) for the
 // lane the kart is in at its first state; a lane the track lacks is a

@@ -90,16 +90,13 @@ class Recovery : public Tracker {
 
 }  // namespace
 
-const PartSpec& recovery_part() {
-  static const PartSpec part{"reflex",
+const PartSpec kRecoveryPart{"reflex",
                              "recovery",
                              "stuck (< 0.5 m/s): back out, rejoin on the lane follower, hand back",
                              {{"stuck_s", "1", "slow this long counts as stuck, s (0: reflex off)"},
                               {"recover_s", "1", "reverse this long, s"},
                               {"rejoin_s", "2", "then the lane follower this long, s (0: skip)"},
                               {"rejoin_speed", "6", "the lane follower's speed cap, m/s"}}};
-  return part;
-}
 
 std::unique_ptr<Tracker> wear_recovery(ControllerContext& ctx, std::unique_ptr<Tracker> inner) {
   if (!(ctx.params.number("stuck_s") > 0.0)) return inner;

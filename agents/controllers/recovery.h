@@ -20,7 +20,7 @@
 
 namespace pitwall {
 
-const PartSpec& recovery_part();
+extern const PartSpec kRecoveryPart;
 
 // `inner` wearing the reflex (or `inner` itself when stuck_s is 0).
 std::unique_ptr<Tracker> wear_recovery(ControllerContext& ctx, std::unique_ptr<Tracker> inner);

@@ -55,14 +55,11 @@ std::string default_policy_path(const std::string& controller) {
       .string();
 }
 
-const PartSpec& policy_part() {
-  static const PartSpec part{
-      "tracker",
-      "policy",
-      "a trained actor on its observation, deciding every decision_ticks (the policy's spec)",
-      {{"policy", "<controller>.policy", "the policy file (in $PITWALL_POLICY_DIR or policies/)"}}};
-  return part;
-}
+const PartSpec kPolicyPart{
+    "tracker",
+    "policy",
+    "a trained actor on its observation, deciding every decision_ticks (the policy's spec)",
+    {{"policy", "<controller>.policy", "the policy file (in $PITWALL_POLICY_DIR or policies/)"}}};
 
 proto::Policy load_policy_proto(const std::string& path) {
   proto::Policy p;
@@ -154,19 +151,19 @@ Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind k
 
 const RegisterController reg_mcts_rl({"mcts-rl",
                                       "MCTS tactical planner + MARL (MA-POCA) policy tracking its waypoints",
-                                      {&mcts_planner_part(), &policy_part(), &targets_part(), &racing_line_part(),
-                                       &recovery_part(), &lane_guard_part()}},
+                                      {&kMctsPlannerPart, &kPolicyPart, &kTargetsPart, &kRacingLinePart, &kRecoveryPart,
+                                       &kLaneGuardPart}},
                                      [](ControllerContext& ctx) { return make_rl(ctx, "mcts-rl", TargetKind::Plan); });
 
 const RegisterController reg_fixed_rl(
     {"fixed-rl",
      "MARL (MA-POCA) policy tracking the precomputed racing line",
-     {&policy_part(), &targets_part(), &racing_line_part(), &recovery_part(), &lane_guard_part()}},
+     {&kPolicyPart, &kTargetsPart, &kRacingLinePart, &kRecoveryPart, &kLaneGuardPart}},
     [](ControllerContext& ctx) { return make_rl(ctx, "fixed-rl", TargetKind::RacingLine); });
 
 const RegisterController reg_e2e({"e2e",
                                   "MARL (MA-POCA) policy end to end: sees only the checkpoints ahead",
-                                  {&policy_part(), &recovery_part(), &lane_guard_part()}},
+                                  {&kPolicyPart, &kRecoveryPart, &kLaneGuardPart}},
                                  [](ControllerContext& ctx) { return make_rl(ctx, "e2e", TargetKind::Checkpoints); });
 
 }  // namespace

@@ -7,13 +7,10 @@
 
 namespace pitwall {
 
-const PartSpec& racing_line_part() {
-  static const PartSpec part{"reference",
-                             "racing-line",
-                             "the track's racing line: a file, the one beside the track, or optimised at start-up",
-                             {{"raceline", "beside the track", "a .raceline file"}}};
-  return part;
-}
+const PartSpec kRacingLinePart{"reference",
+                               "racing-line",
+                               "the track's racing line: a file, the one beside the track, or optimised at start-up",
+                               {{"raceline", "beside the track", "a .raceline file"}}};
 
 RacingLine racing_line_for(ControllerContext& ctx, const std::string& who) {
   std::string path = ctx.params.text("raceline", "");
@@ -39,14 +36,11 @@ RacingLine racing_line_for(ControllerContext& ctx, const std::string& who) {
   return optimise_racing_line(ctx.track, ro);
 }
 
-const PartSpec& targets_part() {
-  static const PartSpec part{
-      "targets",
-      "targets",
-      "where to be at each coming checkpoint: the plan, the racing line or the checkpoint centres",
-      {{"min_lane_radius", "12 (plan), 0", "no target lane tighter than this in a corner, m (0: off; plan and line)"}}};
-  return part;
-}
+const PartSpec kTargetsPart{
+    "targets",
+    "targets",
+    "where to be at each coming checkpoint: the plan, the racing line or the checkpoint centres",
+    {{"min_lane_radius", "12 (plan), 0", "no target lane tighter than this in a corner, m (0: off; plan and line)"}}};
 
 TargetSource make_targets(ControllerContext& ctx, TargetKind kind, const RacingLine& line) {
   double min_lane_radius = 0.0;

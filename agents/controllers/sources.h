@@ -12,11 +12,11 @@
 
 namespace pitwall {
 
-const PartSpec& racing_line_part();
+extern const PartSpec kRacingLinePart;
 // Throws ConfigError (prefixed with `who`) when the file is unreadable or for another track.
 RacingLine racing_line_for(ControllerContext& ctx, const std::string& who);
 
-const PartSpec& targets_part();
+extern const PartSpec kTargetsPart;
 // The target source of `kind` on `line` (kept by reference; plan and racing
 // line), made drivable at the kart's min_lane_radius (default: 12 m for plan
 // targets, off otherwise; checkpoints never).

@@ -9,16 +9,13 @@
 
 namespace pitwall {
 
-const PartSpec& lane_guard_part() {
-  static const PartSpec part{
-      "reflex",
-      "lane-guard",
-      "at the lane-change limit on a straight: no move across the lane's edge",
-      {{"lane_guard", "0.6", "guard within this distance of the lane's edge, m (0: off)"},
-       {"lane_guard_time", "0.4", "and within the distance covered towards the edge in this time, s"},
-       {"lane_guard_lookahead", "8", "steer back to the lane centre at this distance ahead, m"}}};
-  return part;
-}
+const PartSpec kLaneGuardPart{
+    "reflex",
+    "lane-guard",
+    "at the lane-change limit on a straight: no move across the lane's edge",
+    {{"lane_guard", "0.6", "guard within this distance of the lane's edge, m (0: off)"},
+     {"lane_guard_time", "0.4", "and within the distance covered towards the edge in this time, s"},
+     {"lane_guard_lookahead", "8", "steer back to the lane centre at this distance ahead, m"}}};
 
 LaneGuard::LaneGuard(const Track& track, const proto::RaceConfig& config, const Params& params)
     : track_(track),

@@ -30,7 +30,7 @@
 
 namespace pitwall {
 
-const PartSpec& lane_guard_part();
+extern const PartSpec kLaneGuardPart;
 
 class LaneGuard {
  public:

@@ -9,6 +9,11 @@
 
 namespace pitwall {
 
+PartSpec with_params(PartSpec part, const std::vector<ParamSpec>& more) {
+  part.params.insert(part.params.end(), more.begin(), more.end());
+  return part;
+}
+
 std::string num(double v) { return fmt::format("{}", v); }
 
 Params::Params(const google::protobuf::Map<std::string, std::string>& values, std::string owner,

@@ -6,6 +6,11 @@
 // parts declare (any other key is a ConfigError, so a misspelt key is an
 // error, not silence) and read each default from its table, so a default is
 // written once and `pitwall-agent --list-controllers` prints it.
+//
+// A part's PartSpec is a namespace-scope constant (`const PartSpec kXPart`,
+// as OpenSpiel declares its GameTypes). Registrations and other translation
+// units take its address only and read it once main has started, so the
+// order in which translation units initialise does not matter.
 #pragma once
 
 #include <google/protobuf/map.h>
@@ -30,6 +35,10 @@ struct PartSpec {
   std::string doc;
   std::vector<ParamSpec> params;
 };
+
+// `part` with `more` parameters appended (a table a part shares, such as
+// the pursuit profile's).
+PartSpec with_params(PartSpec part, const std::vector<ParamSpec>& more);
 
 // A numeric default as text, exactly (the shortest text that reads back as v).
 std::string num(double v);

@@ -92,7 +92,7 @@ Run drive_first_straight(int limit) {
   const proto::RaceConfig config = race(limit);
   const Track track = Track::load(config.track());
   google::protobuf::Map<std::string, std::string> values;
-  const Params params(values, "lane-guard-test", {&lane_guard_part()});
+  const Params params(values, "lane-guard-test", {&kLaneGuardPart});
   ControllerContext ctx{track, config, config.karts(0), 0, params};
   auto drifter = std::make_unique<Drifter>(track, config);
   Drifter* inner = drifter.get();
@@ -123,7 +123,7 @@ TEST_CASE(
   const Track track = Track::load(long_straight());  // L = 3; checkpoints 0-14 straight, 15-16 curve
   proto::RaceConfig config = race(3);
   google::protobuf::Map<std::string, std::string> values;
-  const Params params(values, "test", {&lane_guard_part()});
+  const Params params(values, "test", {&kLaneGuardPart});
   const LaneGuard guard(track, config, params);
   const int z = 1;
   const double own = track.lane_offset(z);
@@ -147,9 +147,9 @@ TEST_CASE("lane guard rule: a kart closing on the edge is held from the distance
   const Track track = Track::load(long_straight());
   const proto::RaceConfig config = race(3);
   google::protobuf::Map<std::string, std::string> values;  // lane_guard 0.6 m, lane_guard_time 0.4 s
-  const LaneGuard guard(track, config, Params(values, "test", {&lane_guard_part()}));
+  const LaneGuard guard(track, config, Params(values, "test", {&kLaneGuardPart}));
   values["lane_guard_time"] = "0.0";
-  const LaneGuard margin_only(track, config, Params(values, "test", {&lane_guard_part()}));
+  const LaneGuard margin_only(track, config, Params(values, "test", {&kLaneGuardPart}));
   const int z = 1;
   const double own = track.lane_offset(z), other = track.lane_offset(z + 1);
   const double edge = 0.5 * (own + other), towards = other > own ? 1.0 : -1.0;

@@ -67,7 +67,7 @@ TEST_CASE("the plan gate hands the plan on only for a pass, and plan_gap 0 wears
   k->set_controller("plan-gate-test");
   const proto::Plan plan;
   google::protobuf::Map<std::string, std::string> values;  // plan_gap 15 m; a kart is 2 m long
-  const Params params(values, "plan-gate-test", {&plan_gate_part()});
+  const Params params(values, "plan-gate-test", {&kPlanGatePart});
   ControllerContext ctx{track, config, config.karts(0), 0, params};
   auto inner = std::make_unique<Recorder>();
   Recorder* seen = inner.get();
@@ -80,7 +80,7 @@ TEST_CASE("the plan gate hands the plan on only for a pass, and plan_gap 0 wears
   CHECK_FALSE(seen->had_plan);
 
   values["plan_gap"] = "0.0";
-  const Params off(values, "plan-gate-test", {&plan_gate_part()});
+  const Params off(values, "plan-gate-test", {&kPlanGatePart});
   ControllerContext ctx_off{track, config, config.karts(0), 0, off};
   auto plain = std::make_unique<Recorder>();
   Recorder* plain_seen = plain.get();

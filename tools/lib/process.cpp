@@ -94,7 +94,12 @@ void ChildProcess::signal(int sig) {
   if (pid_ > 0 && !poll()) kill(-pid_, sig);
 }
 
-std::string executable_dir() { return std::filesystem::canonical("/proc/self/exe").parent_path().string(); }
+std::string executable_dir() {
+  // Resolved at the first call: a rebuild that replaces the file mid-run
+  // leaves /proc/self/exe naming a deleted file.
+  static const std::string dir = std::filesystem::canonical("/proc/self/exe").parent_path().string();
+  return dir;
+}
 
 std::string tail_file(const std::string& path, int lines) {
   std::ifstream in(path);

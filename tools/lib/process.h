@@ -38,7 +38,8 @@ class ChildProcess {
   std::string log_path_;
 };
 
-// The folder of the running executable (to find sibling binaries).
+// The folder of the running executable (to find sibling binaries), as it
+// was at the first call (call it once early in main).
 std::string executable_dir();
 // Last `lines` lines of a text file.
 std::string tail_file(const std::string& path, int lines);

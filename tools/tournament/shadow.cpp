@@ -38,7 +38,7 @@ class KartShadow {
   KartShadow(const proto::RaceConfig& race, const Track& track, int index, int64_t iterations)
       : config_(lockstep_copy(race)),
         kart_(shadow_kart(config_.karts(index), iterations)),
-        params_(kart_.params(), "shadow planner", {&mcts_planner_part()}),
+        params_(kart_.params(), "shadow planner", {&kMctsPlannerPart}),
         ctx_{track, config_, kart_, index, params_},
         planner_(std::make_unique<MctsPlanner>(ctx_, "shadow")) {}
   KartShadow(const KartShadow&) = delete;
