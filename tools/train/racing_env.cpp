@@ -28,17 +28,21 @@ size_t slot(int e, int i) { return static_cast<size_t>(e) * 2 + static_cast<size
 
 namespace {
 
-// generated_tracks: the generator's circuits, held-out seeds refused.
+// generated_tracks: the generator's circuits (the range, then the listed
+// seeds), held-out seeds refused.
 void add_generated(const proto::GeneratedTracks& g, std::vector<TrainingTrack>& out) {
-  if (g.count() == 0) return;
-  if (g.first_seed() + g.count() > kFirstHeldOutSeed)
-    throw ConfigError("generated_tracks: seeds " + std::to_string(g.first_seed()) + ".." +
-                      std::to_string(g.first_seed() + g.count() - 1) + " reach the held-out seeds (from " +
-                      std::to_string(kFirstHeldOutSeed) + ")");
+  std::vector<uint64_t> seeds;
+  for (uint64_t seed = g.first_seed(); seed < g.first_seed() + g.count(); ++seed) seeds.push_back(seed);
+  seeds.insert(seeds.end(), g.seeds().begin(), g.seeds().end());
+  if (seeds.empty()) return;
+  for (const uint64_t seed : seeds)
+    if (seed >= kFirstHeldOutSeed)
+      throw ConfigError("generated_tracks: seed " + std::to_string(seed) + " is held out (seeds from " +
+                        std::to_string(kFirstHeldOutSeed) + ")");
   GeneratorOptions opt;
   opt.min_length = g.min_length();
   opt.max_length = g.max_length();
-  for (uint64_t seed = g.first_seed(); seed < g.first_seed() + g.count(); ++seed) {
+  for (const uint64_t seed : seeds) {
     proto::Track spec;
     try {
       spec = generate_track(seed, opt);
@@ -49,14 +53,15 @@ void add_generated(const proto::GeneratedTracks& g, std::vector<TrainingTrack>& 
     t.line = optimise_racing_line(t.track);
     out.push_back(std::move(t));
   }
-  spdlog::info("{} generated training tracks (seeds {}..{})", g.count(), g.first_seed(),
-               g.first_seed() + g.count() - 1);
+  spdlog::info("{} generated training tracks (seeds {}..{} and {} listed)", seeds.size(), g.first_seed(),
+               g.first_seed() + g.count() - 1, g.seeds_size());
 }
 
 }  // namespace
 
 std::vector<TrainingTrack> load_training_tracks(const proto::TrainConfig& config, const std::string& base_dir) {
-  if (config.tracks_size() == 0 && config.generated_tracks().count() == 0)
+  if (config.tracks_size() == 0 && config.generated_tracks().count() == 0 &&
+      config.generated_tracks().seeds_size() == 0)
     throw ConfigError("tracks: at least one training track is required");
   std::vector<TrainingTrack> out;
   for (const auto& rel : config.tracks()) {

@@ -247,3 +247,20 @@ TEST_CASE("generated training tracks: added to the files, held-out seeds refused
   c.mutable_generated_tracks()->set_first_seed(9000);  // 9000 and 9001: the second is held out
   CHECK_THROWS_AS(load_training_tracks(c, PITWALL_SOURCE_DIR), pitwall::ConfigError);
 }
+
+TEST_CASE("generated training tracks: listed seeds beside the range, held-out ones refused") {
+  proto::TrainConfig c = config(proto::TrainConfig::TARGETS_RACING_LINE);
+  c.mutable_generated_tracks()->set_first_seed(5);
+  c.mutable_generated_tracks()->set_count(1);
+  c.mutable_generated_tracks()->add_seeds(40);
+  const auto t = load_training_tracks(c, PITWALL_SOURCE_DIR);
+  REQUIRE(t.size() == 4);
+  CHECK(t[2].track.name() == "gen-5");
+  CHECK(t[3].path == "generated:40");
+  CHECK(t[3].track.name() == "gen-40");
+  c.mutable_generated_tracks()->set_count(0);
+  c.clear_tracks();
+  CHECK(load_training_tracks(c, PITWALL_SOURCE_DIR).size() == 1);  // listed seeds alone are enough
+  c.mutable_generated_tracks()->add_seeds(9001);
+  CHECK_THROWS_AS(load_training_tracks(c, PITWALL_SOURCE_DIR), pitwall::ConfigError);
+}
