@@ -53,8 +53,10 @@ void add_generated(const proto::GeneratedTracks& g, std::vector<TrainingTrack>& 
     t.line = optimise_racing_line(t.track);
     out.push_back(std::move(t));
   }
-  spdlog::info("{} generated training tracks (seeds {}..{} and {} listed)", seeds.size(), g.first_seed(),
-               g.first_seed() + g.count() - 1, g.seeds_size());
+  const std::string range = g.count() == 0 ? "no range"
+                                           : "seeds " + std::to_string(g.first_seed()) + ".." +
+                                                 std::to_string(g.first_seed() + g.count() - 1);
+  spdlog::info("{} generated training tracks ({}, {} listed)", seeds.size(), range, g.seeds_size());
 }
 
 }  // namespace
