@@ -122,16 +122,24 @@ void validate_segments(const proto::Track& spec) {
   }
 }
 
-// The number of checkpoints (sections) of a valid segment.
-int sections_of(const proto::Segment& seg, double spacing) {
+// Centre-line length of an arc, metres.
+double arc_length(const proto::Arc& arc) { return arc.radius() * std::abs(arc.angle_deg()) * kPi / 180.0; }
+
+// The number of checkpoints (sections) of a valid segment of `spec`: a
+// straight's at checkpoint_spacing, an arc's one per 45 degrees begun (the
+// paper's curves), more where those would be farther apart than
+// curve_spacing along the centre line (a wide sweeper).
+int sections_of(const proto::Segment& seg, const proto::Track& spec) {
   if (seg.has_straight()) {
     const proto::Straight& st = seg.straight();
     if (st.has_checkpoints()) return static_cast<int>(st.checkpoints());
-    return std::max(1, static_cast<int>(std::lround(st.length() / spacing)));
+    return std::max(1, static_cast<int>(std::lround(st.length() / spec.checkpoint_spacing())));
   }
   const proto::Arc& arc = seg.arc();
   if (arc.has_checkpoints()) return static_cast<int>(arc.checkpoints());
-  return std::max(1, static_cast<int>(std::ceil(std::abs(arc.angle_deg()) / 45.0 - 1e-9)));
+  const double by_angle = std::ceil(std::abs(arc.angle_deg()) / 45.0 - 1e-9);
+  const double by_length = std::ceil(arc_length(arc) / spec.curve_spacing() - 1e-9);
+  return std::max({1, static_cast<int>(by_angle), static_cast<int>(by_length)});
 }
 
 // The sizes the track would produce, checked before anything is built: the
@@ -142,15 +150,14 @@ void validate_sizes(const proto::Track& spec) {
   double length = 0.0;
   uint64_t checkpoints = 0;
   for (const proto::Segment& seg : spec.segments()) {
-    length += seg.has_straight() ? seg.straight().length()
-                                 : seg.arc().radius() * std::abs(seg.arc().angle_deg()) * kPi / 180.0;
-    checkpoints += static_cast<uint64_t>(sections_of(seg, spec.checkpoint_spacing()));
+    length += seg.has_straight() ? seg.straight().length() : arc_length(seg.arc());
+    checkpoints += static_cast<uint64_t>(sections_of(seg, spec));
   }
   if (length > kMaxTrackLength)
     fail("segments: the centre line is " + fmt(length) + " m long, at most " + fmt(kMaxTrackLength) + " m allowed");
   if (checkpoints > static_cast<uint64_t>(kMaxCheckpoints))
     fail("segments: " + std::to_string(checkpoints) + " checkpoints in all, at most " +
-         std::to_string(kMaxCheckpoints) + " allowed (segments[].checkpoints, checkpoint_spacing)");
+         std::to_string(kMaxCheckpoints) + " allowed (segments[].checkpoints, checkpoint_spacing, curve_spacing)");
 }
 
 }  // namespace
@@ -199,7 +206,7 @@ Track::Pose Track::build_centre_line() {
       piece.curvature = (angle > 0 ? 1.0 : -1.0) / radius;
     }
     pieces_.push_back(piece);
-    add_checkpoints(piece, sections_of(seg, spec_.checkpoint_spacing()), angle, radius,
+    add_checkpoints(piece, sections_of(seg, spec_), angle, radius,
                     lane_straight[static_cast<size_t>(i)]);
     // Advance to the end of the piece.
     if (seg.has_straight()) {

@@ -374,8 +374,11 @@ TEST_CASE("large ovals") {
   for (const char* name : {"oval-large", "oval-large-cw"}) {
     CAPTURE(name);
     const Track t = load(name);
-    // 2*100 + 2*40 + 4 * 30 pi/2; 10+4+10+4 straight + 8 curve checkpoints.
-    check_oval(t, 280.0 + 60.0 * kPi, 36, 28, 10, 100.0, 30.0);
+    // 2*100 + 2*40 + 4 * 30 pi/2; 10+4+10+4 straight checkpoints; each corner
+    // of 15 pi = 47.1 m gets ceil(47.1 / 20) = 3 curve checkpoints (the 45-degree
+    // rule's 2 would lie 23.6 m apart, beyond curve_spacing).
+    check_oval(t, 280.0 + 60.0 * kPi, 40, 28, 10, 100.0, 30.0);
+    CHECK(t.checkpoint(11).s - t.checkpoint(10).s == doctest::Approx(5.0 * kPi));
     CHECK(t.lane_change_limit() == 3);
   }
 }
@@ -403,6 +406,26 @@ TEST_CASE("tight ovals: the complex track's tightest corner, twice in 10 m (trai
     CHECK(complex.checkpoint(33).radius == doctest::Approx(t.checkpoint(4).radius));
     CHECK(std::abs(complex.checkpoint(33).angle) == doctest::Approx(std::abs(t.checkpoint(4).angle)));
   }
+}
+
+TEST_CASE("arcs: one checkpoint per 45 degrees begun, at most curve_spacing apart") {
+  // A circle: a 130-degree arc under test and the closing 230 degrees with 9 checkpoints.
+  const auto counts = [](const std::string& radius, const std::string& extra = "", const std::string& own = "") {
+    const Track t = Track::from_proto(parse_track(
+        "name: \"circle\"\n" + extra + "segments { arc { radius: " + radius + " angle_deg: 130 " + own +
+        " } }\nsegments { arc { radius: " + radius + " angle_deg: 230 checkpoints: 9 } }\n"));
+    return t.num_checkpoints() - 9;
+  };
+  // 130 deg at r 40: 90.8 m. By angle ceil(130 / 45) = 3 (30.3 m apart); by
+  // length ceil(90.8 / 20) = 5 (18.2 m apart): 5.
+  CHECK(counts("40") == 5);
+  // At r 10 (22.7 m) the angle rule's 3 are 7.6 m apart: 3.
+  CHECK(counts("10") == 3);
+  // curve_spacing 1000: the angle rule alone; 15 m: ceil(90.8 / 15) = 7.
+  CHECK(counts("40", "curve_spacing: 1000\n") == 3);
+  CHECK(counts("40", "curve_spacing: 15\n") == 7);
+  // A piece's own count wins.
+  CHECK(counts("40", "", "checkpoints: 2") == 2);
 }
 
 TEST_CASE("complex: the paper's checkpoint counts and a closed clockwise loop") {
@@ -468,10 +491,10 @@ TEST_CASE("every shipped track loads, closes and round-trips project") {
         CHECK(t.checkpoint_at(a.s) == t.checkpoint_at(s));
       }
     }
-    // Ovals 14 (tight), 20 (small), 24 or 36 (large), 100 (long) checkpoints, complex 41,
-    // long-straight 42.
+    // Ovals 14 (tight), 20 (small), 24 (the paper's), 40 (large), 104 (long)
+    // checkpoints, complex 41, long-straight 42.
     const int n = t.num_checkpoints();
-    CHECK((n == 14 || n == 20 || n == 24 || n == 36 || n == 41 || n == 42 || n == 100));
+    CHECK((n == 14 || n == 20 || n == 24 || n == 40 || n == 41 || n == 42 || n == 104));
   }
 }
 
