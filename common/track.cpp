@@ -206,8 +206,7 @@ Track::Pose Track::build_centre_line() {
       piece.curvature = (angle > 0 ? 1.0 : -1.0) / radius;
     }
     pieces_.push_back(piece);
-    add_checkpoints(piece, sections_of(seg, spec_), angle, radius,
-                    lane_straight[static_cast<size_t>(i)]);
+    add_checkpoints(piece, sections_of(seg, spec_), angle, radius, lane_straight[static_cast<size_t>(i)]);
     // Advance to the end of the piece.
     if (seg.has_straight()) {
       pose.p += piece.length * dir(pose.heading);

@@ -411,9 +411,9 @@ TEST_CASE("tight ovals: the complex track's tightest corner, twice in 10 m (trai
 TEST_CASE("arcs: one checkpoint per 45 degrees begun, at most curve_spacing apart") {
   // A circle: a 130-degree arc under test and the closing 230 degrees with 9 checkpoints.
   const auto counts = [](const std::string& radius, const std::string& extra = "", const std::string& own = "") {
-    const Track t = Track::from_proto(parse_track(
-        "name: \"circle\"\n" + extra + "segments { arc { radius: " + radius + " angle_deg: 130 " + own +
-        " } }\nsegments { arc { radius: " + radius + " angle_deg: 230 checkpoints: 9 } }\n"));
+    const Track t = Track::from_proto(
+        parse_track("name: \"circle\"\n" + extra + "segments { arc { radius: " + radius + " angle_deg: 130 " + own +
+                    " } }\nsegments { arc { radius: " + radius + " angle_deg: 230 checkpoints: 9 } }\n"));
     return t.num_checkpoints() - 9;
   };
   // 130 deg at r 40: 90.8 m. By angle ceil(130 / 45) = 3 (30.3 m apart); by
