@@ -266,3 +266,30 @@ TEST_CASE("examples: the files of docs/tracks.md load as described") {
   CHECK(points.spec().segments(7).arc().angle_deg() == doctest::Approx(-20.8).epsilon(1e-2));
   CHECK(pitwall::straight_for_lanes(points.spec())[7]);
 }
+
+TEST_CASE("examples: the hand-made variants load, close and differ from hairpin-490 as their names say") {
+  const std::string dir = std::string(PITWALL_SOURCE_DIR) + "/tracks/examples/variants/";
+  const auto load = [&](const std::string& name) {
+    const Track t = Track::load(dir + name + ".track");
+    CHECK(t.name() == name);
+    check_closes(t);
+    return t;
+  };
+  const double lap = 488.811;
+  CHECK(load("hairpin-490-narrow").width() == 8.0);
+  CHECK(load("hairpin-490-two-lanes").num_lanes() == 2);
+  CHECK(load("hairpin-490-three-lanes").lane_offset(1) == 0.0);
+  CHECK(load("hairpin-490-six-lanes").num_lanes() == 6);
+  CHECK(load("hairpin-490-wide").width() == 12.0);
+  const Track cw = load("hairpin-490-clockwise");
+  CHECK(cw.length() == doctest::Approx(lap).epsilon(1e-5));
+  CHECK(cw.spec().segments(1).arc().angle_deg() == -180.0);
+  // 33 and 100 checkpoints where hairpin-490 has 48.
+  CHECK(load("hairpin-490-sparse").num_checkpoints() == 33);
+  CHECK(load("hairpin-490-dense").num_checkpoints() == 100);
+  for (int limit = 0; limit <= 2; ++limit)
+    CHECK(load("hairpin-490-limit-" + std::to_string(limit)).lane_change_limit() == limit);
+  CHECK(load("hairpin-490-needle").spec().segments(1).arc().radius() == 6.2);
+  CHECK(load("tight-304").length() == doctest::Approx(303.956).epsilon(1e-5));
+  CHECK(load("long-1236").length() == doctest::Approx(1236.052).epsilon(1e-5));
+}
