@@ -8,6 +8,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "common/rules.h"
 #include "common/textproto.h"
 
 namespace pitwall {
@@ -471,6 +472,21 @@ std::string racing_line_path(const std::string& track_path) {
   if (track_path.size() > ext.size() && track_path.compare(track_path.size() - ext.size(), ext.size(), ext) == 0)
     return track_path.substr(0, track_path.size() - ext.size()) + ".raceline";
   return track_path + ".raceline";
+}
+
+int illegal_changes_per_lap(const Track& track, const RacingLine& line, int limit) {
+  std::vector<double> offsets;
+  for (int k = 0; k < track.num_checkpoints(); ++k) offsets.push_back(line.offset_at(track.checkpoint(k).s));
+  return illegal_changes_per_lap(track, offsets, limit);
+}
+
+std::string lane_limit_note(const Track& track, const RacingLine& line) {
+  const int limit = track.lane_change_limit(), n = illegal_changes_per_lap(track, line, limit);
+  if (n == 0) return "";
+  return "on the straights the racing line changes lane beyond the track's limit L = " + std::to_string(limit) + ", " +
+         std::to_string(n) +
+         " a lap (a kart that kept to it would break the rule there; the agents' lane guard holds a kart at the "
+         "limit in its lane)";
 }
 
 }  // namespace pitwall

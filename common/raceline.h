@@ -111,4 +111,11 @@ void save_racing_line(const RacingLine& line, const std::string& path);
 // tracks/<name>.track -> tracks/<name>.raceline (any other name: + ".raceline").
 std::string racing_line_path(const std::string& track_path);
 
+// The lane changes beyond `limit` a lap of a kart that keeps to the line,
+// as the referee counts them at the checkpoints (common/rules.h).
+int illegal_changes_per_lap(const Track& track, const RacingLine& line, int limit);
+
+// What the tools say when that count is above 0 for the track's own L, else "".
+std::string lane_limit_note(const Track& track, const RacingLine& line);
+
 }  // namespace pitwall

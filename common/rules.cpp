@@ -1,6 +1,9 @@
 // The paper's rule functions (see rules.h).
 #include "common/rules.h"
 
+#include <stdexcept>
+#include <string>
+
 namespace pitwall {
 
 bool behind(double progress_i, double progress_j, double margin) { return progress_j - progress_i > margin; }
@@ -21,6 +24,23 @@ int next_lane_changes(int l_prev, bool straight_prev, bool straight_now, int lan
   if (straight_prev != straight_now) return 0;  // entered a new contiguous section
   if (lane_prev != lane_now) return l_prev + 1;
   return l_prev;
+}
+
+int illegal_changes_per_lap(const Track& track, const std::vector<double>& offsets, int limit) {
+  const int n = track.num_checkpoints();
+  if (static_cast<int>(offsets.size()) != n)
+    throw std::invalid_argument("illegal_changes_per_lap: " + std::to_string(offsets.size()) + " offsets for " +
+                                std::to_string(n) + " checkpoints");
+  int l = 0, lane = track.lane_at(offsets[0]), illegal = 0;
+  for (int i = 0; i < 2 * n; ++i) {  // the first lap sets the count the second starts from
+    const int k = i % n, next = (k + 1) % n;
+    const int lane_next = track.lane_at(offsets[static_cast<size_t>(next)]);
+    const int l_prev = l;
+    l = next_lane_changes(l, track.is_straight(k), track.is_straight(next), lane, lane_next);
+    lane = lane_next;
+    if (i >= n && illegal_lane_change(l_prev, l, track.is_straight(next), limit)) ++illegal;
+  }
+  return illegal;
 }
 
 int lane_change_limit(const Track& track, const proto::RaceConfig& config) {

@@ -5,6 +5,8 @@
 // and its test (eq. gen_lane_lim).
 #pragma once
 
+#include <vector>
+
 #include "common/track.h"
 #include "proto/config.pb.h"
 
@@ -52,5 +54,12 @@ inline bool lane_changes_legal(int l, bool on_straight, int limit) { return !on_
 inline bool illegal_lane_change(int l_prev, int l, bool on_straight, int limit) {
   return !lane_changes_legal(l, on_straight, limit) && l > l_prev;
 }
+
+// The illegal lane changes a lap of a kart that passes every checkpoint k at
+// lateral offset offsets[k] (a racing line, say), counted as the referee
+// counts them, the count carried on from the lap before. A racing line with
+// more changes on a straight than L makes every kart that follows it break
+// the rule (a track with L = 0, for one).
+int illegal_changes_per_lap(const Track& track, const std::vector<double>& offsets, int limit);
 
 }  // namespace pitwall

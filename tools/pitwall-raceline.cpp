@@ -31,6 +31,8 @@ int main(int argc, char** argv) try {
       "profile lap {:.2f} s vs centre {:.2f} s, {} iterations -> {}",
       track.name(), line.size(), line.bound(), max_off, line.length(), track.length(), line.lap_time(),
       line.info().centre_lap_time(), line.info().iterations(), out);
+  if (const std::string note = pitwall::lane_limit_note(track, line); !note.empty())
+    spdlog::info("{}: {}", track.name(), note);
   return 0;
 } catch (const std::exception& e) {
   spdlog::error("{}", e.what());

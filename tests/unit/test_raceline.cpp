@@ -148,6 +148,30 @@ TEST_CASE("committed racing lines: inside the bounds everywhere, consistent with
   }
 }
 
+TEST_CASE("committed racing lines keep their track's lane-change limit, and not L = 0") {
+  // A kart exactly on the line, counted as the referee counts (common/rules.h).
+  for (const char* name : {"oval", "oval-cw", "complex"}) {
+    CAPTURE(name);
+    const Track track = Track::load(track_file(name));
+    const RacingLine line = load_racing_line(racing_line_path(track_file(name)));
+    CHECK(illegal_changes_per_lap(track, line, track.lane_change_limit()) == 0);
+    // The lines change lane on the straights, so L = 0 is broken.
+    CHECK(illegal_changes_per_lap(track, line, 0) > 0);
+    CHECK(illegal_changes_per_lap(track, line, 0) >= illegal_changes_per_lap(track, line, 1));
+  }
+}
+
+TEST_CASE("lane_limit_note: said where the line breaks the track's L, silent where it keeps it") {
+  const std::string dir = std::string(PITWALL_SOURCE_DIR) + "/tracks/examples/";
+  const Track kept = Track::load(dir + "hairpin-490.track");  // L = 3
+  CHECK(lane_limit_note(kept, optimise_racing_line(kept)).empty());
+  const Track strict = Track::load(dir + "variants/hairpin-490-limit-1.track");  // the same layout, L = 1
+  const RacingLine line = optimise_racing_line(strict);
+  const int n = illegal_changes_per_lap(strict, line, 1);
+  CHECK(n > 0);
+  CHECK(lane_limit_note(strict, line).find("L = 1, " + std::to_string(n) + " a lap") != std::string::npos);
+}
+
 TEST_CASE("save and load round trip, the optimiser reproduces the committed file") {
   const Track track = Track::load(track_file("oval"));
   const RacingLine fresh = optimise_racing_line(track);

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <numbers>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -133,4 +134,21 @@ TEST_CASE("illegal_lane_change: an (L+1)-th change on a straight, once") {
   CHECK_FALSE(illegal_lane_change(5, 0, true, 3));   // a reset is never a change
   // The oval's counter above: cp5 takes l from 3 to 4 on a straight.
   CHECK(illegal_lane_change(3, 4, true, 3) == !lane_changes_legal(4, true, 3));
+}
+
+TEST_CASE("illegal_changes_per_lap: a path's changes beyond L on a straight, a lap") {
+  const Track t = Track::load(std::string(PITWALL_SOURCE_DIR) + "/tracks/oval.track");
+  // Lane 0 everywhere but checkpoints 1-4 of the first straight (0-5), which
+  // step through lanes 1, 2, 3, 2: changes at cp1..cp4 (l = 1..4) and back to
+  // lane 0 at cp5 (l = 5); the curve from cp6 resets the count.
+  std::vector<double> offsets(static_cast<size_t>(t.num_checkpoints()), t.lane_offset(0));
+  const int lanes[] = {1, 2, 3, 2};
+  for (int k = 1; k <= 4; ++k) offsets[static_cast<size_t>(k)] = t.lane_offset(lanes[k - 1]);
+  CHECK(illegal_changes_per_lap(t, offsets, 5) == 0);
+  CHECK(illegal_changes_per_lap(t, offsets, 3) == 2);  // cp4 (4th) and cp5 (5th)
+  CHECK(illegal_changes_per_lap(t, offsets, 2) == 3);  // cp3, cp4, cp5
+  CHECK(illegal_changes_per_lap(t, offsets, 0) == 5);
+  // One lane all the way round: none, whatever L.
+  CHECK(illegal_changes_per_lap(t, std::vector<double>(offsets.size(), t.lane_offset(2)), 0) == 0);
+  CHECK_THROWS_AS(illegal_changes_per_lap(t, {0.0, 1.0}, 3), std::invalid_argument);
 }

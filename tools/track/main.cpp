@@ -56,6 +56,7 @@ void write_outputs(const Track& track, const Outputs& o) {
     save_racing_line(*line, racing_line_path(o.track));
     std::printf("wrote %s (racing line %.1f m, profile lap %.2f s)\n", racing_line_path(o.track).c_str(),
                 line->length(), line->lap_time());
+    if (const std::string note = lane_limit_note(track, *line); !note.empty()) std::printf("%s\n", note.c_str());
   }
   if (!o.svg.empty()) {
     TrackPictureOptions pic;
