@@ -1,5 +1,6 @@
 // pitwall-generalise: the generalisation benchmark. Each controller alone on
-// held-out generated tracks and on the complex track, in lockstep (real races:
+// held-out generated tracks, on tracks of your own (--track) and on the
+// complex track, in lockstep (real races:
 // server + one agent over DDS, as pitwall-solo), over a few seeds; reports the
 // finish rate, the lap time against the racing line's (its speed profile's
 // lap time), the wall contacts and the illegal lane changes.
@@ -7,6 +8,7 @@
 //   pitwall-generalise --out out/generalise                       # 10 tracks (seeds 9001-9010), 5 seeds, 3 laps
 //   pitwall-generalise --out out/g --tracks 4 --seeds 1 --laps 1 --controllers fixed-lqng,e2e
 //   pitwall-generalise --out out/g --param e2e:stuck_s=0          # a controller's parameter (reflex off)
+//   pitwall-generalise --out out/mine --tracks 0 --complex "" --track a.track --track b.track
 //
 // Races run `--workers` at a time (worker i on DDS domain --domain + i); the
 // report lists them in the same order whatever finishes first. A rerun into
@@ -16,18 +18,22 @@
 //
 // The held-out tracks are pitwall-track --generate --seed 9001.. (seeds the
 // training configs never use: docs/tracks.md), written with their racing lines
-// to OUT/tracks/. Writes OUT/report.md, OUT/results.csv and each race's folder
-// under OUT/races/CONTROLLER/TRACK/seed-N, and a picture of every held-out
-// track, OUT/tracks/NAME.svg.
+// to OUT/tracks/; so are the --track files (closed, as the loader reads them),
+// each with the racing line beside it or, without one, optimised here.
+// Writes OUT/report.md, OUT/results.csv and each race's folder under
+// OUT/races/CONTROLLER/TRACK/seed-N, and a picture of every held-out and
+// --track track, OUT/tracks/NAME.svg.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -53,12 +59,30 @@ struct Bench {
   uint64_t first_track = kFirstHeldOutSeed;
   int tracks = 10, seeds = 5, laps = 3, domain = 170, workers = 2;
   std::string length = "400:900", complex = "tracks/complex.track", log_level = "warn";
+  std::vector<std::string> own;  // --track files
 };
+
+// The report's groups, in its order.
+enum class Group { HeldOut, Own, Complex };
+constexpr Group kGroups[] = {Group::HeldOut, Group::Own, Group::Complex};
+
+std::string group_title(Group g) {
+  switch (g) {
+    case Group::HeldOut:
+      return "Held-out generated tracks";
+    case Group::Own:
+      return "Tracks of your own (--track)";
+    case Group::Complex:
+      return "The complex track";
+  }
+  return "";
+}
 
 struct TrackEntry {
   std::string name, path;
   double line_lap = 0.0;  // the racing line's lap time, s
-  bool held_out = true;
+  Group group = Group::HeldOut;
+  int line_illegal = 0;  // lane changes beyond L a lap of a kart on the racing line
 };
 
 struct Outcome {
@@ -69,7 +93,31 @@ struct Outcome {
   uint32_t walls = 0, checkpoints = 0, illegal = 0;  // illegal: lane changes beyond the limit
 };
 
-// The held-out tracks (generated, with their racing lines) and the complex track.
+// Writes track `t` (closed form, after `comment`) with its racing line and
+// picture to OUT/tracks/, and returns its entry.
+TrackEntry write_track(const Bench& b, const Track& t, const RacingLine& line, const std::string& comment,
+                       const std::string& title, Group group) {
+  const std::string path = (fs::path(b.out) / "tracks" / (t.name() + ".track")).string();
+  std::ofstream(path) << comment << to_text(t.spec());
+  save_racing_line(line, racing_line_path(path));
+  TrackPictureOptions pic;
+  pic.line = &line;
+  pic.title = title;
+  std::ofstream((fs::path(b.out) / "tracks" / (t.name() + ".svg")).string()) << render_track_svg(t, pic);
+  return {t.name(), path, line.lap_time(), group, illegal_changes_per_lap(t, line, t.lane_change_limit())};
+}
+
+// A --track file: its racing line beside it, else optimised here.
+TrackEntry own_track(const Bench& b, const std::string& file) {
+  const Track t = Track::load(file);
+  const std::string beside = racing_line_path(file);
+  const RacingLine line = fs::exists(beside) ? load_racing_line(beside) : optimise_racing_line(t);
+  return write_track(b, t, line, "# " + file + ", closed by the loader (pitwall-generalise --track)\n",
+                     t.name() + " (" + fs::path(file).filename().string() + ")", Group::Own);
+}
+
+// The held-out tracks (generated), the --track files (each with its racing
+// line) and the complex track (unless --complex is empty).
 std::vector<TrackEntry> make_tracks(const Bench& b) {
   GeneratorOptions g;
   const auto colon = b.length.find(':');
@@ -78,22 +126,23 @@ std::vector<TrackEntry> make_tracks(const Bench& b) {
   std::vector<TrackEntry> out;
   fs::create_directories(fs::path(b.out) / "tracks");
   for (int i = 0; i < b.tracks; ++i) {
-    const Track t = Track::from_proto(generate_track(b.first_track + static_cast<uint64_t>(i), g));
-    const std::string path = (fs::path(b.out) / "tracks" / (t.name() + ".track")).string();
-    std::ofstream(path) << "# pitwall-track --generate --seed " << b.first_track + static_cast<uint64_t>(i)
-                        << " --length " << b.length << "\n"
-                        << to_text(t.spec());
-    const RacingLine line = optimise_racing_line(t);
-    save_racing_line(line, racing_line_path(path));
-    TrackPictureOptions pic;
-    pic.line = &line;
-    pic.title =
-        t.name() + " (held out, generator seed " + std::to_string(b.first_track + static_cast<uint64_t>(i)) + ")";
-    std::ofstream((fs::path(b.out) / "tracks" / (t.name() + ".svg")).string()) << render_track_svg(t, pic);
-    out.push_back({t.name(), path, line.lap_time(), true});
+    const uint64_t seed = b.first_track + static_cast<uint64_t>(i);
+    const Track t = Track::from_proto(generate_track(seed, g));
+    out.push_back(
+        write_track(b, t, optimise_racing_line(t),
+                    "# pitwall-track --generate --seed " + std::to_string(seed) + " --length " + b.length + "\n",
+                    t.name() + " (held out, generator seed " + std::to_string(seed) + ")", Group::HeldOut));
   }
-  const Track complex = Track::load(b.complex);
-  out.push_back({complex.name(), b.complex, load_racing_line(racing_line_path(b.complex)).lap_time(), false});
+  for (const auto& file : b.own) out.push_back(own_track(b, file));
+  if (!b.complex.empty()) {
+    const Track complex = Track::load(b.complex);
+    const RacingLine line = load_racing_line(racing_line_path(b.complex));
+    out.push_back({complex.name(), b.complex, line.lap_time(), Group::Complex,
+                   illegal_changes_per_lap(complex, line, complex.lane_change_limit())});
+  }
+  std::set<std::string> names;
+  for (const auto& t : out)
+    if (!names.insert(t.name).second) throw std::runtime_error("two tracks are named " + t.name + ": rename one");
   return out;
 }
 
@@ -159,13 +208,13 @@ std::string num(double v, int d = 2) {
 }
 
 // Finish rate, lap time ratio (finished races), wall contacts and illegal
-// lane changes per race of one controller on the held-out tracks or not.
-std::string summary_row(const std::vector<Outcome>& all, const std::string& controller, bool held_out,
-                        const std::map<std::string, bool>& is_held_out) {
+// lane changes per race of one controller on one group of tracks.
+std::string summary_row(const std::vector<Outcome>& all, const std::string& controller, Group group,
+                        const std::map<std::string, Group>& group_of) {
   int races = 0, finished = 0;
   double ratio = 0.0, ratio_min = 1e9, ratio_max = 0.0, walls = 0.0, illegal = 0.0;
   for (const Outcome& o : all) {
-    if (o.controller != controller || is_held_out.at(o.track) != held_out || !o.ran) continue;
+    if (o.controller != controller || group_of.at(o.track) != group || !o.ran) continue;
     ++races;
     walls += o.walls;
     illegal += o.illegal;
@@ -180,26 +229,44 @@ std::string summary_row(const std::vector<Outcome>& all, const std::string& cont
   return row + " | " + num(walls / races, 1) + " | " + num(illegal / races) + " |\n";
 }
 
+// "10 held-out generated tracks, 3 tracks of your own and the complex track".
+std::string title_of(const std::vector<TrackEntry>& tracks) {
+  std::vector<std::string> parts;
+  for (const Group g : kGroups) {
+    const auto n = std::count_if(tracks.begin(), tracks.end(), [g](const TrackEntry& t) { return t.group == g; });
+    if (n == 0) continue;
+    const std::string noun = n == 1 ? " track" : " tracks";
+    if (g == Group::HeldOut) parts.push_back(std::to_string(n) + " held-out generated" + noun);
+    if (g == Group::Own) parts.push_back(std::to_string(n) + noun + " of your own");
+    if (g == Group::Complex) parts.push_back("the complex track");
+  }
+  std::string s;
+  for (size_t i = 0; i < parts.size(); ++i) s += (i == 0 ? "" : i + 1 == parts.size() ? " and " : ", ") + parts[i];
+  return s;
+}
+
 std::string report(const Bench& b, const std::vector<TrackEntry>& tracks, const std::vector<Outcome>& all) {
-  std::map<std::string, bool> held;
-  for (const auto& t : tracks) held[t.name] = t.held_out;
+  std::map<std::string, Group> group_of;
+  for (const auto& t : tracks) group_of[t.name] = t.group;
   std::ostringstream md;
-  md << "# Generalisation: each controller alone on " << b.tracks
-     << " held-out generated tracks and the complex track\n\n"
+  md << "# Generalisation: each controller alone on " << title_of(tracks) << "\n\n"
      << b.laps << " laps, " << b.seeds << " seeds per track (the seed draws the initial tyre wear from U(0, 0.6) and "
      << "drives the planners), lockstep. Lap time: race time / laps (standing start) against the racing line's "
      << "speed-profile lap.\n\n";
-  for (const bool h : {true, false}) {
-    md << "## " << (h ? "Held-out generated tracks" : "The complex track") << "\n\n"
+  for (const Group g : kGroups) {
+    if (std::none_of(tracks.begin(), tracks.end(), [g](const TrackEntry& t) { return t.group == g; })) continue;
+    md << "## " << group_title(g) << "\n\n"
        << "| controller | finished | lap time / racing line (min-max) | wall contacts per race "
           "| illegal lane changes per race |\n|---|---:|---|---:|---:|\n";
-    for (const auto& c : b.controllers) md << summary_row(all, c, h, held);
+    for (const auto& c : b.controllers) md << summary_row(all, c, g, group_of);
     md << "\n";
   }
-  md << "## Tracks\n\n| track | racing-line lap (s) | picture |\n|---|---:|---|\n";
+  md << "## Tracks\n\n(The racing line's illegal lane changes: those of a kart that keeps to it, a lap; above 0 "
+        "the track's lane-change limit cannot be kept on the line.)\n\n"
+        "| track | racing-line lap (s) | the line's illegal lane changes a lap | picture |\n|---|---:|---:|---|\n";
   for (const auto& t : tracks)
-    md << "| " << t.name << " | " << num(t.line_lap) << " | "
-       << (t.held_out ? "[" + t.name + ".svg](tracks/" + t.name + ".svg)" : std::string()) << " |\n";
+    md << "| " << t.name << " | " << num(t.line_lap) << " | " << t.line_illegal << " | "
+       << (t.group != Group::Complex ? "[" + t.name + ".svg](tracks/" + t.name + ".svg)" : std::string()) << " |\n";
   md << "\n## Races\n\n| controller | track | seed | wear | finished | time (s) | lap / line | checkpoints | walls | "
         "illegal lane changes |\n"
      << "|---|---|---:|---:|---|---:|---:|---:|---:|---:|\n";
@@ -269,7 +336,8 @@ void run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
 // A command-line main (options, then dispatch), exempt like the 80-line rule:
 // NOLINTNEXTLINE(readability-function-cognitive-complexity)
 int main(int argc, char** argv) try {
-  CLI::App app{"pitwall-generalise: each controller alone on held-out generated tracks and the complex track"};
+  CLI::App app{
+      "pitwall-generalise: each controller alone on held-out generated tracks, your own and the complex track"};
   Bench b;
   std::vector<std::string> params;
   std::string controllers;
@@ -281,7 +349,9 @@ int main(int argc, char** argv) try {
   app.add_option("--length", b.length, "their lap length range MIN:MAX, metres");
   app.add_option("--seeds", b.seeds, "races per controller and track")->check(CLI::Range(1, 1000));
   app.add_option("--laps", b.laps, "laps per race")->check(CLI::Range(1, 100));
-  app.add_option("--complex", b.complex, "the complex track (its racing line beside it)");
+  app.add_option("--track", b.own, "a track of your own (repeatable; its racing line beside it, else optimised)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--complex", b.complex, "the complex track (its racing line beside it; \"\": none)");
   app.add_option("--workers", b.workers, "races at once (worker i on domain --domain + i)")->check(CLI::Range(1, 32));
   pitwall::cli::add_domain(app, b.domain, "DDS domain id of the races (the first worker's)");
   pitwall::cli::add_log_level(app, b.log_level, "log level of the children");
