@@ -22,11 +22,11 @@ class LaneGuarded : public Tracker {
     Controls c = inner_->control(state, plan);
     const auto& me = state.karts(index_);
     if (me.finished() || me.dnf()) return c;
-    const int side = guard_.held_side(me, guard_.intended_lane(me, plan, line_ ? &*line_ : nullptr));
-    if (side == 0) return c;
-    const double centre = track_.lane_offset(static_cast<int>(me.lane()));
+    const LaneGuard::Hold hold = guard_.hold(me, guard_.intended_lane(me, plan, line_ ? &*line_ : nullptr));
+    if (hold.side == 0) return c;
+    const double centre = track_.lane_offset(hold.lane);
     const double back = pursuit::steer_to(me, track_.point(me.s() + guard_.lookahead(), centre), min_turn_radius_);
-    c.steer = side > 0 ? std::min(c.steer, back) : std::max(c.steer, back);
+    c.steer = hold.side > 0 ? std::min(c.steer, back) : std::max(c.steer, back);
     return c;
   }
 

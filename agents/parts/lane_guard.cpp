@@ -15,14 +15,16 @@ const PartSpec kLaneGuardPart{
     "at the lane-change limit on a straight: no move across the lane's edge",
     {{"lane_guard", "0.6", "guard within this distance of the lane's edge, m (0: off)"},
      {"lane_guard_time", "0.4", "and within the distance covered towards the edge in this time, s"},
-     {"lane_guard_lookahead", "8", "steer back to the lane centre at this distance ahead, m"}}};
+     {"lane_guard_lookahead", "8", "steer back to the lane centre at this distance ahead, m"},
+     {"lane_guard_settle", "0", "1: also hold the far edge of the lane a change that uses up the limit goes to"}}};
 
 LaneGuard::LaneGuard(const Track& track, const proto::RaceConfig& config, const Params& params)
     : track_(track),
       limit_(lane_change_limit(track, config)),
       margin_(params.number("lane_guard")),
       time_(params.number("lane_guard_time")),
-      lookahead_(params.number("lane_guard_lookahead")) {
+      lookahead_(params.number("lane_guard_lookahead")),
+      settle_(params.number("lane_guard_settle") != 0.0) {
   if (!(lookahead_ > 0.0)) throw ConfigError(params.owner() + ": lane_guard_lookahead must be positive");
   if (!(time_ >= 0.0)) throw ConfigError(params.owner() + ": lane_guard_time must be 0 or more");
 }
@@ -43,9 +45,8 @@ std::optional<int> LaneGuard::intended_lane(const proto::KartState& me, const pr
   return std::nullopt;
 }
 
+// Both rules apply on a straight before a straight only.
 bool LaneGuard::guarded(const proto::KartState& me, std::optional<int> intended) const {
-  const int k = static_cast<int>(me.checkpoint());
-  if (!(margin_ > 0.0) || !track_.is_straight(k) || !track_.is_straight(k + 1)) return false;
   const int count = static_cast<int>(me.lane_changes());
   if (count >= limit_) return true;
   if (!intended) return false;
@@ -53,19 +54,38 @@ bool LaneGuard::guarded(const proto::KartState& me, std::optional<int> intended)
   return step == 0 ? count == limit_ - 1 : count + step > limit_;
 }
 
-int LaneGuard::held_side(const proto::KartState& me, std::optional<int> intended) const {
-  const int z = static_cast<int>(me.lane());
-  if (z < 0 || z >= track_.num_lanes() || !guarded(me, intended)) return 0;
-  const double own = track_.lane_offset(z);
+bool LaneGuard::settling(const proto::KartState& me, std::optional<int> intended) const {
+  if (!settle_ || !intended || *intended < 0 || *intended >= track_.num_lanes()) return false;
+  const int step = std::abs(*intended - static_cast<int>(me.lane()));
+  return step > 0 && static_cast<int>(me.lane_changes()) + step == limit_;
+}
+
+int LaneGuard::near_edge(const proto::KartState& me, int lane, int neighbour) const {
+  if (neighbour < 0 || neighbour >= track_.num_lanes()) return 0;
+  const double own = track_.lane_offset(lane);
+  const double edge = 0.5 * (own + track_.lane_offset(neighbour));
+  const bool up = track_.lane_offset(neighbour) > own;
   const double rate = offset_rate(me);
-  for (const int n : {z - 1, z + 1}) {
-    if (n < 0 || n >= track_.num_lanes()) continue;
-    const double edge = 0.5 * (own + track_.lane_offset(n));
-    const bool up = track_.lane_offset(n) > own;
-    const double reach = margin_ + time_ * std::max(0.0, up ? rate : -rate);
-    if (up ? me.offset() > edge - reach : me.offset() < edge + reach) return up ? 1 : -1;
-  }
+  const double reach = margin_ + time_ * std::max(0.0, up ? rate : -rate);
+  if (up ? me.offset() > edge - reach : me.offset() < edge + reach) return up ? 1 : -1;
   return 0;
+}
+
+LaneGuard::Hold LaneGuard::hold(const proto::KartState& me, std::optional<int> intended) const {
+  const int z = static_cast<int>(me.lane());
+  const int k = static_cast<int>(me.checkpoint());
+  if (z < 0 || z >= track_.num_lanes() || !(margin_ > 0.0) || !track_.is_straight(k) || !track_.is_straight(k + 1))
+    return {};
+  if (guarded(me, intended)) {
+    for (const int n : {z - 1, z + 1})
+      if (const int side = near_edge(me, z, n)) return {side, z};
+    return {};
+  }
+  if (settling(me, intended)) {
+    const int i = *intended;
+    if (const int side = near_edge(me, i, i + (i > z ? 1 : -1))) return {side, i};
+  }
+  return {};
 }
 
 }  // namespace pitwall

@@ -14,9 +14,18 @@
 // and a learned policy's weaving crossed lane edges the plan kept: illegal
 // changes no planner proposed (docs/mcts.md, "In traffic").
 //
+// With `lane_guard_settle` the guard also acts on the change that uses up
+// the limit (the kart at a count of L - step meaning to reach a lane `step`
+// away): it holds the far edge of that lane, so the kart arrives in it
+// settled rather than still crossing. Without it, a kart that reached the
+// limit crossing at 6 m/s 1.7 m from its lane's edge at 15 m/s could not
+// turn back in time (hairpin-490-limit-1: docs/training.md, "Tracks drawn
+// by hand"). Off by default until the committed tournaments are raced again
+// with it: over their replays it could act in 61 of the 960 races.
+//
 // The rule is here, once; what a tracker does about it (steer back towards
-// the lane centre, pure pursuit `lane_guard_lookahead` metres ahead) is the
-// wearer's (agents/controllers/lane_guard.h).
+// the centre of the lane held, pure pursuit `lane_guard_lookahead` metres
+// ahead) is the wearer's (agents/controllers/lane_guard.h).
 #pragma once
 
 #include <optional>
@@ -34,8 +43,8 @@ extern const PartSpec kLaneGuardPart;
 
 class LaneGuard {
  public:
-  // Reads lane_guard, lane_guard_time and lane_guard_lookahead; L is the
-  // race's (common/rules.h).
+  // Reads lane_guard, lane_guard_time, lane_guard_lookahead and
+  // lane_guard_settle; L is the race's (common/rules.h).
   LaneGuard(const Track& track, const proto::RaceConfig& config, const Params& params);
 
   // The lane the kart means to be in at its next passage: the plan's next
@@ -43,15 +52,27 @@ class LaneGuard {
   // checkpoint (`line` given), else unknown.
   std::optional<int> intended_lane(const proto::KartState& me, const proto::Plan* plan, const RacingLine* line) const;
 
-  // The side the kart must not move towards now: +1 (larger offsets), -1
-  // (smaller offsets) or 0 (free): see the header comment.
-  int held_side(const proto::KartState& me, std::optional<int> intended) const;
+  // What the guard holds now: the side the kart must not move towards, +1
+  // (larger offsets), -1 (smaller offsets) or 0 (free), and the lane whose
+  // edge that is (the kart's own, or with lane_guard_settle the lane it is
+  // changing to): see the header comment.
+  struct Hold {
+    int side = 0;
+    int lane = -1;
+  };
+  Hold hold(const proto::KartState& me, std::optional<int> intended) const;
+  int held_side(const proto::KartState& me, std::optional<int> intended) const { return hold(me, intended).side; }
 
   // Pure pursuit distance of the steer back to the lane centre, m.
   double lookahead() const { return lookahead_; }
 
  private:
   bool guarded(const proto::KartState& me, std::optional<int> intended) const;
+  // lane_guard_settle: the intended change to another lane uses up the limit.
+  bool settling(const proto::KartState& me, std::optional<int> intended) const;
+  // +1 / -1 when the kart is within reach of the edge between `lane` and
+  // `neighbour` on the neighbour's side, else 0.
+  int near_edge(const proto::KartState& me, int lane, int neighbour) const;
   // How fast the kart's offset grows, m/s (its velocity across the centre line).
   double offset_rate(const proto::KartState& me) const;
 
@@ -60,6 +81,7 @@ class LaneGuard {
   double margin_;
   double time_;
   double lookahead_;
+  bool settle_;
 };
 
 }  // namespace pitwall

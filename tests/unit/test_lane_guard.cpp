@@ -51,16 +51,26 @@ proto::KartState kart_at(const Track& track, int checkpoint, int lane, int count
   return k;
 }
 
-// After its first passage, drives towards the leftmost lane at about 10 m/s
-// (a kart drifting across lane edges); before it, holds its lane.
+// How a drifter drives: towards lane `to` (the leftmost when -1) at about
+// `speed` m/s, aiming `ahead` metres down the track.
+struct Drift {
+  int to = -1;
+  double speed = 10.0, ahead = 10.0;
+};
+
+// After its first passage, drives across lane edges as `drift` says; before
+// it, holds its lane.
 class Drifter : public Tracker {
  public:
-  Drifter(const Track& track, const proto::RaceConfig& config) : track_(track), config_(config) {}
+  Drifter(const Track& track, const proto::RaceConfig& config, Drift drift)
+      : track_(track), config_(config), drift_(drift) {
+    if (drift_.to < 0) drift_.to = leftmost(track);
+  }
   Controls control(const proto::WorldState& state, const proto::Plan*) override {
     const auto& me = state.karts(0);
-    const int lane = me.passed() >= 1 ? leftmost(track_) : static_cast<int>(me.lane());
-    const Eigen::Vector2d target = track_.point(me.s() + 10.0, track_.lane_offset(lane));
-    last = Controls{pursuit::throttle_to(me.speed(), 10.0, 1.0),
+    const int lane = me.passed() >= 1 ? drift_.to : static_cast<int>(me.lane());
+    const Eigen::Vector2d target = track_.point(me.s() + drift_.ahead, track_.lane_offset(lane));
+    last = Controls{pursuit::throttle_to(me.speed(), drift_.speed, 1.0),
                     pursuit::steer_to(me, target, config_.physics().min_turn_radius())};
     return last;
   }
@@ -69,16 +79,17 @@ class Drifter : public Tracker {
  private:
   const Track& track_;
   const proto::RaceConfig& config_;
+  Drift drift_;
 };
 
-// The plan in force keeps the kart's lane at its next passage.
-proto::Plan keeping(const proto::KartState& me, const Track& track) {
+// The plan in force: `lane` at the kart's next passage (its own lane when -1).
+proto::Plan planned(const proto::KartState& me, const Track& track, int lane = -1) {
   proto::Plan p;
   p.set_kart(me.kart());
   auto* w = p.add_waypoints();
   w->set_passed(me.passed() + 1);
   w->set_checkpoint(static_cast<uint32_t>((static_cast<int>(me.checkpoint()) + 1) % track.num_checkpoints()));
-  w->set_lane(me.lane());
+  w->set_lane(lane < 0 ? me.lane() : static_cast<uint32_t>(lane));
   return p;
 }
 
@@ -88,13 +99,16 @@ struct Run {
   uint32_t illegal = 0;
 };
 
-Run drive_first_straight(int limit) {
+// The drifter over the first straight; the plan keeps its lane, or asks for
+// `planned_lane` when given.
+Run drive_first_straight(int limit, Drift drift = {}, int planned_lane = -1, bool settle = false) {
   const proto::RaceConfig config = race(limit);
   const Track track = Track::load(config.track());
   google::protobuf::Map<std::string, std::string> values;
+  if (settle) values["lane_guard_settle"] = "1";
   const Params params(values, "lane-guard-test", {&kLaneGuardPart});
   ControllerContext ctx{track, config, config.karts(0), 0, params};
-  auto drifter = std::make_unique<Drifter>(track, config);
+  auto drifter = std::make_unique<Drifter>(track, config, drift);
   Drifter* inner = drifter.get();
   const std::unique_ptr<Tracker> guarded = wear_lane_guard(ctx, std::move(drifter));
   sim::RaceSim sim(track, config);
@@ -105,7 +119,7 @@ Run drive_first_straight(int limit) {
     const auto& me = state.karts(0);
     if (me.passed() >= 15) break;
     if (me.passed() >= 1) run.lanes_on_straight.insert(static_cast<int>(me.lane()));
-    const proto::Plan plan = keeping(me, track);
+    const proto::Plan plan = planned(me, track, planned_lane);
     const Controls c = guarded->control(state, &plan);
     run.untouched = run.untouched && c.throttle == inner->last.throttle && c.steer == inner->last.steer;
     sim.set_control(0, c);
@@ -183,4 +197,44 @@ TEST_CASE("lane guard in RaceSim: kept in its lane at a count of L - 1, not touc
     CHECK(run.untouched);
     CHECK(run.lanes_on_straight.size() > 1);  // the drifter crossed lane edges
   }
+}
+
+TEST_CASE("lane guard rule, lane_guard_settle: the change that uses up the limit is held at its lane's far edge") {
+  const Track track = Track::load(long_straight());
+  google::protobuf::Map<std::string, std::string> values;
+  const LaneGuard plain(track, race(1), Params(values, "test", {&kLaneGuardPart}));
+  values["lane_guard_settle"] = "1";
+  const LaneGuard settle(track, race(1), Params(values, "test", {&kLaneGuardPart}));
+  const LaneGuard settle_l2(track, race(2), Params(values, "test", {&kLaneGuardPart}));
+  const int z = 0, i = 1;  // from lane 0 to lane 1, count 0: with L = 1 the change uses up the limit
+  const double far_edge = 0.5 * (track.lane_offset(i) + track.lane_offset(i + 1));
+  const double up = track.lane_offset(i + 1) > track.lane_offset(i) ? 1.0 : -1.0;
+  const proto::KartState near_far = kart_at(track, 3, z, 0, far_edge - up * 0.3);  // 0.3 m short of it
+  const LaneGuard::Hold h = settle.hold(near_far, i);
+  CHECK(h.side == static_cast<int>(up));
+  CHECK(h.lane == i);                            // steered back to lane 1's centre, not lane 0's
+  CHECK(plain.held_side(near_far, i) == 0);      // without settle: a legal change, free
+  CHECK(settle_l2.held_side(near_far, i) == 0);  // L = 2: one change of two, free
+  CHECK(settle.hold(near_far, z).lane == z);     // meaning to keep lane 0 (count L - 1): lane 0 held
+  CHECK(settle.held_side(kart_at(track, 3, z, 0, track.lane_offset(i)), i) == 0);  // at lane 1's centre
+  CHECK(settle.held_side(kart_at(track, 15, z, 0, far_edge - up * 0.3), i) == 0);  // curves are free
+}
+
+TEST_CASE("lane guard in RaceSim, lane_guard_settle: a kart sent one lane over with L = 1 stops there") {
+  // From the grid lane 2 a drifter at 15 m/s heads for lane 0, aiming 6 m
+  // ahead; the plan asks for lane 1 only, the one change L = 1 allows.
+  const Track track = Track::load(long_straight());
+  REQUIRE(sim::grid_positions(track, race(1))[0].offset == track.lane_offset(2));
+  const Drift steep{0, 15.0, 6.0};
+  // Held only once it is in lane 1 at the limit, it is crossing too fast to
+  // turn back and runs on into lane 0: an illegal change.
+  const Run plain = drive_first_straight(1, steep, 1, false);
+  CHECK(plain.illegal == 1);
+  CHECK(plain.lanes_on_straight.count(0) == 1);
+  // Settled, the far edge of lane 1 is held (steering to lane 1's centre)
+  // from the start of the change: it reaches lane 1 and goes no farther.
+  const Run settled = drive_first_straight(1, steep, 1, true);
+  CHECK(settled.illegal == 0);
+  CHECK(settled.lanes_on_straight == std::set<int>{1, 2});
+  CHECK_FALSE(settled.untouched);
 }
