@@ -2,10 +2,12 @@
 #include "common/track_author.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "common/track.h"
 
@@ -200,13 +202,79 @@ proto::Track close_track(const proto::Track& spec) {
   return spec.centre_points_size() > 0 ? close_points(spec) : close_segments(spec);
 }
 
+namespace {
+
+// +1 for an arc turning left, -1 right, 0 for a straight; i wraps round.
+int turn_sign(const proto::Track& closed, int i) {
+  const int n = closed.segments_size();
+  const proto::Segment& s = closed.segments((i % n + n) % n);
+  return s.has_arc() ? (s.arc().angle_deg() > 0 ? 1 : -1) : 0;
+}
+
+// The bend of arc i: with the arcs either side turning the same way (degrees).
+double run_bend(const proto::Track& closed, int i) {
+  const int n = closed.segments_size(), sg = turn_sign(closed, i);
+  double bend = std::abs(closed.segments(i).arc().angle_deg());
+  int back = 1, fwd = 1;
+  for (; back < n && turn_sign(closed, i - back) == sg; ++back)
+    bend += std::abs(closed.segments(((i - back) % n + n) % n).arc().angle_deg());
+  for (; fwd < n - back + 1 && turn_sign(closed, i + fwd) == sg; ++fwd)
+    bend += std::abs(closed.segments((i + fwd) % n).arc().angle_deg());
+  return bend;
+}
+
+double piece_length(const proto::Segment& s) {
+  return s.has_arc() ? s.arc().radius() * std::abs(s.arc().angle_deg()) * kDeg : s.straight().length();
+}
+
+// Length of [a, a + la) inside [x, x + w) on a loop of length `loop` (w <= loop).
+double overlap_on_loop(double a, double la, double x, double w, double loop) {
+  double o = 0.0;
+  for (double shift : {-loop, 0.0, loop}) o += std::max(0.0, std::min(a + shift + la, x + w) - std::max(a + shift, x));
+  return o;
+}
+
+// Marks in `curve` the gentle arcs (`gentle[i]`) that turn straight_bend_deg
+// the same way, net, within bend_window metres of centre line together, on
+// a stretch without a corner of its own (an arc that is not gentle): a curve
+// drawn as a polygon of many points. Beside a corner the run rule alone
+// decides, as it did before bend_window. The windows tried start or end at
+// every piece boundary (the net turning is piecewise linear in the window's
+// start, so its extremes are there).
+void mark_window_bends(const proto::Track& closed, const std::vector<bool>& gentle, std::vector<bool>& curve) {
+  const int n = closed.segments_size();
+  std::vector<double> start(static_cast<size_t>(n)), len(static_cast<size_t>(n));
+  double loop = 0.0;
+  for (int i = 0; i < n; ++i) {
+    start[static_cast<size_t>(i)] = loop;
+    loop += len[static_cast<size_t>(i)] = piece_length(closed.segments(i));
+  }
+  const double w = std::min(closed.bend_window(), loop);
+  if (!(w > 0.0)) return;
+  for (int k = 0; k < 2 * n; ++k) {
+    const double x = start[static_cast<size_t>(k / 2)] - (k % 2 == 0 ? 0.0 : w);
+    std::vector<double> inside(static_cast<size_t>(n), 0.0);
+    double turn = 0.0;
+    bool corner = false;  // an arc that is not gentle: the run rule decides beside it
+    for (int i = 0; i < n; ++i) {
+      if (!closed.segments(i).has_arc()) continue;
+      const size_t u = static_cast<size_t>(i);
+      inside[u] = overlap_on_loop(start[u], len[u], x, w, loop);
+      if (inside[u] > 1e-9 && !gentle[u]) corner = true;
+      turn += closed.segments(i).arc().angle_deg() * inside[u] / len[u];
+    }
+    if (corner || std::abs(turn) < closed.straight_bend_deg()) continue;
+    for (int i = 0; i < n; ++i)
+      if (inside[static_cast<size_t>(i)] > 1e-9 && turn_sign(closed, i) * turn > 0.0)
+        curve[static_cast<size_t>(i)] = true;
+  }
+}
+
+}  // namespace
+
 std::vector<bool> straight_for_lanes(const proto::Track& closed) {
   const int n = closed.segments_size();
-  std::vector<bool> straight(static_cast<size_t>(n), true);
-  auto sign = [&](int i) {
-    const proto::Segment& s = closed.segments((i % n + n) % n);
-    return s.has_arc() ? (s.arc().angle_deg() > 0 ? 1 : -1) : 0;
-  };
+  std::vector<bool> straight(static_cast<size_t>(n), true), gentle(static_cast<size_t>(n), false);
   for (int i = 0; i < n; ++i) {
     if (!closed.segments(i).has_arc()) continue;
     const proto::Arc& arc = closed.segments(i).arc();
@@ -214,17 +282,24 @@ std::vector<bool> straight_for_lanes(const proto::Track& closed) {
       straight[static_cast<size_t>(i)] = arc.lane_rule() == proto::LANE_RULE_STRAIGHT;
       continue;
     }
-    // The bend of arc i: the arcs either side turning the same way.
-    const int sg = sign(i);
-    double bend = std::abs(arc.angle_deg());
-    int back = 1, fwd = 1;
-    for (; back < n && sign(i - back) == sg; ++back)
-      bend += std::abs(closed.segments(((i - back) % n + n) % n).arc().angle_deg());
-    for (; fwd < n - back + 1 && sign(i + fwd) == sg; ++fwd)
-      bend += std::abs(closed.segments((i + fwd) % n).arc().angle_deg());
-    straight[static_cast<size_t>(i)] = bend < closed.straight_bend_deg();
+    gentle[static_cast<size_t>(i)] = run_bend(closed, i) < closed.straight_bend_deg();
+    straight[static_cast<size_t>(i)] = gentle[static_cast<size_t>(i)];
   }
-  return straight;
+  std::vector<bool> window_curve(static_cast<size_t>(n), false);
+  mark_window_bends(closed, gentle, window_curve);
+  for (int i = 0; i < n; ++i)
+    if (window_curve[static_cast<size_t>(i)]) straight[static_cast<size_t>(i)] = false;
+  // A straight shorter than bend_window between two curves turning the same
+  // way, one of them such a corner, is part of the bend.
+  std::vector<bool> out = straight;
+  for (int i = 0; i < n; ++i) {
+    const size_t prev = static_cast<size_t>((i + n - 1) % n), next = static_cast<size_t>((i + 1) % n);
+    if (closed.segments(i).has_straight() && closed.segments(i).straight().length() < closed.bend_window() &&
+        !straight[prev] && !straight[next] && (window_curve[prev] || window_curve[next]) &&
+        turn_sign(closed, i - 1) == turn_sign(closed, i + 1))
+      out[static_cast<size_t>(i)] = false;
+  }
+  return out;
 }
 
 }  // namespace pitwall

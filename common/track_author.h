@@ -30,7 +30,11 @@ proto::Track close_track(const proto::Track& spec);
 // Per segment of a closed spec: whether its checkpoints count as straight for
 // the lane-change rule. Straights do; an arc does when its lane_rule says so,
 // or, on LANE_RULE_AUTO, when its bend (the run of consecutive arcs turning
-// the same way, across the start line too) turns less than straight_bend_deg.
+// the same way, across the start line too) turns less than straight_bend_deg
+// (a gentle arc), unless it lies in a stretch of bend_window metres that holds
+// only gentle arcs and turns straight_bend_deg its way, net (a curve drawn as
+// many points of a polygon). A straight shorter than bend_window between two
+// curves turning the same way, one of them in such a stretch, is curve too.
 std::vector<bool> straight_for_lanes(const proto::Track& closed);
 
 }  // namespace pitwall

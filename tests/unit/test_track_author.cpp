@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include "common/rules.h"
 #include "common/track.h"
@@ -222,6 +223,82 @@ segments { arc { radius: 40 angle_deg: 15 } } segments { arc { radius: 40 angle_
   CHECK(s == std::vector<bool>{true, false, false, true});
 }
 
+namespace {
+
+// A stadium whose 180-degree ends are drawn as 9 points each on a circle of
+// radius 40 m: corners of 22.5 degrees (11.25 where they meet the 150 m
+// sides), each gentler than straight_bend_deg alone.
+std::string stadium_of_points(const std::string& extra) {
+  std::string text = "name: \"p\"\ncorner_radius: 15\n" + extra;
+  auto end = [&](double cx, double from_deg) {
+    for (int k = 0; k <= 8; ++k) {
+      const double a = (from_deg + 22.5 * k) * kPi / 180.0;
+      text += "centre_points { x: " + std::to_string(cx + 40.0 * std::cos(a)) +
+              " y: " + std::to_string(40.0 + 40.0 * std::sin(a)) + " }\n";
+    }
+  };
+  end(150.0, -90.0);
+  end(0.0, 90.0);
+  return text;
+}
+
+}  // namespace
+
+TEST_CASE("lane rule: gentle corners that turn together within bend_window are a curve") {
+  const Track t = Track::from_proto(parse_track(stadium_of_points("")));
+  const std::vector<bool> s = pitwall::straight_for_lanes(t.spec());
+  int arcs = 0, long_straights = 0;
+  for (int i = 0; i < t.spec().segments_size(); ++i) {
+    const auto& seg = t.spec().segments(i);
+    if (seg.has_arc()) {
+      ++arcs;
+      CHECK(std::abs(seg.arc().angle_deg()) < 30.0);
+      CHECK_FALSE(s[static_cast<size_t>(i)]);  // every corner of the ends
+    } else if (seg.straight().length() > 100.0) {
+      ++long_straights;
+      CHECK(s[static_cast<size_t>(i)]);  // the sides
+    } else {
+      CHECK_FALSE(s[static_cast<size_t>(i)]);  // the short edges between the ends' corners
+    }
+  }
+  CHECK(arcs == 18);
+  CHECK(long_straights == 2);
+  // bend_window 0: each corner counts alone, and the whole loop is straight.
+  const std::vector<bool> alone =
+      pitwall::straight_for_lanes(Track::from_proto(parse_track(stadium_of_points("bend_window: 0\n"))).spec());
+  CHECK(alone == std::vector<bool>(alone.size(), true));
+}
+
+TEST_CASE("lane rule: what the window holds, and what it leaves to the run rule") {
+  // Two +20 degree arcs of radius 20 (6.98 m each) with a straight of `gap`
+  // between: a 30 m window holds both whole when gap <= 30 - 2 * 6.98 = 16.04,
+  // 40 degrees; at gap 20 it holds 10 m of arc at most, 20 * 10 / 6.98 = 28.6.
+  auto pair = [](double gap) {
+    return pitwall::straight_for_lanes(
+        parse_track("name: \"k\"\nsegments { straight { length: 100 } } segments { arc { radius: 20 angle_deg: 20 } }\n"
+                    "segments { straight { length: " +
+                    std::to_string(gap) +
+                    " } } segments { arc { radius: 20 angle_deg: 20 } }\nsegments { straight { length: 100 } }"));
+  };
+  CHECK(pair(16.0) == std::vector<bool>{true, false, false, false, true});
+  CHECK(pair(20.0) == std::vector<bool>{true, true, true, true, true});
+  // Kinks that alternate (+20, -20, +20, 5 m apart) turn at most 20 degrees net.
+  const std::vector<bool> zigzag = pitwall::straight_for_lanes(parse_track(R"(name: "z"
+segments { straight { length: 100 } } segments { arc { radius: 20 angle_deg: 20 } }
+segments { straight { length: 5 } } segments { arc { radius: 20 angle_deg: -20 } }
+segments { straight { length: 5 } } segments { arc { radius: 20 angle_deg: 20 } }
+segments { straight { length: 100 } })"));
+  CHECK(zigzag == std::vector<bool>(7, true));
+  // Beside a corner of its own the run rule decides alone: esses of +29.4,
+  // -55.1 and +25.7 degrees (gen-9739's) keep their gentle arcs straight,
+  // though the two turn 55 degrees the same way within 29 m.
+  const std::vector<bool> esses = pitwall::straight_for_lanes(parse_track(R"(name: "e"
+segments { straight { length: 100 } } segments { arc { radius: 14.9 angle_deg: 29.4 } }
+segments { arc { radius: 14.9 angle_deg: -55.1 } } segments { arc { radius: 14.9 angle_deg: 25.7 } }
+segments { straight { length: 100 } })"));
+  CHECK(esses == std::vector<bool>{true, true, false, true, true});
+}
+
 TEST_CASE("clearance: a layout too tight is refused with the two places named") {
   // The notch's hairpin centre line comes down to y = 40 - depth above the
   // first straight (y = 0).
@@ -265,6 +342,17 @@ TEST_CASE("examples: the files of docs/tracks.md load as described") {
   REQUIRE(points.spec().segments(7).has_arc());
   CHECK(points.spec().segments(7).arc().angle_deg() == doctest::Approx(-20.8).epsilon(1e-2));
   CHECK(pitwall::straight_for_lanes(points.spec())[7]);
+  // Traced from 30 points: the ends are curves, the sides straights
+  // (a straight section, a curve, a straight, a curve across the start).
+  const Track traced = Track::load(dir + "traced-ellipse.track");
+  check_closes(traced);
+  int changes = 0, curves = 0;
+  for (int i = 0; i < traced.num_checkpoints(); ++i) {
+    changes += traced.checkpoint(i).type != traced.checkpoint(i + 1).type ? 1 : 0;
+    curves += traced.checkpoint(i).type == SectionType::Curve ? 1 : 0;
+  }
+  CHECK(changes == 4);
+  CHECK(curves == 24);
 }
 
 TEST_CASE("examples: the hand-made variants load, close and differ from hairpin-490 as their names say") {

@@ -70,9 +70,10 @@ std::string describe(const Track& track) {
   for (const Checkpoint& c : track.checkpoints()) straight += c.type == SectionType::Straight ? 1 : 0;
   std::string out = line(
       "%s: length %.3f m, width %.1f m, %d checkpoints (%d straight, %d curve for the lane rule), "
-      "lane-change limit %d, bends under %.0f deg count as straight\n",
+      "lane-change limit %d, bends under %.0f deg count as straight (unless they turn that much within %.0f m)\n",
       track.name().c_str(), track.length(), track.width(), track.num_checkpoints(), straight,
-      track.num_checkpoints() - straight, track.lane_change_limit(), track.spec().straight_bend_deg());
+      track.num_checkpoints() - straight, track.lane_change_limit(), track.spec().straight_bend_deg(),
+      track.spec().bend_window());
   out += pieces(track);
   out += "sections (lane-change rule):\n";
   for (const RuleSection& r : rule_sections(track))
