@@ -122,9 +122,6 @@ void validate_segments(const proto::Track& spec) {
   }
 }
 
-// Centre-line length of an arc, metres.
-double arc_length(const proto::Arc& arc) { return arc.radius() * std::abs(arc.angle_deg()) * kPi / 180.0; }
-
 // The number of checkpoints (sections) of a valid segment of `spec`: a
 // straight's at checkpoint_spacing, an arc's one per 45 degrees begun (the
 // paper's curves), more where those would be farther apart than
@@ -150,7 +147,7 @@ void validate_sizes(const proto::Track& spec) {
   double length = 0.0;
   uint64_t checkpoints = 0;
   for (const proto::Segment& seg : spec.segments()) {
-    length += seg.has_straight() ? seg.straight().length() : arc_length(seg.arc());
+    length += segment_length(seg);
     checkpoints += static_cast<uint64_t>(sections_of(seg, spec));
   }
   if (length > kMaxTrackLength)

@@ -129,6 +129,7 @@ struct Corner {
   double turn = 0.0;     // signed, radians, positive left
   double radius = 0.0;   // centre-line radius of the arc
   double tangent = 0.0;  // distance from p to where the arc touches each edge
+  proto::LaneRule lane_rule = proto::LANE_RULE_AUTO;
 };
 
 std::vector<Corner> corners_of(const proto::Track& spec) {
@@ -145,6 +146,7 @@ std::vector<Corner> corners_of(const proto::Track& spec) {
     if (!std::isfinite(r) || r <= spec.width() / 2.0)
       fail(f + ".radius: " + fmt(r) + " must exceed half the track width (" + fmt(spec.width() / 2.0) + ")");
     cs[static_cast<size_t>(k)].radius = r;
+    cs[static_cast<size_t>(k)].lane_rule = q.lane_rule();
   }
   for (int k = 0; k < n; ++k) {
     Corner& c = cs[static_cast<size_t>(k)];
@@ -175,6 +177,7 @@ void add_edge(const std::vector<Corner>& cs, size_t k, proto::Track& out) {
     proto::Arc* arc = out.add_segments()->mutable_arc();
     arc->set_radius(b.radius);
     arc->set_angle_deg(b.turn / kDeg);
+    if (b.lane_rule != proto::LANE_RULE_AUTO) arc->set_lane_rule(b.lane_rule);
   }
 }
 
@@ -223,10 +226,6 @@ double run_bend(const proto::Track& closed, int i) {
   return bend;
 }
 
-double piece_length(const proto::Segment& s) {
-  return s.has_arc() ? s.arc().radius() * std::abs(s.arc().angle_deg()) * kDeg : s.straight().length();
-}
-
 // Length of [a, a + la) inside [x, x + w) on a loop of length `loop` (w <= loop).
 double overlap_on_loop(double a, double la, double x, double w, double loop) {
   double o = 0.0;
@@ -247,13 +246,13 @@ void mark_window_bends(const proto::Track& closed, const std::vector<bool>& gent
   double loop = 0.0;
   for (int i = 0; i < n; ++i) {
     start[static_cast<size_t>(i)] = loop;
-    loop += len[static_cast<size_t>(i)] = piece_length(closed.segments(i));
+    loop += len[static_cast<size_t>(i)] = segment_length(closed.segments(i));
   }
   const double w = std::min(closed.bend_window(), loop);
   if (!(w > 0.0)) return;
+  std::vector<double> inside(static_cast<size_t>(n), 0.0);
   for (int k = 0; k < 2 * n; ++k) {
     const double x = start[static_cast<size_t>(k / 2)] - (k % 2 == 0 ? 0.0 : w);
-    std::vector<double> inside(static_cast<size_t>(n), 0.0);
     double turn = 0.0;
     bool corner = false;  // an arc that is not gentle: the run rule decides beside it
     for (int i = 0; i < n; ++i) {
@@ -271,6 +270,12 @@ void mark_window_bends(const proto::Track& closed, const std::vector<bool>& gent
 }
 
 }  // namespace
+
+double arc_length(const proto::Arc& arc) { return arc.radius() * std::abs(arc.angle_deg()) * kPi / 180.0; }
+
+double segment_length(const proto::Segment& segment) {
+  return segment.has_arc() ? arc_length(segment.arc()) : segment.straight().length();
+}
 
 std::vector<bool> straight_for_lanes(const proto::Track& closed) {
   const int n = closed.segments_size();

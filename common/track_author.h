@@ -37,4 +37,8 @@ proto::Track close_track(const proto::Track& spec);
 // curves turning the same way, one of them in such a stretch, is curve too.
 std::vector<bool> straight_for_lanes(const proto::Track& closed);
 
+// Centre-line length of an arc, and of a straight or an arc, metres.
+double arc_length(const proto::Arc& arc);
+double segment_length(const proto::Segment& segment);
+
 }  // namespace pitwall

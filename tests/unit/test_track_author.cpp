@@ -355,6 +355,40 @@ TEST_CASE("examples: the files of docs/tracks.md load as described") {
   CHECK(curves == 24);
 }
 
+TEST_CASE("centre points: a point's lane_rule goes to its corner's arc") {
+  // stadium-points (tracks/examples/): its 21-degree bend at (100, 70)
+  // would count as straight, its point says curve; the 53-degree corner at
+  // (160, 0) says straight.
+  const pitwall::proto::Track spec = parse_track(R"(name: "q"
+corner_radius: 18
+centre_points { x: 0 y: 0 }
+centre_points { x: 160 y: 0 lane_rule: LANE_RULE_STRAIGHT }
+centre_points { x: 190 y: 40 radius: 25 }
+centre_points { x: 150 y: 80 }
+centre_points { x: 100 y: 70 radius: 40 lane_rule: LANE_RULE_CURVE }
+centre_points { x: 40 y: 80 }
+centre_points { x: -20 y: 40 radius: 12 })");
+  const Track t = Track::from_proto(spec);
+  const std::vector<bool> s = pitwall::straight_for_lanes(t.spec());
+  int forced_curve = 0, forced_straight = 0;
+  for (int i = 0; i < t.spec().segments_size(); ++i) {
+    if (!t.spec().segments(i).has_arc()) continue;
+    const auto& arc = t.spec().segments(i).arc();
+    if (arc.lane_rule() == pitwall::proto::LANE_RULE_CURVE) {
+      ++forced_curve;
+      CHECK(arc.angle_deg() == doctest::Approx(-20.8).epsilon(1e-2));
+      CHECK_FALSE(s[static_cast<size_t>(i)]);
+    }
+    if (arc.lane_rule() == pitwall::proto::LANE_RULE_STRAIGHT) {
+      ++forced_straight;
+      CHECK(std::abs(arc.angle_deg()) > 30.0);
+      CHECK(s[static_cast<size_t>(i)]);
+    }
+  }
+  CHECK(forced_curve == 1);
+  CHECK(forced_straight == 1);
+}
+
 TEST_CASE("examples: the hand-made variants load, close and differ from hairpin-490 as their names say") {
   const std::string dir = std::string(PITWALL_SOURCE_DIR) + "/tracks/examples/variants/";
   const auto load = [&](const std::string& name) {
