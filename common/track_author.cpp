@@ -295,7 +295,7 @@ std::vector<bool> straight_for_lanes(const proto::Track& closed) {
   for (int i = 0; i < n; ++i)
     if (window_curve[static_cast<size_t>(i)]) straight[static_cast<size_t>(i)] = false;
   // A straight shorter than bend_window between two curves turning the same
-  // way, one of them such a corner, is part of the bend.
+  // way, one of them a window's, is part of the bend.
   std::vector<bool> out = straight;
   for (int i = 0; i < n; ++i) {
     const size_t prev = static_cast<size_t>((i + n - 1) % n), next = static_cast<size_t>((i + 1) % n);
