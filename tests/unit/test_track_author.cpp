@@ -297,6 +297,14 @@ segments { straight { length: 100 } } segments { arc { radius: 14.9 angle_deg: 2
 segments { arc { radius: 14.9 angle_deg: -55.1 } } segments { arc { radius: 14.9 angle_deg: 25.7 } }
 segments { straight { length: 100 } })"));
   CHECK(esses == std::vector<bool>{true, true, false, true, true});
+  // A +20 degree kink 10 m after a +90 degree corner of the same way stays
+  // straight (a window holding the kink and 13 m of the corner would turn
+  // 70 degrees, were the corner counted).
+  const std::vector<bool> kink = pitwall::straight_for_lanes(parse_track(R"(name: "c"
+segments { straight { length: 100 } } segments { arc { radius: 15 angle_deg: 90 } }
+segments { straight { length: 10 } } segments { arc { radius: 20 angle_deg: 20 } }
+segments { straight { length: 100 } })"));
+  CHECK(kink == std::vector<bool>{true, false, true, true, true});
 }
 
 TEST_CASE("clearance: a layout too tight is refused with the two places named") {
