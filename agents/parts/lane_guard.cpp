@@ -16,7 +16,8 @@ const PartSpec kLaneGuardPart{
     {{"lane_guard", "0.6", "guard within this distance of the lane's edge, m (0: off)"},
      {"lane_guard_time", "0.4", "and within the distance covered towards the edge in this time, s"},
      {"lane_guard_lookahead", "8", "steer back to the lane centre at this distance ahead, m"},
-     {"lane_guard_settle", "0", "1: also hold the far edge of the lane a change that uses up the limit goes to"}}};
+     {"lane_guard_settle", "1",
+      "1: also hold the far edge of the lane a change that uses up the limit goes to (0: only at the limit)"}}};
 
 LaneGuard::LaneGuard(const Track& track, const proto::RaceConfig& config, const Params& params)
     : track_(track),

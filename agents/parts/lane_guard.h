@@ -20,8 +20,8 @@
 // settled rather than still crossing. Without it, a kart that reached the
 // limit crossing at 6 m/s 1.7 m from its lane's edge at 15 m/s could not
 // turn back in time (hairpin-490-limit-1: docs/training.md, "Tracks drawn
-// by hand"). Off by default until the committed tournaments are raced again
-// with it: over their replays it could act in 61 of the 960 races.
+// by hand"). On by default since the committed tournaments were raced again
+// with it (docs/journal/2026-12-24-lane-guard-settle-by-default.md).
 //
 // The rule is here, once; what a tracker does about it (steer back towards
 // the centre of the lane held, pure pursuit `lane_guard_lookahead` metres

@@ -105,7 +105,7 @@ Run drive_first_straight(int limit, Drift drift = {}, int planned_lane = -1, boo
   const proto::RaceConfig config = race(limit);
   const Track track = Track::load(config.track());
   google::protobuf::Map<std::string, std::string> values;
-  if (settle) values["lane_guard_settle"] = "1";
+  values["lane_guard_settle"] = settle ? "1" : "0";
   const Params params(values, "lane-guard-test", {&kLaneGuardPart});
   ControllerContext ctx{track, config, config.karts(0), 0, params};
   auto drifter = std::make_unique<Drifter>(track, config, drift);
@@ -202,6 +202,8 @@ TEST_CASE("lane guard in RaceSim: kept in its lane at a count of L - 1, not touc
 TEST_CASE("lane guard rule, lane_guard_settle: the change that uses up the limit is held at its lane's far edge") {
   const Track track = Track::load(long_straight());
   google::protobuf::Map<std::string, std::string> values;
+  const LaneGuard by_default(track, race(1), Params(values, "test", {&kLaneGuardPart}));
+  values["lane_guard_settle"] = "0";
   const LaneGuard plain(track, race(1), Params(values, "test", {&kLaneGuardPart}));
   values["lane_guard_settle"] = "1";
   const LaneGuard settle(track, race(1), Params(values, "test", {&kLaneGuardPart}));
@@ -212,10 +214,11 @@ TEST_CASE("lane guard rule, lane_guard_settle: the change that uses up the limit
   const proto::KartState near_far = kart_at(track, 3, z, 0, far_edge - up * 0.3);  // 0.3 m short of it
   const LaneGuard::Hold h = settle.hold(near_far, i);
   CHECK(h.side == static_cast<int>(up));
-  CHECK(h.lane == i);                            // steered back to lane 1's centre, not lane 0's
-  CHECK(plain.held_side(near_far, i) == 0);      // without settle: a legal change, free
-  CHECK(settle_l2.held_side(near_far, i) == 0);  // L = 2: one change of two, free
-  CHECK(settle.hold(near_far, z).lane == z);     // meaning to keep lane 0 (count L - 1): lane 0 held
+  CHECK(h.lane == i);                                  // steered back to lane 1's centre, not lane 0's
+  CHECK(plain.held_side(near_far, i) == 0);            // without settle: a legal change, free
+  CHECK(by_default.held_side(near_far, i) == h.side);  // settle is the default
+  CHECK(settle_l2.held_side(near_far, i) == 0);        // L = 2: one change of two, free
+  CHECK(settle.hold(near_far, z).lane == z);           // meaning to keep lane 0 (count L - 1): lane 0 held
   CHECK(settle.held_side(kart_at(track, 3, z, 0, track.lane_offset(i)), i) == 0);  // at lane 1's centre
   CHECK(settle.held_side(kart_at(track, 15, z, 0, far_edge - up * 0.3), i) == 0);  // curves are free
 }
