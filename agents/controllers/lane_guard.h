@@ -15,7 +15,8 @@
 namespace pitwall {
 
 // `inner` wearing the guard; the kart's intended lane comes from the plan in
-// force, else from `line` (without one, only a count at L or more guards).
+// force, else from `line` (without one, a count at L or more guards, and at
+// L - 1 a kart out of its lane: lane_guard_commit).
 // `inner` itself when lane_guard is 0.
 std::unique_ptr<Tracker> wear_lane_guard(ControllerContext& ctx, std::unique_ptr<Tracker> inner,
                                          std::optional<RacingLine> line = std::nullopt);

@@ -136,7 +136,8 @@ class PolicyTracker : public Tracker {
 // guard under the recovery reflex, under the MCTS planner for plan targets.
 // The guard reads the kart's intended lane from the plan (plan targets) or
 // the racing line (racing-line targets); e2e has neither, so it is guarded
-// only where the referee's count is at L.
+// where the referee's count is at L, and at L - 1 once out of its lane
+// (lane_guard_commit).
 Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind kind) {
   Controller c;
   if (kind == TargetKind::Plan) c.planner = std::make_unique<MctsPlanner>(ctx, name);

@@ -17,7 +17,9 @@ const PartSpec kLaneGuardPart{
      {"lane_guard_time", "0.4", "and within the distance covered towards the edge in this time, s"},
      {"lane_guard_lookahead", "8", "steer back to the lane centre at this distance ahead, m"},
      {"lane_guard_settle", "1",
-      "1: also hold the far edge of the lane a change that uses up the limit goes to (0: only at the limit)"}}};
+      "1: also hold the far edge of the lane a change that uses up the limit goes to (0: only at the limit)"},
+     {"lane_guard_commit", "1",
+      "1: at L - 1, out of its lane and not back by the passage with lane_guard to spare, held where it is"}}};
 
 LaneGuard::LaneGuard(const Track& track, const proto::RaceConfig& config, const Params& params)
     : track_(track),
@@ -25,7 +27,8 @@ LaneGuard::LaneGuard(const Track& track, const proto::RaceConfig& config, const 
       margin_(params.number("lane_guard")),
       time_(params.number("lane_guard_time")),
       lookahead_(params.number("lane_guard_lookahead")),
-      settle_(params.number("lane_guard_settle") != 0.0) {
+      settle_(params.number("lane_guard_settle") != 0.0),
+      commit_(params.number("lane_guard_commit") != 0.0) {
   if (!(lookahead_ > 0.0)) throw ConfigError(params.owner() + ": lane_guard_lookahead must be positive");
   if (!(time_ >= 0.0)) throw ConfigError(params.owner() + ": lane_guard_time must be 0 or more");
 }
@@ -61,6 +64,23 @@ bool LaneGuard::settling(const proto::KartState& me, std::optional<int> intended
   return step > 0 && static_cast<int>(me.lane_changes()) + step == limit_;
 }
 
+double LaneGuard::offset_at_passage(const proto::KartState& me) const {
+  const double ahead = track_.forward_distance(me.s(), track_.checkpoint(static_cast<int>(me.checkpoint()) + 1).s);
+  return me.offset() + offset_rate(me) * ahead / std::max(me.speed(), 1.0);
+}
+
+std::optional<int> LaneGuard::committed_lane(const proto::KartState& me, std::optional<int> intended) const {
+  const int z = static_cast<int>(me.lane());
+  if (!commit_ || static_cast<int>(me.lane_changes()) != limit_ - 1 || (intended && *intended != z)) return {};
+  const int in = track_.lane_at(me.offset());
+  if (in == z) return {};
+  const int c = z + (in > z ? 1 : -1);
+  const double edge = 0.5 * (track_.lane_offset(z) + track_.lane_offset(c));
+  const double back = (track_.lane_offset(z) > edge ? 1.0 : -1.0) * (offset_at_passage(me) - edge);
+  if (back >= margin_) return {};
+  return c;
+}
+
 int LaneGuard::near_edge(const proto::KartState& me, int lane, int neighbour) const {
   if (neighbour < 0 || neighbour >= track_.num_lanes()) return 0;
   const double own = track_.lane_offset(lane);
@@ -77,6 +97,13 @@ LaneGuard::Hold LaneGuard::hold(const proto::KartState& me, std::optional<int> i
   const int k = static_cast<int>(me.checkpoint());
   if (z < 0 || z >= track_.num_lanes() || !(margin_ > 0.0) || !track_.is_straight(k) || !track_.is_straight(k + 1))
     return {};
+  if (const std::optional<int> c = committed_lane(me, intended)) {
+    const double rate = offset_rate(me);
+    int side = 0;  // the edge it moves towards first, else the other
+    for (const int n : {*c - 1, *c + 1})
+      if (const int e = near_edge(me, *c, n); e != 0 && (side == 0 || e * rate > 0.0)) side = e;
+    return {side, side != 0 ? *c : -1};
+  }
   if (guarded(me, intended)) {
     for (const int n : {z - 1, z + 1})
       if (const int side = near_edge(me, z, n)) return {side, z};

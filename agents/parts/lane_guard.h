@@ -23,6 +23,17 @@
 // by hand"). On by default since the committed tournaments were raced again
 // with it (docs/journal/2026-12-24-lane-guard-settle-by-default.md).
 //
+// With `lane_guard_commit` a kart one change short of the limit that is out
+// of its lane (in the next lane over, or beyond it) and is not meaning to
+// change (no intended lane, or its own) is held in that next lane, unless it
+// will be back in its own lane by the next passage with `lane_guard` to
+// spare (the offset moving at its rate until then). Without it, such a kart
+// coming back passed the checkpoint a few centimetres on the far side of the
+// edge at 2 m/s sideways: counted in the lane it was leaving, at the limit,
+// and in its own lane again at the next checkpoint, an illegal change (six
+// of the seven of the hand-made tournament of 2026-12-24, five of them
+// e2e's, which has no intended lane).
+//
 // The rule is here, once; what a tracker does about it (steer back towards
 // the centre of the lane held, pure pursuit `lane_guard_lookahead` metres
 // ahead) is the wearer's (agents/controllers/lane_guard.h).
@@ -43,8 +54,8 @@ extern const PartSpec kLaneGuardPart;
 
 class LaneGuard {
  public:
-  // Reads lane_guard, lane_guard_time, lane_guard_lookahead and
-  // lane_guard_settle; L is the race's (common/rules.h).
+  // Reads lane_guard, lane_guard_time, lane_guard_lookahead,
+  // lane_guard_settle and lane_guard_commit; L is the race's (common/rules.h).
   LaneGuard(const Track& track, const proto::RaceConfig& config, const Params& params);
 
   // The lane the kart means to be in at its next passage: the plan's next
@@ -63,6 +74,9 @@ class LaneGuard {
   Hold hold(const proto::KartState& me, std::optional<int> intended) const;
   int held_side(const proto::KartState& me, std::optional<int> intended) const { return hold(me, intended).side; }
 
+  // Where the offset will be at the next passage, its rate held, m.
+  double offset_at_passage(const proto::KartState& me) const;
+
   // Pure pursuit distance of the steer back to the lane centre, m.
   double lookahead() const { return lookahead_; }
 
@@ -70,6 +84,10 @@ class LaneGuard {
   bool guarded(const proto::KartState& me, std::optional<int> intended) const;
   // lane_guard_settle: the intended change to another lane uses up the limit.
   bool settling(const proto::KartState& me, std::optional<int> intended) const;
+  // lane_guard_commit: the lane next to its own that a kart at L - 1 out of
+  // its lane (and not meaning another) is held in, unless by the passage it
+  // is back with lane_guard to spare.
+  std::optional<int> committed_lane(const proto::KartState& me, std::optional<int> intended) const;
   // +1 / -1 when the kart is within reach of the edge between `lane` and
   // `neighbour` on the neighbour's side, else 0.
   int near_edge(const proto::KartState& me, int lane, int neighbour) const;
@@ -82,6 +100,7 @@ class LaneGuard {
   double time_;
   double lookahead_;
   bool settle_;
+  bool commit_;
 };
 
 }  // namespace pitwall
