@@ -65,8 +65,9 @@ class LaneGuard {
 
   // What the guard holds now: the side the kart must not move towards, +1
   // (larger offsets), -1 (smaller offsets) or 0 (free), and the lane whose
-  // edge that is (the kart's own, or with lane_guard_settle the lane it is
-  // changing to): see the header comment.
+  // edge that is (the kart's own, with lane_guard_settle the lane it is
+  // changing to, with lane_guard_commit the one it is out in): see the
+  // header comment.
   struct Hold {
     int side = 0;
     int lane = -1;
