@@ -17,7 +17,7 @@ const PartSpec kLaneGuardPart{
      {"lane_guard_time", "0.4", "and within the distance covered towards the edge in this time, s"},
      {"lane_guard_lookahead", "8", "steer back to the lane centre at this distance ahead, m"},
      {"lane_guard_settle", "1",
-      "1: also hold the far edge of the lane a change that uses up the limit goes to (0: only at the limit)"},
+      "1: also hold the far edge of the lane a change that uses up the limit goes to (0: off)"},
      {"lane_guard_commit", "1",
       "1: at L - 1, out of its lane and not back by the passage with lane_guard to spare, held where it is"}}};
 
