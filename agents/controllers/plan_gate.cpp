@@ -10,10 +10,13 @@ class PlanGated : public Tracker {
         index_(ctx.kart_index),
         min_gap_(ctx.config.physics().length()),
         max_gap_(ctx.params.number("plan_gap")),
+        in_curves_(ctx.params.number("plan_curves") != 0.0),
         inner_(std::move(inner)) {}
 
   Controls control(const proto::WorldState& state, const proto::Plan* plan) override {
-    return inner_->control(state, rival_ahead(track_, state, index_, min_gap_, max_gap_) ? plan : nullptr);
+    const bool pass = rival_ahead(track_, state, index_, min_gap_, max_gap_) &&
+                      (in_curves_ || on_straights(track_, state.karts(index_).s()));
+    return inner_->control(state, pass ? plan : nullptr);
   }
 
   void interrupted() override { inner_->interrupted(); }
@@ -22,6 +25,7 @@ class PlanGated : public Tracker {
   const Track& track_;
   int index_;
   double min_gap_, max_gap_;
+  bool in_curves_;
   std::unique_ptr<Tracker> inner_;
 };
 
@@ -31,7 +35,8 @@ const PartSpec kPlanGatePart{
     "reflex",
     "plan-gate",
     "the plan only for a pass: a rival ahead within plan_gap; else the racing line",
-    {{"plan_gap", "15", "follow the plan while a rival is ahead by a kart length to this, m (0: always)"}}};
+    {{"plan_gap", "15", "follow the plan while a rival is ahead by a kart length to this, m (0: always)"},
+     {"plan_curves", "0", "0: the pass on straights only (this section and the next); 1: through curves too"}}};
 
 bool rival_ahead(const Track& track, const proto::WorldState& state, int index, double min_gap, double max_gap) {
   const auto& me = state.karts(index);
@@ -42,6 +47,11 @@ bool rival_ahead(const Track& track, const proto::WorldState& state, int index, 
     if (ahead > min_gap && ahead <= max_gap) return true;
   }
   return false;
+}
+
+bool on_straights(const Track& track, double s) {
+  const int c = track.checkpoint_at(s);
+  return track.is_straight(c) && track.is_straight(c + 1);
 }
 
 std::unique_ptr<Tracker> wear_plan_gate(ControllerContext& ctx, std::unique_ptr<Tracker> inner) {

@@ -198,14 +198,12 @@ TEST_CASE("rejoin_s 0 keeps the recovery to backing out, facing backwards too") 
   CHECK(at(3.2).throttle == -1.0);  // stuck again, facing backwards: backs out all the same
 }
 
-TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corner outward, and is off by default") {
-  // A one-layer policy whose steer is the 4th target's lateral position in the
-  // ego frame (input 44 + 3 x 5 + 1: after the own 8 and 3 x 12 kart values).
-  // From the grid (offset 1.25 m) the 4th target is checkpoint 4, where the
-  // first S-bend's right turn (centre radius 12 m) begins: straight ahead,
-  // 40 m on. The racing line is at -0.20 m there, where the lane turns at
-  // 11.8 m; made drivable, the target moves out to the lane at 1.25 m.
-  const Track track = Track::load(source("tracks/complex.track"));
+namespace {
+
+// A one-layer policy whose steer is the 4th target's lateral position in the
+// ego frame (input 44 + 3 x 5 + 1: after the own 8 and 3 x 12 kart values),
+// trained "for" `targets`.
+std::string write_lateral_policy(proto::DriverSpec::Targets targets) {
   proto::Policy p;
   p.set_name("lateral");
   auto* l = p.add_layers();
@@ -214,22 +212,62 @@ TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corn
   for (int o = 0; o < 4; ++o)
     for (int i = 0; i < 624; ++i) l->add_weights(o == 0 && i == 60 ? 1.0f : 0.0f);
   for (float b : {0.0f, 0.0f, 0.0f, 1.0f}) l->add_bias(b);
-  set_driver(p, proto::DriverSpec::TARGETS_RACING_LINE);
+  set_driver(p, targets);
   const auto path = (test::scratch_dir("pitwall-test-rl-controllers") / "lateral.policy").string();
   std::ofstream(path, std::ios::binary) << p.SerializeAsString();
-  auto steer_with = [&](const char* radius) {
-    auto c = race("fixed-rl", path);
-    if (radius != nullptr) (*c.mutable_karts(0)->mutable_params())["min_lane_radius"] = radius;
-    Controller ctl = make_controller(track, c, 0);
-    sim::RaceSim sim(track, c);
-    proto::WorldState s;
-    sim.fill_state(s);
-    return ctl.tracker->control(s, nullptr).steer;
-  };
-  const double plain = steer_with(nullptr), off = steer_with("0"), drivable = steer_with("12");
+  return path;
+}
+
+// The first steer of `controller` from the grid of the complex track, with
+// min_lane_radius `radius` (nullptr: the default) and `plan`.
+double first_steer(const std::string& controller, const std::string& policy, const char* radius,
+                   const proto::Plan* plan) {
+  const Track track = Track::load(source("tracks/complex.track"));
+  auto c = race(controller, policy);
+  if (radius != nullptr) (*c.mutable_karts(0)->mutable_params())["min_lane_radius"] = radius;
+  Controller ctl = make_controller(track, c, 0);
+  sim::RaceSim sim(track, c);
+  proto::WorldState s;
+  sim.fill_state(s);
+  return ctl.tracker->control(s, plan).steer;
+}
+
+}  // namespace
+
+TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corner outward, and is off by default") {
+  // From the grid (offset 1.25 m) the 4th target is checkpoint 4, where the
+  // first S-bend's right turn (centre radius 12 m) begins: straight ahead,
+  // 40 m on. The racing line is at -0.20 m there, where the lane turns at
+  // 11.8 m; made drivable, the target moves out to the lane at 1.25 m.
+  const std::string path = write_lateral_policy(proto::DriverSpec::TARGETS_RACING_LINE);
+  const double plain = first_steer("fixed-rl", path, nullptr, nullptr);
+  const double off = first_steer("fixed-rl", path, "0", nullptr);
+  const double drivable = first_steer("fixed-rl", path, "12", nullptr);
   MESSAGE("4th target y / 20 m: racing line ", plain, ", made drivable ", drivable);
   CHECK(plain == off);
   CHECK(plain == doctest::Approx((-0.20 - 1.25) / 20.0).epsilon(0.02));
   CHECK(drivable == doctest::Approx(0.0));  // moved left, outward of the right turn: dead ahead
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("mcts-rl drives the plan's lanes as planned by default, as in training, and min_lane_radius moves them out") {
+  // A plan keeping lane 1 (offset -1.25 m): at checkpoint 4, the right turn of
+  // centre radius 12 m, that lane turns at 10.75 m. The training environment
+  // hands the policy such lanes as they are; min_lane_radius 12 moves the
+  // target out to the kart's own lane at 1.25 m (dead ahead).
+  const std::string path = write_lateral_policy(proto::DriverSpec::TARGETS_PLAN);
+  proto::Plan plan;
+  for (uint32_t passed = 1; passed <= 8; ++passed) {
+    proto::Waypoint& w = *plan.add_waypoints();
+    w.set_checkpoint(passed);
+    w.set_passed(passed);
+    w.set_lane(1);
+    w.set_speed(10.0);
+  }
+  const double plain = first_steer("mcts-rl", path, nullptr, &plan);
+  const double drivable = first_steer("mcts-rl", path, "12", &plan);
+  MESSAGE("4th target y / 20 m: as planned ", plain, ", made drivable ", drivable);
+  CHECK(plain == doctest::Approx((-1.25 - 1.25) / 20.0).epsilon(0.02));
+  CHECK(drivable == doctest::Approx(0.0));
   std::filesystem::remove(path);
 }
