@@ -6,12 +6,13 @@
 //
 //   mcts-rl   the MCTS planner (mcts_planner.h), the policy tracker on plan
 //             targets (agents/parts/targets.h: before the first plan the
-//             kart's lane at the racing line's speed; as in training, no
-//             lane is moved outward unless min_lane_radius is set,
-//             docs/training.md), the lane guard (lane_guard.h), the
-//             recovery reflex (recovery.h)
-//   fixed-rl  the policy tracker on racing-line targets, the lane guard,
-//             the recovery reflex
+//             kart's lane at the racing line's speed; made drivable at
+//             min_lane_radius 12 m: no lane tighter than that in a corner,
+//             speed within its grip; chosen by solo trials on the complex
+//             track, docs/training.md), the lane guard (lane_guard.h),
+//             the recovery reflex (recovery.h)
+//   fixed-rl  the policy tracker on racing-line targets (min_lane_radius
+//             default 0: off), the lane guard, the recovery reflex
 //   e2e       the policy tracker on checkpoint targets (the policy sees only
 //             the track ahead), the lane guard (at a count of L only), the
 //             recovery reflex

@@ -40,12 +40,12 @@ const PartSpec kTargetsPart{
     "targets",
     "targets",
     "where to be at each coming checkpoint: the plan, the racing line or the checkpoint centres",
-    {{"min_lane_radius", "0",
-      "no target lane tighter than this in a corner, m (0: off, as in training; plan and line)"}}};
+    {{"min_lane_radius", "12 (plan), 0", "no target lane tighter than this in a corner, m (0: off; plan and line)"}}};
 
 TargetSource make_targets(ControllerContext& ctx, TargetKind kind, const RacingLine& line) {
   double min_lane_radius = 0.0;
-  if (kind != TargetKind::Checkpoints) min_lane_radius = ctx.params.number("min_lane_radius");
+  if (kind != TargetKind::Checkpoints)
+    min_lane_radius = ctx.params.number("min_lane_radius", kind == TargetKind::Plan ? 12.0 : 0.0);
   return TargetSource(kind, ctx.track, &line, ctx.config.physics().top_speed(), min_lane_radius);
 }
 

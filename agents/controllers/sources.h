@@ -18,8 +18,8 @@ RacingLine racing_line_for(ControllerContext& ctx, const std::string& who);
 
 extern const PartSpec kTargetsPart;
 // The target source of `kind` on `line` (kept by reference; plan and racing
-// line), made drivable at the kart's min_lane_radius (default off, as the
-// training environment has it; checkpoints never).
+// line), made drivable at the kart's min_lane_radius (default: 12 m for plan
+// targets, off otherwise; checkpoints never).
 TargetSource make_targets(ControllerContext& ctx, TargetKind kind, const RacingLine& line);
 
 }  // namespace pitwall

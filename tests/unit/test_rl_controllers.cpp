@@ -250,11 +250,12 @@ TEST_CASE("fixed-rl's min_lane_radius moves a racing-line target in a tight corn
   std::filesystem::remove(path);
 }
 
-TEST_CASE("mcts-rl drives the plan's lanes as planned by default, as in training, and min_lane_radius moves them out") {
+TEST_CASE("mcts-rl moves a planned lane tighter than min_lane_radius (12 m) outward, and 0 drives it as planned") {
   // A plan keeping lane 1 (offset -1.25 m): at checkpoint 4, the right turn of
-  // centre radius 12 m, that lane turns at 10.75 m. The training environment
-  // hands the policy such lanes as they are; min_lane_radius 12 moves the
-  // target out to the kart's own lane at 1.25 m (dead ahead).
+  // centre radius 12 m, that lane turns at 10.75 m. By default the target
+  // moves out to the kart's own lane at 1.25 m (dead ahead); with
+  // min_lane_radius 0 it stays on the plan's lane, as the training
+  // environment hands it to the policy.
   const std::string path = write_lateral_policy(proto::DriverSpec::TARGETS_PLAN);
   proto::Plan plan;
   for (uint32_t passed = 1; passed <= 8; ++passed) {
@@ -264,10 +265,10 @@ TEST_CASE("mcts-rl drives the plan's lanes as planned by default, as in training
     w.set_lane(1);
     w.set_speed(10.0);
   }
-  const double plain = first_steer("mcts-rl", path, nullptr, &plan);
-  const double drivable = first_steer("mcts-rl", path, "12", &plan);
-  MESSAGE("4th target y / 20 m: as planned ", plain, ", made drivable ", drivable);
-  CHECK(plain == doctest::Approx((-1.25 - 1.25) / 20.0).epsilon(0.02));
+  const double drivable = first_steer("mcts-rl", path, nullptr, &plan);
+  const double planned = first_steer("mcts-rl", path, "0", &plan);
+  MESSAGE("4th target y / 20 m: made drivable ", drivable, ", as planned ", planned);
   CHECK(drivable == doctest::Approx(0.0));
+  CHECK(planned == doctest::Approx((-1.25 - 1.25) / 20.0).epsilon(0.02));
   std::filesystem::remove(path);
 }
