@@ -34,7 +34,7 @@ class PlanGated : public Tracker {
 const PartSpec kPlanGatePart{
     "reflex",
     "plan-gate",
-    "the plan only for a pass: a rival ahead within plan_gap; else the racing line",
+    "the plan only for a pass: a rival ahead within plan_gap, on straights; else the racing line",
     {{"plan_gap", "15", "follow the plan while a rival is ahead by a kart length to this, m (0: always)"},
      {"plan_curves", "0", "0: the pass on straights only (this section and the next); 1: through curves too"}}};
 
