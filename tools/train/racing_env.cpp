@@ -142,6 +142,8 @@ RacingEnv::RacingEnv(const proto::TrainConfig& config, const std::vector<Trainin
   if (config_.envs() == 0) throw ConfigError("envs: must be at least 1");
   if (config_.decision_ticks() == 0 || config_.frames() == 0)
     throw ConfigError("frames and decision_ticks: must be at least 1");
+  if (!(config_.plan_racing_line() >= 0.0 && config_.plan_racing_line() <= 1.0))
+    throw ConfigError("plan_racing_line: must be in [0, 1]");
   for (size_t j = 0; j < ray_edge_.size(); ++j) {
     const double angle = spec_.observation.ray_angles_deg[j];
     ray_forward_[j] = std::abs(angle) <= 30.0;
@@ -200,33 +202,51 @@ bool RacingEnv::draw_race(Race& r, uint64_t seed, std::vector<double>& wear) con
   return traffic;
 }
 
-// Tactical plans for TARGETS_PLAN: what an MCTS plan looks like - a lane per
-// checkpoint (kept with probability 0.75), a speed band of 6..15 m/s capped
-// by the grip limit of that lane on the coming and the last section.
+// Tactical plans for TARGETS_PLAN: what an MCTS plan looks like - a lateral
+// choice per checkpoint (kept with probability 0.75; a new one is a lane, or
+// with probability plan_racing_line the racing line, as the planner may
+// choose it: docs/mcts.md), a speed band of 6..15 m/s capped by the grip
+// limit of that lane on the coming and the last section (on the line: by the
+// line's speed there).
 void RacingEnv::draw_plans(Race& r, const std::vector<double>& wear, int counters) const {
   const Track& track = r.track->track;
+  const RacingLine& line = r.track->line;
   const double vmax = r.config.physics().top_speed();
+  const double line_share = config_.plan_racing_line();
   r.plan.assign(kKarts, {});
   if (config_.targets() != proto::TrainConfig::TARGETS_PLAN) return;
   for (int i = 0; i < kKarts; ++i) {
     const auto& ks = r.state.karts(i);
     const double a_lat = lateral_limit_at(r.config.physics(), wear[static_cast<size_t>(i)]);
     int lane = static_cast<int>(ks.lane());
+    bool on_line = false;
     auto& plan = r.plan[static_cast<size_t>(i)];
     plan.set_kart(ks.kart());
     for (int p = 0; p < counters; ++p) {
-      if (std::uniform_real_distribution<double>(0, 1)(r.rng) < 0.25)
+      if (std::uniform_real_distribution<double>(0, 1)(r.rng) < 0.25) {
         lane = std::uniform_int_distribution<int>(0, track.num_lanes() - 1)(r.rng);
+        on_line = line_share > 0.0 && std::uniform_real_distribution<double>(0, 1)(r.rng) < line_share;
+      }
       const double band = 6.0 + static_cast<double>(std::uniform_int_distribution<int>(0, 9)(r.rng));
-      const double radius = tightest_radius(track, p, track.lane_offset(lane));
       proto::Waypoint& w = *plan.add_waypoints();
       w.set_checkpoint(static_cast<uint32_t>(p % track.num_checkpoints()));
       w.set_passed(static_cast<uint32_t>(p));
+      if (on_line) {
+        const double s = track.checkpoint(p).s;
+        w.set_racing_line(true);
+        w.set_offset(line.offset_at(s));
+        w.set_lane(static_cast<uint32_t>(track.lane_at(w.offset())));
+        w.set_speed(std::min({band, vmax, line.speed_at(s)}));
+        continue;
+      }
+      const double radius = tightest_radius(track, p, track.lane_offset(lane));
       w.set_lane(static_cast<uint32_t>(lane));
       w.set_speed(std::min({band, vmax, radius > 0.0 ? std::sqrt(a_lat * radius) : vmax}));
     }
   }
 }
+
+const std::vector<proto::Plan>& RacingEnv::plans(int e) const { return races_.at(static_cast<size_t>(e))->plan; }
 
 void RacingEnv::reset(uint64_t seed) {
   for (size_t e = 0; e < races_.size(); ++e) {

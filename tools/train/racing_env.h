@@ -69,6 +69,8 @@ class RacingEnv final : public VecEnv {
   // For tests and pictures: env e's race.
   const sim::RaceSim& race(int e) const;
   const proto::WorldState& state(int e) const;
+  // Env e's tactical plans, one per kart (TARGETS_PLAN; empty otherwise).
+  const std::vector<proto::Plan>& plans(int e) const;
 
  private:
   struct Race;

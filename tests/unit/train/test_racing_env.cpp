@@ -264,3 +264,41 @@ TEST_CASE("generated training tracks: listed seeds beside the range, held-out on
   c.mutable_generated_tracks()->add_seeds(9001);
   CHECK_THROWS_AS(load_training_tracks(c, PITWALL_SOURCE_DIR), pitwall::ConfigError);
 }
+
+TEST_CASE("random tactical plans: a share of the new lateral choices on the racing line, as the planner offers it") {
+  const auto waypoints = [](double share, uint64_t seed) {
+    auto c = config(proto::TrainConfig::TARGETS_PLAN, 1);
+    c.set_plan_racing_line(share);
+    RacingEnv env(c, tracks());
+    env.reset(seed);
+    const TrainingTrack* tt = nullptr;
+    for (const auto& t : tracks())
+      if (&t.track == &env.race(0).track()) tt = &t;
+    REQUIRE(tt != nullptr);
+    int on_line = 0, total = 0;
+    for (const proto::Plan& plan : env.plans(0))
+      for (const proto::Waypoint& w : plan.waypoints()) {
+        ++total;
+        if (!w.racing_line()) continue;
+        ++on_line;
+        // The line's offset at the waypoint's checkpoint, its lane, capped at the line's speed.
+        const double s = tt->track.checkpoint(static_cast<int>(w.checkpoint())).s;
+        CHECK(w.offset() == tt->line.offset_at(s));
+        CHECK(static_cast<int>(w.lane()) == tt->track.lane_at(w.offset()));
+        CHECK(w.speed() <= tt->line.speed_at(s));
+      }
+    return std::pair{on_line, total};
+  };
+  const auto none = waypoints(0.0, 5);
+  CHECK(none.first == 0);
+  // Each kart starts on its own lane; after its first new choice every
+  // waypoint is on the line when the share is 1, and about half with 0.5.
+  const auto all_line = waypoints(1.0, 5);
+  CHECK(all_line.first > all_line.second * 8 / 10);
+  const auto half = waypoints(0.5, 5);
+  CHECK(half.first > half.second / 4);
+  CHECK(half.first < half.second * 3 / 4);
+  auto bad = config(proto::TrainConfig::TARGETS_PLAN, 1);
+  bad.set_plan_racing_line(1.5);
+  CHECK_THROWS_AS(RacingEnv(bad, tracks()), ConfigError);
+}
