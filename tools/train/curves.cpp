@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -24,6 +25,11 @@ std::vector<proto::TrainRecord> read_log(const std::string& path) {
     out.push_back(r);
   }
   return out;
+}
+
+std::string run_name(const std::string& log_path) {
+  const std::filesystem::path p(log_path);
+  return p.filename() == "log.jsonl" ? p.parent_path().filename().string() : p.stem().string();
 }
 
 namespace {

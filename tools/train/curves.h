@@ -17,6 +17,10 @@ struct Run {
 // Reads a JSON-lines log written by pitwall-train; throws std::runtime_error
 // naming the line that does not parse.
 std::vector<proto::TrainRecord> read_log(const std::string& path);
+// A log's name in the legend: its run folder's for a run's own log.jsonl
+// (runs/mcts-rl/log.jsonl: "mcts-rl"), else the file's stem
+// (docs/results/training/generated/mcts-rl-traffic.jsonl: "mcts-rl-traffic").
+std::string run_name(const std::string& log_path);
 std::string curves_svg(const std::vector<Run>& runs);
 
 }  // namespace pitwall::train

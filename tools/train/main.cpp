@@ -126,7 +126,7 @@ proto::PolicyProvenance policy_provenance_in(const std::string& run_dir) {
 
 int plot(const std::vector<std::string>& logs, const std::string& svg_path) {
   std::vector<train::Run> runs;
-  for (const auto& l : logs) runs.push_back({fs::path(l).parent_path().filename().string(), train::read_log(l)});
+  for (const auto& l : logs) runs.push_back({train::run_name(l), train::read_log(l)});
   write_atomic(svg_path, train::curves_svg(runs));
   spdlog::info("wrote {}", svg_path);
   return 0;
