@@ -32,10 +32,12 @@
 #include <optional>
 
 #include "agents/controller.h"
+#include "agents/controllers/follow_guard.h"
 #include "agents/controllers/lane_guard.h"
 #include "agents/controllers/mcts_planner.h"
 #include "agents/controllers/recovery.h"
 #include "agents/controllers/sources.h"
+#include "agents/parts/follow_guard.h"
 #include "agents/parts/lane_guard.h"
 #include "agents/parts/targets.h"
 #include "agents/policy/driver.h"
@@ -137,7 +139,8 @@ class PolicyTracker : public Tracker {
 // The guard reads the kart's intended lane from the plan (plan targets) or
 // the racing line (racing-line targets); e2e has neither, so it is guarded
 // where the referee's count is at L, and at L - 1 once out of its lane
-// (lane_guard_commit).
+// (lane_guard_commit). mcts-rl's tracker also wears the follow guard
+// (follow_guard.h): its policy closes up to the kart ahead.
 Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind kind) {
   Controller c;
   if (kind == TargetKind::Plan) c.planner = std::make_unique<MctsPlanner>(ctx, name);
@@ -146,6 +149,7 @@ Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind k
   std::unique_ptr<Tracker> policy = std::make_unique<PolicyTracker>(ctx, name, kind, line);
   policy = wear_lane_guard(ctx, std::move(policy),
                            kind == TargetKind::RacingLine ? std::optional<RacingLine>(line) : std::nullopt);
+  if (kind == TargetKind::Plan) policy = wear_follow_guard(ctx, std::move(policy));
   c.tracker = wear_recovery(ctx, std::move(policy));
   return c;
 }
@@ -153,7 +157,7 @@ Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind k
 const RegisterController reg_mcts_rl({"mcts-rl",
                                       "MCTS tactical planner + MARL (MA-POCA) policy tracking its waypoints",
                                       {&kMctsPlannerPart, &kPolicyPart, &kTargetsPart, &kRacingLinePart, &kRecoveryPart,
-                                       &kLaneGuardPart}},
+                                       &kLaneGuardPart, &kFollowGuardPart}},
                                      [](ControllerContext& ctx) { return make_rl(ctx, "mcts-rl", TargetKind::Plan); });
 
 const RegisterController reg_fixed_rl(

@@ -1,0 +1,51 @@
+// The follow guard, a reflex any tracker can wear (agents/controllers/
+// follow_guard.h wears it): the follower is responsible for a collision
+// (eq. gen_coll_avoid; the referee charges a kart behind another whose body
+// gap is under the rules' s1), so a kart closing on one ahead of it holds its
+// throttle before the gap is gone. For every other kart still racing ahead
+// of it by at most `follow_guard_range` along the track and overlapping it
+// sideways (offsets closer than the kart's width plus `follow_guard_side`),
+// the body gap (along the track, less the kart length) must stay above
+// s1 + `follow_guard_margin` + the closing speed times `follow_guard_time`
+// + the distance that brakes the closing speed away at max_brake. Under it
+// the throttle is capped: at 0 while the gap is not closing, at
+// -`follow_guard_brake` while it is.
+//
+// Why: the mcts-rl policy trained on plans that take the racing line closes
+// up to the kart ahead wherever its plan puts it (3.5 charges a kart a race
+// in the committed tournament), and a game whose plans keep their distance
+// did not change that (docs/journal/2026-12-25-mcts-rl-trained-on-the-line.md).
+#pragma once
+
+#include <optional>
+
+#include "agents/parts/params.h"
+#include "common/track.h"
+#include "proto/config.pb.h"
+#include "proto/world.pb.h"
+
+namespace pitwall {
+
+extern const PartSpec kFollowGuardPart;
+
+class FollowGuard {
+ public:
+  // Reads follow_guard_time, follow_guard_margin, follow_guard_range,
+  // follow_guard_side and follow_guard_brake; s1, the kart's length and width
+  // and max_brake are the race's.
+  FollowGuard(const Track& track, const proto::RaceConfig& config, const Params& params);
+
+  // The least body gap the kart at `index` must keep to a kart ahead closing
+  // at `closing` m/s (negative: opening).
+  double required_gap(double closing) const;
+  // The throttle cap for the kart at `index`, or none when no kart ahead is
+  // too close.
+  std::optional<double> throttle_cap(const proto::WorldState& state, int index) const;
+
+ private:
+  const Track& track_;
+  double s1_, length_, width_, max_brake_;
+  double time_, margin_, range_, side_, brake_;
+};
+
+}  // namespace pitwall
