@@ -4,7 +4,9 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "proto/config.pb.h"
 #include "proto/limits.pb.h"
@@ -30,6 +32,30 @@ inline CLI::Option* add_log_level(CLI::App& app, std::string& level,
       },
       "LEVEL");
   return app.add_option("--log-level", level, what)->check(known);
+}
+
+// A controller's parameters from the command line: controller -> key -> value.
+using ControllerParams = std::map<std::string, std::map<std::string, std::string>>;
+
+// --param CONTROLLER:key=value (repeatable) into `params`; anything else is
+// refused at parse time.
+inline CLI::Option* add_controller_params(
+    CLI::App& app, ControllerParams& params,
+    const std::string& what = "CONTROLLER:key=value, a controller's parameter (repeatable)") {
+  const CLI::Validator form(
+      [](const std::string& p) {
+        const auto colon = p.find(':'), eq = p.find('=');
+        const bool ok = colon != std::string::npos && colon > 0 && eq != std::string::npos && eq > colon + 1;
+        return ok ? std::string() : "expected CONTROLLER:key=value, got '" + p + "'";
+      },
+      "CONTROLLER:key=value");
+  auto store = [&params](const std::vector<std::string>& all) {
+    for (const auto& p : all) {
+      const auto colon = p.find(':'), eq = p.find('=');
+      params[p.substr(0, colon)][p.substr(colon + 1, eq - colon - 1)] = p.substr(eq + 1);
+    }
+  };
+  return app.add_option_function<std::vector<std::string>>("--param", store, what)->check(form);
 }
 
 }  // namespace pitwall::cli

@@ -32,6 +32,7 @@ set(LIBS_test_agent_watch pitwall_sim)
 set(LIBS_test_recorder pitwall_sim)
 set(LIBS_test_scheduling pitwall_common)
 set(LIBS_test_enum_names pitwall_common)
+set(LIBS_test_cli pitwall_common)
 set(LIBS_ALL pitwall_sim "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>" pitwall_tools)
 
 file(GLOB UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "common/cli.h"
 #include "common/log.h"
 #include "tools/bench/bench.h"
 #include "tools/lib/process.h"
@@ -29,6 +30,8 @@ int main(int argc, char** argv) try {
   app.add_flag("--list", list, "list the benchmarks");
   app.add_option("--source-dir", args.source_dir, "repository root");
   app.add_option("--work-dir", args.work_dir, "scratch folder");
+  pitwall::cli::add_controller_params(app, args.params,
+                                      "CONTROLLER:key=value, a raced controller's parameter (plan-time; repeatable)");
   CLI11_PARSE(app, argc, argv);
   pitwall::init_logging("bench", "warn");
   args.bin_dir = pitwall::executable_dir();

@@ -55,7 +55,7 @@ namespace {
 struct Bench {
   std::string out;
   std::vector<std::string> controllers{"mcts-rl", "mcts-lqng", "e2e", "fixed-rl", "fixed-lqng"};
-  std::map<std::string, std::map<std::string, std::string>> params;  // controller -> key -> value
+  cli::ControllerParams params;  // controller -> key -> value
   uint64_t first_track = kFirstHeldOutSeed;
   int tracks = 10, seeds = 5, laps = 3, domain = 170, workers = 2;
   std::string length = "400:900", complex = "tracks/complex.track", log_level = "warn";
@@ -339,11 +339,10 @@ int main(int argc, char** argv) try {
   CLI::App app{
       "pitwall-generalise: each controller alone on held-out generated tracks, your own and the complex track"};
   Bench b;
-  std::vector<std::string> params;
   std::string controllers;
   app.add_option("--out", b.out, "output folder")->required();
   app.add_option("--controllers", controllers, "comma-separated controllers (default: the paper's five)");
-  app.add_option("--param", params, "CONTROLLER:key=value, a controller's parameter (repeatable)");
+  pitwall::cli::add_controller_params(app, b.params);
   app.add_option("--first-track", b.first_track, "generator seed of the first held-out track");
   app.add_option("--tracks", b.tracks, "held-out tracks")->check(CLI::Range(0, 1000));
   app.add_option("--length", b.length, "their lap length range MIN:MAX, metres");
@@ -361,14 +360,6 @@ int main(int argc, char** argv) try {
     b.controllers.clear();
     std::stringstream ss(controllers);
     for (std::string c; std::getline(ss, c, ',');) b.controllers.push_back(c);
-  }
-  for (const auto& p : params) {
-    const auto colon = p.find(':'), eq = p.find('=');
-    if (colon == std::string::npos || eq == std::string::npos || eq < colon) {
-      spdlog::error("--param {}: expected CONTROLLER:key=value", p);
-      return 2;
-    }
-    b.params[p.substr(0, colon)][p.substr(colon + 1, eq - colon - 1)] = p.substr(eq + 1);
   }
   const std::vector<TrackEntry> tracks = make_tracks(b);
   run_all(b, tracks);

@@ -7,15 +7,17 @@
 #include <map>
 #include <string>
 
+#include "common/cli.h"
 #include "tools/lib/launch.h"
 
 namespace pitwall::bench {
 
 struct Args {
-  bool quick = false;      // fewer repetitions (CI smoke run)
-  std::string bin_dir;     // folder of the pitwall programs
-  std::string source_dir;  // repository root (tracks, configs)
-  std::string work_dir;    // scratch folder for outputs
+  bool quick = false;            // fewer repetitions (CI smoke run)
+  std::string bin_dir;           // folder of the pitwall programs
+  std::string source_dir;        // repository root (tracks, configs)
+  std::string work_dir;          // scratch folder for outputs
+  cli::ControllerParams params;  // --param: controller parameters (the benchmarks that race controllers)
 };
 
 using Fn = std::function<int(const Args&)>;

@@ -9,6 +9,7 @@
 // error = achieved - predicted. Printed per track and controller: plans,
 // median |error|, mean error, 90th percentile of |error|, the race time and
 // the illegal lane changes. docs/mcts.md ("Time model") keeps the table.
+// `--param CONTROLLER:key=value` sets a controller's parameter for a probe.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -30,7 +31,10 @@ namespace {
 
 constexpr uint32_t kAhead = 8;
 
-proto::RaceConfig solo(const std::string& track_path, const std::string& controller, int laps) {
+// The controller's parameters are `params` (pitwall-bench --param) over the
+// bench's own.
+proto::RaceConfig solo(const std::string& track_path, const std::string& controller, int laps,
+                       const cli::ControllerParams& params) {
   proto::RaceConfig c;
   c.set_track(track_path);
   c.set_laps(static_cast<uint32_t>(laps));
@@ -45,6 +49,8 @@ proto::RaceConfig solo(const std::string& track_path, const std::string& control
   // The plan model is measured on plans the kart drives: alone, mcts-lqng's
   // plan gate would hand it none (agents/controllers/plan_gate.h).
   if (controller == "mcts-lqng") k->mutable_params()->insert({"plan_gap", "0"});
+  if (const auto it = params.find(controller); it != params.end())
+    for (const auto& [key, value] : it->second) (*k->mutable_params())[key] = value;
   return c;
 }
 
@@ -145,7 +151,7 @@ int bench_plan_time(const Args& a) {
     const std::string path = a.source_dir + "/tracks/" + c.track + ".track";
     const Track track = Track::load(path);
     for (const std::string& ctl : controllers)
-      print_row(c.track, ctl, drive(track, solo(path, ctl, a.quick ? 1 : c.laps)));
+      print_row(c.track, ctl, drive(track, solo(path, ctl, a.quick ? 1 : c.laps, a.params)));
   }
   std::printf(
       "  (error = achieved - predicted arrival %u checkpoints ahead of the kart's last one at planning;\n"
