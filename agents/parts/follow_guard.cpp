@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/config.h"
+#include "common/rules.h"
 
 namespace pitwall {
 
@@ -19,7 +20,7 @@ const PartSpec kFollowGuardPart{
 
 FollowGuard::FollowGuard(const Track& track, const proto::RaceConfig& config, const Params& params)
     : track_(track),
-      s1_(config.rules().s1()),
+      rules_(config.rules()),
       length_(config.physics().length()),
       width_(config.physics().width()),
       max_brake_(config.physics().max_brake()),
@@ -35,9 +36,10 @@ FollowGuard::FollowGuard(const Track& track, const proto::RaceConfig& config, co
   if (!(brake_ >= 0.0 && brake_ <= 1.0)) throw ConfigError(o + ": follow_guard_brake must be in [0, 1]");
 }
 
-double FollowGuard::required_gap(double closing) const {
+double FollowGuard::required_gap(double ahead, double closing) const {
   const double c = std::max(0.0, closing);
-  return s1_ + margin_ + c * time_ + c * c / (2.0 * max_brake_);
+  const double rule = pitwall::required_gap(0.0, ahead, rules_.behind_margin(), rules_.s0(), rules_.s1());
+  return rule + margin_ + c * time_ + c * c / (2.0 * max_brake_);
 }
 
 std::optional<double> FollowGuard::throttle_cap(const proto::WorldState& state, int index) const {
@@ -51,7 +53,7 @@ std::optional<double> FollowGuard::throttle_cap(const proto::WorldState& state, 
     if (ahead <= 0.0 || ahead > range_) continue;
     if (std::abs(me.offset() - k.offset()) >= width_ + side_) continue;
     const double closing = me.speed() - k.speed();
-    if (ahead - length_ >= required_gap(closing)) continue;
+    if (ahead - length_ >= required_gap(ahead, closing)) continue;
     const double c = closing > 0.0 ? -brake_ : 0.0;
     cap = cap ? std::min(*cap, c) : c;
   }

@@ -51,9 +51,11 @@ TEST_CASE("the required gap: s1 + margin + closing x time + closing^2 / (2 max_b
   const Track track = Track::load(oval());
   const FollowGuard g(track, config, params());
   // Defaults: s1 0.3, margin 0.3, time 1 s, max_brake 16: closing 4 m/s needs 0.6 + 4 + 16/32 = 5.1 m.
-  CHECK(g.required_gap(4.0) == doctest::Approx(5.1));
-  CHECK(g.required_gap(0.0) == doctest::Approx(0.6));
-  CHECK(g.required_gap(-3.0) == doctest::Approx(0.6));  // opening: the margin alone
+  CHECK(g.required_gap(10.0, 4.0) == doctest::Approx(5.1));
+  CHECK(g.required_gap(10.0, 0.0) == doctest::Approx(0.6));
+  CHECK(g.required_gap(10.0, -3.0) == doctest::Approx(0.6));  // opening: the margin alone
+  // Side by side (ahead by at most behind_margin 0.5 m) the rules ask s0 (0.05 m), not s1.
+  CHECK(g.required_gap(0.4, 0.0) == doctest::Approx(0.35));
 }
 
 TEST_CASE("behind a kart it closes on: brake, and far enough, beside or ahead: free") {
