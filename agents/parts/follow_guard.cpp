@@ -13,7 +13,7 @@ const PartSpec kFollowGuardPart{
     "follow-guard",
     "behind a kart ahead: hold the throttle before the follower's margin is gone",
     {{"follow_guard_time", "1", "closing speed times this time is kept as well, s (0: the guard is off)"},
-     {"follow_guard_margin", "0.3", "kept above the rules' s1, m"},
+     {"follow_guard_margin", "0.3", "kept above the rules' required gap (s1 behind), m"},
      {"follow_guard_range", "20", "karts ahead by at most this distance along the track, m"},
      {"follow_guard_side", "0.3", "and closer sideways than the kart's width plus this, m"},
      {"follow_guard_brake", "0.5", "brake fraction while closing under the gap (0 while not closing)"}}};
