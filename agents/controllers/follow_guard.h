@@ -1,6 +1,6 @@
 // The follow guard (agents/parts/follow_guard.h) worn by a tracker: where the
 // guard caps the throttle, the tracker's command is held to the cap. Worn by
-// mcts-rl.
+// the policy trackers (mcts-rl, fixed-rl, e2e).
 #pragma once
 
 #include <memory>

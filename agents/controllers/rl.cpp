@@ -139,8 +139,8 @@ class PolicyTracker : public Tracker {
 // The guard reads the kart's intended lane from the plan (plan targets) or
 // the racing line (racing-line targets); e2e has neither, so it is guarded
 // where the referee's count is at L, and at L - 1 once out of its lane
-// (lane_guard_commit). mcts-rl's tracker also wears the follow guard
-// (follow_guard.h): its policy closes up to the kart ahead.
+// (lane_guard_commit). Every policy tracker also wears the follow guard
+// (follow_guard.h): the policies close up to the kart ahead.
 Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind kind) {
   Controller c;
   if (kind == TargetKind::Plan) c.planner = std::make_unique<MctsPlanner>(ctx, name);
@@ -149,7 +149,7 @@ Controller make_rl(ControllerContext& ctx, const std::string& name, TargetKind k
   std::unique_ptr<Tracker> policy = std::make_unique<PolicyTracker>(ctx, name, kind, line);
   policy = wear_lane_guard(ctx, std::move(policy),
                            kind == TargetKind::RacingLine ? std::optional<RacingLine>(line) : std::nullopt);
-  if (kind == TargetKind::Plan) policy = wear_follow_guard(ctx, std::move(policy));
+  policy = wear_follow_guard(ctx, std::move(policy));
   c.tracker = wear_recovery(ctx, std::move(policy));
   return c;
 }
@@ -163,12 +163,12 @@ const RegisterController reg_mcts_rl({"mcts-rl",
 const RegisterController reg_fixed_rl(
     {"fixed-rl",
      "MARL (MA-POCA) policy tracking the precomputed racing line",
-     {&kPolicyPart, &kTargetsPart, &kRacingLinePart, &kRecoveryPart, &kLaneGuardPart}},
+     {&kPolicyPart, &kTargetsPart, &kRacingLinePart, &kRecoveryPart, &kLaneGuardPart, &kFollowGuardPart}},
     [](ControllerContext& ctx) { return make_rl(ctx, "fixed-rl", TargetKind::RacingLine); });
 
 const RegisterController reg_e2e({"e2e",
                                   "MARL (MA-POCA) policy end to end: sees only the checkpoints ahead",
-                                  {&kPolicyPart, &kRecoveryPart, &kLaneGuardPart}},
+                                  {&kPolicyPart, &kRecoveryPart, &kLaneGuardPart, &kFollowGuardPart}},
                                  [](ControllerContext& ctx) { return make_rl(ctx, "e2e", TargetKind::Checkpoints); });
 
 }  // namespace

@@ -12,11 +12,12 @@
 // the throttle is capped: at 0 while the gap is not closing, at
 // -`follow_guard_brake` while it is.
 //
-// Why: the mcts-rl policy trained on plans that take the racing line closes
-// up to the kart ahead wherever its plan puts it (3.5 charges a kart a race
-// in the tournament without the guard, 1.75 with it), and a game whose plans
+// Why: the policies close up to the kart ahead. mcts-rl's, trained on plans
+// that take the racing line, did so wherever its plan put it (3.5 charges a
+// kart a race in the tournament without the guard), and a game whose plans
 // keep their distance did not change that
-// (docs/journal/2026-12-25-mcts-rl-trained-on-the-line.md).
+// (docs/journal/2026-12-25-mcts-rl-trained-on-the-line.md); fixed-rl and e2e
+// won races by pushing too (docs/journal/2026-12-25-the-follow-guard-raced.md).
 #pragma once
 
 #include <optional>
