@@ -272,3 +272,36 @@ TEST_CASE("mcts-rl moves a planned lane tighter than min_lane_radius (12 m) outw
   CHECK(planned == doctest::Approx((-1.25 - 1.25) / 20.0).epsilon(0.02));
   std::filesystem::remove(path);
 }
+
+TEST_CASE("every policy controller wears the follow guard: it brakes behind a closing kart, time 0 lets it through") {
+  // The write_policy policy asks for full throttle. Kart 1 is 4 m ahead of
+  // kart 0 along the track in the same line (body gap 2 m) and 5 m/s slower:
+  // the guard needs s1 0.3 + margin 0.3 + 5 x 1 s + 25 / 32 = 6.4 m, so the
+  // throttle is held at -follow_guard_brake (0.5).
+  const Track track = Track::load(source("tracks/complex.track"));
+  const std::map<std::string, proto::DriverSpec::Targets> targets = {
+      {"mcts-rl", proto::DriverSpec::TARGETS_PLAN},
+      {"fixed-rl", proto::DriverSpec::TARGETS_RACING_LINE},
+      {"e2e", proto::DriverSpec::TARGETS_CENTRES}};
+  for (const auto& entry : targets) {
+    const std::string& controller = entry.first;
+    const proto::DriverSpec::Targets kind = entry.second;
+    CAPTURE(controller);
+    const std::string path = write_policy("guarded-" + controller, kind, 624);
+    for (const char* time : {"1", "0"}) {
+      auto c = race(controller, path, 2);
+      (*c.mutable_karts(0)->mutable_params())["follow_guard_time"] = time;
+      Controller ctl = make_controller(track, c, 0);
+      sim::RaceSim sim(track, c);
+      proto::WorldState s;
+      sim.fill_state(s);
+      for (int i = 0; i < 2; ++i) {
+        s.mutable_karts(i)->set_s(100.0 + 4.0 * i);
+        s.mutable_karts(i)->set_offset(0.0);
+        s.mutable_karts(i)->set_speed(10.0 - 5.0 * i);
+      }
+      CHECK(ctl.tracker->control(s, nullptr).throttle == (std::string(time) == "1" ? -0.5 : 1.0));
+    }
+    std::filesystem::remove(path);
+  }
+}
