@@ -36,11 +36,13 @@ std::string slurp(const std::string& path) {
 }
 
 // The race every test runs: one lap of the oval, lane followers, lockstep.
-std::string short_race(const std::string& dir) {
+// The lane followers' race on the oval: `laps` laps (about 0.13 s of wall
+// time each in lockstep on an idle machine), 60 s of race time a lap.
+std::string short_race(const std::string& dir, int laps = 1) {
   auto c = load_race_config(source("configs/race-2v2-oval.race"));
   c.set_track(source("tracks/oval.track"));
-  c.set_laps(1);
-  c.set_time_limit_s(60);
+  c.set_laps(static_cast<uint32_t>(laps));
+  c.set_time_limit_s(60.0 * laps);
   return write_config(c, dir);
 }
 
@@ -152,7 +154,9 @@ TEST_CASE("lockstep: an agent stopped for 5 s and continued leaves the race iden
 
 TEST_CASE("lockstep: a killed agent is found gone within 1 s and its kart slowed to a standstill") {
   const auto dir = out_dir("lockstep-kill");
-  const auto config = short_race(dir);
+  // 10 laps: the kill 100 ms after the start lands mid-race (1 lap can be
+  // over by then, and kart 2 finished before its agent was killed).
+  const auto config = short_race(dir, 10);
   Race race(config, dir, 143);
   REQUIRE(race.wait_started());
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
