@@ -45,16 +45,23 @@ class Recovery : public Tracker {
 
  private:
   void start_recovery(const proto::KartState& ego, double now) {
-    // Facing backwards, the way out is ahead (with no rejoin step, back out anyway).
+    // Facing backwards, the way out is ahead (with no rejoin step, back out
+    // anyway) - unless the last recovery turned round from here and got
+    // nowhere: the nose is at a wall.
     const bool backwards = rejoin_ && std::abs(heading_error(ego)) > std::numbers::pi / 2;
-    recover_until_ = now + (backwards ? 0.0 : recover_s_);
+    const bool blocked = backwards && turned_round_ && std::hypot(ego.x() - turn_x_, ego.y() - turn_y_) < kNoProgress;
+    turned_round_ = backwards && !blocked;
+    turn_x_ = ego.x();
+    turn_y_ = ego.y();
+    recover_until_ = now + (turned_round_ ? 0.0 : recover_s_);
     rejoin_until_ = recover_until_ + (rejoin_ ? rejoin_s_ : 0.0);
     slow_since_ = rejoin_until_;
     ++recoveries_;
     spdlog::warn(
         "kart {}: stuck at {:.1f} s (checkpoint {}{}): reversing for {:.1f} s, rejoining for {:.1f} s (recovery {})",
-        ego.kart(), now, ego.checkpoint(), backwards ? ", facing backwards" : "", recover_until_ - now,
-        rejoin_until_ - recover_until_, recoveries_);
+        ego.kart(), now, ego.checkpoint(),
+        blocked ? ", facing backwards, the last turn-round got nowhere" : (backwards ? ", facing backwards" : ""),
+        recover_until_ - now, rejoin_until_ - recover_until_, recoveries_);
     inner_->interrupted();
   }
   // Reverse, steering so that the nose turns towards the track's direction
@@ -78,6 +85,7 @@ class Recovery : public Tracker {
   }
   static constexpr double kMaxReverse = 3.0;  // m/s: backing out, not racing backwards
   static constexpr double kTurnRound = 3.0;   // m/s
+  static constexpr double kNoProgress = 1.0;  // m: a turn-round that moved less got nowhere
 
   const Track& track_;
   int index_;
@@ -85,6 +93,8 @@ class Recovery : public Tracker {
   std::unique_ptr<Tracker> rejoin_;  // the lane follower of step 2, when rejoin_s > 0
   double stuck_s_ = 1.0, recover_s_ = 1.0, rejoin_s_ = 2.0, slow_since_ = 0.0, recover_until_ = -1.0,
          rejoin_until_ = -1.0;
+  bool turned_round_ = false;  // the last recovery turned round, from (turn_x_, turn_y_)
+  double turn_x_ = 0.0, turn_y_ = 0.0;
   int recoveries_ = 0;
 };
 

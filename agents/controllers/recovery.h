@@ -3,7 +3,8 @@
 //   1. backs out: reverses for recover_s (at most 3 m/s) with the steer that
 //      turns its nose back towards the track's direction; with step 2 on, a
 //      kart facing backwards (more than 90 degrees off) skips this: the way
-//      out is ahead;
+//      out is ahead - unless the last recovery turned round from within 1 m
+//      of here (its nose is at a wall): then it backs out first;
 //   2. rejoins for rejoin_s (0: skip): turns round at full lock at 3 m/s while
 //      it faces backwards, then the lane follower (lane_follower.h) on the
 //      lane nearest the centre line, capped at rejoin_speed, drives (a policy

@@ -186,6 +186,26 @@ TEST_CASE("a stuck kart facing backwards skips backing out and rejoins at once")
   CHECK(at(3.1).steer == doctest::Approx(0.0));  // the policy after rejoin_s = 2 s
 }
 
+TEST_CASE("a kart whose turn-round got nowhere backs out before turning round again") {
+  StandingKart kart("stuck-nose-at-wall");
+  auto at = [&](double t) { return kart.at(t); };
+  auto* k = kart.state.mutable_karts(0);
+  k->set_heading(std::numbers::pi - 0.3);  // facing west, nose at a wall: it never moves
+  auto turning = [](const Controls& c) { return c.throttle > 0.0 && c.steer == -1.0; };
+  CHECK(turning(at(1.02)));  // stuck: turns round at once
+  CHECK(turning(at(3.0)));   // for rejoin_s = 2 s
+  // Stuck again 1 s after the recovery, where the turn-round began: back out.
+  const Controls back = at(4.1);
+  CHECK(back.throttle == -1.0);
+  CHECK(back.steer == 1.0);                      // in reverse, a left steer turns the nose right, round to the east
+  CHECK(at(5.0).throttle == -1.0);               // for recover_s = 1 s
+  CHECK(turning(at(5.5)));                       // then the turn-round, from further out
+  CHECK(at(7.2).steer == doctest::Approx(0.0));  // the policy after rejoin_s
+  CHECK(turning(at(8.2)));                       // stuck after backing out: a turn-round again
+  k->set_x(k->x() + 2.0);                        // which moved it 2 m
+  CHECK(turning(at(11.3)));                      // so the next one turns round too
+}
+
 TEST_CASE("rejoin_s 0 keeps the recovery to backing out, facing backwards too") {
   StandingKart kart("stuck-norejoin", {{"rejoin_s", "0"}});
   auto at = [&](double t) { return kart.at(t); };
