@@ -105,6 +105,7 @@ endforeach()
 
 target_link_libraries(test_tournament PRIVATE pitwall_tournament "$<LINK_LIBRARY:WHOLE_ARCHIVE,pitwall_agents>")
 add_dependencies(test_tournament pitwall-tournament)
+add_dependencies(test_generalise pitwall-generalise)
 target_link_libraries(test_tournament_metrics PRIVATE pitwall_tournament)
 target_link_libraries(test_tournament_schedule PRIVATE pitwall_tournament)
 target_link_libraries(test_slurm PRIVATE pitwall_tournament)

@@ -22,7 +22,9 @@
 // each with the racing line beside it or, without one, optimised here.
 // Writes OUT/report.md, OUT/results.csv and each race's folder under
 // OUT/races/CONTROLLER/TRACK/seed-N, and a picture of every held-out and
-// --track track, OUT/tracks/NAME.svg.
+// --track track, OUT/tracks/NAME.svg. Exit status 2 when a race failed to
+// run (a binary that would not start, a server that failed), after the
+// others have run; a DNF is a result, not a failure.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -182,7 +184,12 @@ Outcome race_one(const Bench& b, const std::string& controller, const TrackEntry
     results = std::move(*earlier);
     o.earlier = true;
   } else {
-    const LaunchResult res = launch_in(c, dir, b.log_level);
+    LaunchResult res;
+    try {  // a binary that cannot start fails this race, not the run (a worker thread)
+      res = launch_in(c, dir, b.log_level);
+    } catch (const std::exception& e) {
+      res.error = e.what();
+    }
     if (!res.ok || res.results.karts_size() != 1) {
       spdlog::error("{} on {} seed {}: {}", controller, t.name, seed, res.error.empty() ? "no result" : res.error);
       return o;
@@ -308,8 +315,9 @@ void log_outcome(size_t done, size_t total, const Outcome& o) {
 }
 
 // Every race of schedule(), `b.workers` at a time; the outputs are rewritten
-// after each race with the races done so far, in schedule order.
-void run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
+// after each race with the races done so far, in schedule order. Returns how
+// many races failed to run.
+size_t run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
   const std::vector<Job> jobs = schedule(b, tracks);
   std::vector<std::optional<Outcome>> outcomes(jobs.size());
   std::atomic<size_t> next{0};
@@ -327,8 +335,11 @@ void run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
       write_outputs(b, tracks, done);
     }
   };
-  std::vector<std::jthread> pool;
-  for (int w = 0; w < b.workers; ++w) pool.emplace_back(work, w);
+  {
+    std::vector<std::jthread> pool;
+    for (int w = 0; w < b.workers; ++w) pool.emplace_back(work, w);
+  }
+  return static_cast<size_t>(std::count_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return !o->ran; }));
 }
 
 }  // namespace
@@ -362,8 +373,12 @@ int main(int argc, char** argv) try {
     for (std::string c; std::getline(ss, c, ',');) b.controllers.push_back(c);
   }
   const std::vector<TrackEntry> tracks = make_tracks(b);
-  run_all(b, tracks);
+  const size_t failed = run_all(b, tracks);
   spdlog::info("wrote {}/report.md", b.out);
+  if (failed > 0) {
+    spdlog::error("{} races failed to run (each one's error above; logs in {}/races)", failed, b.out);
+    return 2;
+  }
   return 0;
 } catch (const std::exception& e) {  // the options' set-up and the run
   spdlog::error("{}", e.what());
