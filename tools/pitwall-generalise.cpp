@@ -24,7 +24,8 @@
 // OUT/races/CONTROLLER/TRACK/seed-N, and a picture of every held-out and
 // --track track, OUT/tracks/NAME.svg. Exit status 2 when a race failed to
 // run (a binary that would not start, a server that failed), after the
-// others have run; a DNF is a result, not a failure.
+// others have run; a DNF is a result, not a failure. SIGINT / SIGTERM end the
+// races in progress (no server or agent outlives the run) and exit 130.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -48,6 +49,7 @@
 #include "common/track_generator.h"
 #include "tools/lib/launch.h"
 #include "tools/lib/render.h"
+#include "tools/lib/stop_signals.h"
 
 using namespace pitwall;
 namespace fs = std::filesystem;
@@ -315,17 +317,24 @@ void log_outcome(size_t done, size_t total, const Outcome& o) {
 }
 
 // Every race of schedule(), `b.workers` at a time; the outputs are rewritten
-// after each race with the races done so far, in schedule order. Returns how
-// many races failed to run.
-size_t run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
+// after each race with the races done so far, in schedule order. SIGINT or
+// SIGTERM stops the run: the races in progress end and are not counted.
+struct RunEnd {
+  size_t failed = 0;  // races that failed to run
+  bool stopped = false;
+};
+RunEnd run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
   const std::vector<Job> jobs = schedule(b, tracks);
   std::vector<std::optional<Outcome>> outcomes(jobs.size());
   std::atomic<size_t> next{0};
+  std::atomic<bool> stop{false};
+  const StopSignals signals(stop, "the races in progress are abandoned");
   std::mutex m;
   size_t finished_races = 0;
   auto work = [&](int worker) {
-    for (size_t i = next++; i < jobs.size(); i = next++) {
+    for (size_t i = next++; i < jobs.size() && !stop; i = next++) {
       const Outcome o = race_one(b, jobs[i].controller, *jobs[i].track, jobs[i].seed, b.domain + worker);
+      if (stop) return;  // ended by the stop: no result
       const std::lock_guard lock(m);
       outcomes[i] = o;
       log_outcome(++finished_races, jobs.size(), o);
@@ -339,7 +348,10 @@ size_t run_all(const Bench& b, const std::vector<TrackEntry>& tracks) {
     std::vector<std::jthread> pool;
     for (int w = 0; w < b.workers; ++w) pool.emplace_back(work, w);
   }
-  return static_cast<size_t>(std::count_if(outcomes.begin(), outcomes.end(), [](const auto& o) { return !o->ran; }));
+  RunEnd end;
+  end.stopped = stop;
+  for (const auto& o : outcomes) end.failed += o && !o->ran ? 1 : 0;
+  return end;
 }
 
 }  // namespace
@@ -373,10 +385,14 @@ int main(int argc, char** argv) try {
     for (std::string c; std::getline(ss, c, ',');) b.controllers.push_back(c);
   }
   const std::vector<TrackEntry> tracks = make_tracks(b);
-  const size_t failed = run_all(b, tracks);
+  const RunEnd end = run_all(b, tracks);
   spdlog::info("wrote {}/report.md", b.out);
-  if (failed > 0) {
-    spdlog::error("{} races failed to run (each one's error above; logs in {}/races)", failed, b.out);
+  if (end.stopped) {
+    spdlog::warn("stopped; the same command again races the rest (it reads back the races done)");
+    return 130;
+  }
+  if (end.failed > 0) {
+    spdlog::error("{} races failed to run (each one's error above; logs in {}/races)", end.failed, b.out);
     return 2;
   }
   return 0;

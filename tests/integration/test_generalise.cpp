@@ -1,12 +1,15 @@
 // pitwall-generalise as a user runs it: a real solo race (server + agent over
-// DDS) into results.csv and report.md, and a run whose agent binary cannot
-// start, which fails that race, not the run.
+// DDS) into results.csv and report.md, a run whose agent binary cannot
+// start, which fails that race, not the run, and a run stopped by SIGTERM.
 #include <doctest/doctest.h>
 
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "tests/integration/race_harness.h"
@@ -37,12 +40,31 @@ std::vector<std::vector<std::string>> csv_rows(const std::string& path) {
   return rows;
 }
 
-// pitwall-generalise from `bin`: lane-follower alone, 1 lap of the oval.
+// pitwall-generalise from `bin`: lane-follower alone on the oval, `seeds`
+// races of `laps` laps.
+std::vector<std::string> generalise_argv(const std::string& bin, const std::string& out, int seeds, int laps) {
+  return {bin + "/pitwall-generalise",
+          "--out",
+          out,
+          "--controllers",
+          "lane-follower",
+          "--tracks",
+          "0",
+          "--complex",
+          "",
+          "--track",
+          source("tracks/oval.track"),
+          "--seeds",
+          std::to_string(seeds),
+          "--laps",
+          std::to_string(laps),
+          "--workers",
+          "1",
+          "--domain",
+          "190"};
+}
 ExitStatus generalise(const std::string& bin, const std::string& out) {
-  ChildProcess p(
-      {bin + "/pitwall-generalise", "--out", out, "--controllers", "lane-follower", "--tracks", "0", "--complex", "",
-       "--track", source("tracks/oval.track"), "--seeds", "1", "--laps", "1", "--workers", "1", "--domain", "190"},
-      out + ".log");
+  ChildProcess p(generalise_argv(bin, out, 1, 1), out + ".log");
   return p.wait();
 }
 
@@ -78,4 +100,32 @@ TEST_CASE("a pitwall-generalise race whose agent cannot start fails, the run rep
   CHECK(log.find("cannot start " + bin + "/pitwall-agent") != std::string::npos);
   CHECK(log.find("1 races failed to run") != std::string::npos);
   CHECK(read_text(out + "/report.md").find("lane-follower") != std::string::npos);
+}
+
+TEST_CASE("SIGTERM stops pitwall-generalise with exit 130 and ends the race in progress") {
+  const std::string out = out_dir("generalise-stopped");
+  ChildProcess p(generalise_argv(bin_dir(), out, 3, 20), out + ".log");  // 3 races of 20 laps
+  std::string log;
+  for (int i = 0; i < 200 && log.find("started server (pid ") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    log = read_text(out + ".log");
+  }
+  const auto at = log.find("started server (pid ");
+  REQUIRE(at != std::string::npos);
+  const std::string server_pid = log.substr(at + 20, log.find(')', at) - at - 20);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  p.signal(SIGTERM);
+  const ExitStatus st = p.wait();
+  CHECK(st.code == 130);
+  log = read_text(out + ".log");
+  CAPTURE(log);
+  CHECK(log.find("signal 15: stopping") != std::string::npos);
+  CHECK(log.find("[1/3]") == std::string::npos);  // the race it ended is no result
+  // The server of the race in progress is gone (ended, then reaped by init).
+  bool gone = false;
+  for (int i = 0; i < 40 && !gone; ++i) {
+    gone = !fs::exists("/proc/" + server_pid);
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  CHECK(gone);
 }

@@ -203,6 +203,35 @@ TEST_CASE("a runner killed mid-way (SIGKILL) resumes and every race is recorded 
   CHECK(read_file(dir + "/third.log").find("this run: 0 raced (0 retried), 6 skipped as done") != std::string::npos);
 }
 
+TEST_CASE("a runner stopped by SIGTERM ends its races, exits 130 and resumes") {
+  const auto dir = out_dir("tournament-stop-spec");
+  const auto spec = small_spec(dir, 6, 1);
+  const auto out = out_dir("tournament-stop");
+  {
+    ChildProcess runner({bin_dir() + "/pitwall-tournament", "--spec", spec, "--out", out}, dir + "/first.log");
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (count_records(out) < 1 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    REQUIRE(count_records(out) >= 1);
+    runner.signal(SIGTERM);
+    const auto st = runner.wait();
+    INFO(read_file(dir + "/first.log"));
+    CHECK(st.code == 130);
+    CHECK(read_file(dir + "/first.log").find("signal 15: stopping; unfinished races are abandoned") !=
+          std::string::npos);
+  }
+  // Its servers and agents ended with it (the SIGKILL case above leaves them).
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    std::ifstream f(e.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    CHECK(cmd.find(out + "/races/") == std::string::npos);
+  }
+  const auto st = run_tournament({"--spec", spec, "--out", out}, dir + "/second.log");
+  INFO(read_file(dir + "/second.log"));
+  REQUIRE(st.ok());
+  CHECK(count_records(out) == 6);
+}
+
 // A spec of two teams, the second `ghost` (text inside its teams { }).
 std::string spec_with_ghost(const std::string& dir, const std::string& ghost) {
   const std::string path = dir + "/spec.txtpb";

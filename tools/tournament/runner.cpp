@@ -26,6 +26,7 @@
 #include "common/textproto.h"
 #include "tools/lib/launch.h"
 #include "tools/lib/process.h"
+#include "tools/lib/stop_signals.h"
 #include "tools/tournament/log.h"
 #include "tools/tournament/metrics.h"
 #include "tools/tournament/report.h"
@@ -69,25 +70,6 @@ std::string hms(double s) {
   return b;
 }
 
-// A /proc file of a process that may exit while we read it: a failed read
-// (ESRCH, which libstdc++'s streams turn into an exception) reads as empty.
-std::string read_proc(const std::string& pid, const char* file) {
-  std::string out;
-  const int fd = ::open(("/proc/" + pid + "/" + file).c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return out;
-  char buf[4096];
-  for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) != 0;) {
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      out.clear();
-      break;
-    }
-    out.append(buf, static_cast<size_t>(n));
-  }
-  ::close(fd);
-  return out;
-}
-
 std::vector<std::string> cmdline_of(const std::string& pid) {
   const std::string all = read_proc(pid, "cmdline");
   std::vector<std::string> args;
@@ -123,77 +105,6 @@ void end_leftovers(const std::string& dir) {
     ::kill(p, SIGKILL);
   }
 }
-
-// SIGINT / SIGTERM: a byte through a pipe to a watcher thread, which sets the
-// stop flag and ends this process's children (server and agents).
-int g_signal_pipe[2] = {-1, -1};
-extern "C" void on_stop_signal(int sig) {
-  const unsigned char c = static_cast<unsigned char>(sig);
-  const ssize_t n = ::write(g_signal_pipe[1], &c, 1);
-  (void)n;
-}
-
-void end_children() {
-  const pid_t me = ::getpid();
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator("/proc", ec)) {
-    const std::string pid = entry.path().filename().string();
-    if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) continue;
-    const std::string stat = read_proc(pid, "stat");
-    const auto close = stat.rfind(')');
-    if (close == std::string::npos) continue;
-    char state = 0;
-    long ppid = 0;
-    if (std::sscanf(stat.c_str() + close + 1, " %c %ld", &state, &ppid) != 2 || ppid != me) continue;
-    const pid_t p = static_cast<pid_t>(std::stol(pid));
-    ::kill(-p, SIGTERM);  // children lead their own process groups
-    ::kill(p, SIGTERM);
-  }
-}
-
-class SignalWatch {
- public:
-  explicit SignalWatch(std::atomic<bool>& stop) : stop_(stop) {
-    if (::pipe2(g_signal_pipe, O_CLOEXEC) != 0) throw std::runtime_error("pipe2 failed");
-    struct sigaction sa {};
-    sa.sa_handler = on_stop_signal;
-    sigemptyset(&sa.sa_mask);
-    ::sigaction(SIGINT, &sa, &old_int_);
-    ::sigaction(SIGTERM, &sa, &old_term_);
-    thread_ = std::thread([this] {
-      unsigned char c = 0;
-      while (::read(g_signal_pipe[0], &c, 1) == 1) {
-        if (c == 0) return;
-        tlog().warn("signal {}: stopping; unfinished races are abandoned and will run again on the next run",
-                    static_cast<int>(c));
-        stop_ = true;
-        for (int i = 0; i < 3; ++i) {
-          end_children();
-          std::this_thread::sleep_for(std::chrono::milliseconds(200));
-        }
-      }
-    });
-  }
-  ~SignalWatch() {
-    ::sigaction(SIGINT, &old_int_, nullptr);
-    ::sigaction(SIGTERM, &old_term_, nullptr);
-    const unsigned char zero = 0;
-    const ssize_t n = ::write(g_signal_pipe[1], &zero, 1);
-    (void)n;
-    thread_.join();
-    ::close(g_signal_pipe[0]);
-    ::close(g_signal_pipe[1]);
-    g_signal_pipe[0] = g_signal_pipe[1] = -1;
-  }
-  SignalWatch(const SignalWatch&) = delete;
-  SignalWatch& operator=(const SignalWatch&) = delete;
-
- private:
-  std::atomic<bool>& stop_;
-  std::thread thread_;
-  struct sigaction old_int_ {
-  }, old_term_{};
-};
 
 std::map<uint32_t, TeamInfo> team_info(const proto::RaceConfig& config, const proto::ScheduledRace& race) {
   std::map<uint32_t, TeamInfo> out;
@@ -480,7 +391,7 @@ RunSummary run_local(const proto::Schedule& schedule, const RunOptions& opt) {
   fs::create_directories(opt.out_dir);
   FolderLock folder_lock(opt.out_dir);
   std::atomic<bool> stop{false};
-  SignalWatch signals(stop);
+  const StopSignals signals(stop, "unfinished races are abandoned and will run again on the next run");
   end_leftovers(fs::absolute(opt.out_dir + "/races").lexically_normal().string());
   RunSummary summary;
   std::vector<const proto::ScheduledRace*> pending;
@@ -513,7 +424,7 @@ RunSummary run_local(const proto::Schedule& schedule, const RunOptions& opt) {
 RunSummary run_task(const proto::Schedule& schedule, uint32_t task, const RunOptions& opt) {
   const auto start = Clock::now();
   std::atomic<bool> stop{false};
-  SignalWatch signals(stop);
+  const StopSignals signals(stop, "unfinished races are abandoned and will run again on the next run");
   const auto& spec = schedule.spec();
   const auto [begin, end] = task_range(task, spec.batch(), static_cast<uint32_t>(schedule.races_size()));
   if (begin >= end)
