@@ -164,16 +164,33 @@ TEST_CASE("local and Slurm runs of one tournament give identical tables (lockste
   CHECK(read_file(slurm + "/report.csv") == read_file(local + "/report.csv"));
 }
 
+// A runner of `spec` into `out`, once it has recorded `n` races.
+ChildProcess runner_after(const std::string& spec, const std::string& out, const std::string& log, int n) {
+  ChildProcess runner({bin_dir() + "/pitwall-tournament", "--spec", spec, "--out", out}, log);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (count_records(out) < n && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  REQUIRE(count_records(out) >= n);
+  return runner;
+}
+
+// Processes whose command line names a race folder of `out`.
+int running_races(const std::string& out) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    std::ifstream f(e.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    n += cmd.find(out + "/races/") != std::string::npos ? 1 : 0;
+  }
+  return n;
+}
+
 TEST_CASE("a runner killed mid-way (SIGKILL) resumes and every race is recorded exactly once") {
   const auto dir = out_dir("tournament-resume-spec");
   const auto spec = small_spec(dir, 6, 1);
   const auto out = out_dir("tournament-resume");
   {
-    ChildProcess runner({bin_dir() + "/pitwall-tournament", "--spec", spec, "--out", out}, dir + "/first.log");
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    while (count_records(out) < 2 && std::chrono::steady_clock::now() < deadline)
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    REQUIRE(count_records(out) >= 2);
+    ChildProcess runner = runner_after(spec, out, dir + "/first.log", 2);
     ::kill(runner.pid(), SIGKILL);  // the runner only: its race's server and agents are left behind
     const auto st = runner.wait();
     CHECK(st.signal == SIGKILL);
@@ -191,12 +208,7 @@ TEST_CASE("a runner killed mid-way (SIGKILL) resumes and every race is recorded 
   CHECK(r.finished() == 6);
   CHECK(r.overall(0).races() == 6);
   CHECK(r.overall(1).races() == 6);
-  // Nothing of the killed run is still running.
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    std::ifstream f(e.path() / "cmdline");
-    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    CHECK(cmd.find(out + "/races/") == std::string::npos);
-  }
+  CHECK(running_races(out) == 0);  // nothing of the killed run is still running
   // A third run has nothing to do.
   const auto again = run_tournament({"--spec", spec, "--out", out}, dir + "/third.log");
   CHECK(again.ok());
@@ -208,11 +220,7 @@ TEST_CASE("a runner stopped by SIGTERM ends its races, exits 130 and resumes") {
   const auto spec = small_spec(dir, 6, 1);
   const auto out = out_dir("tournament-stop");
   {
-    ChildProcess runner({bin_dir() + "/pitwall-tournament", "--spec", spec, "--out", out}, dir + "/first.log");
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-    while (count_records(out) < 1 && std::chrono::steady_clock::now() < deadline)
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    REQUIRE(count_records(out) >= 1);
+    ChildProcess runner = runner_after(spec, out, dir + "/first.log", 1);
     runner.signal(SIGTERM);
     const auto st = runner.wait();
     INFO(read_file(dir + "/first.log"));
@@ -220,12 +228,7 @@ TEST_CASE("a runner stopped by SIGTERM ends its races, exits 130 and resumes") {
     CHECK(read_file(dir + "/first.log").find("signal 15: stopping; unfinished races are abandoned") !=
           std::string::npos);
   }
-  // Its servers and agents ended with it (the SIGKILL case above leaves them).
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    std::ifstream f(e.path() / "cmdline");
-    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    CHECK(cmd.find(out + "/races/") == std::string::npos);
-  }
+  CHECK(running_races(out) == 0);  // its servers and agents ended with it
   const auto st = run_tournament({"--spec", spec, "--out", out}, dir + "/second.log");
   INFO(read_file(dir + "/second.log"));
   REQUIRE(st.ok());
