@@ -35,9 +35,9 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-// The race every test runs: one lap of the oval, lane followers, lockstep.
-// The lane followers' race on the oval: `laps` laps (about 0.13 s of wall
-// time each in lockstep on an idle machine), 60 s of race time a lap.
+// The race every test runs: the lane followers on the oval, lockstep, `laps`
+// laps (about 0.13 s of wall time each on an idle machine), 60 s of race time
+// a lap.
 std::string short_race(const std::string& dir, int laps = 1) {
   auto c = load_race_config(source("configs/race-2v2-oval.race"));
   c.set_track(source("tracks/oval.track"));

@@ -106,6 +106,9 @@ void end_leftovers(const std::string& dir) {
   }
 }
 
+// What a stopped run (SIGINT / SIGTERM, tools/lib/stop_signals.h) logs.
+constexpr const char* kOnStop = "unfinished races are abandoned and will run again on the next run";
+
 std::map<uint32_t, TeamInfo> team_info(const proto::RaceConfig& config, const proto::ScheduledRace& race) {
   std::map<uint32_t, TeamInfo> out;
   for (const auto& k : config.karts())
@@ -391,7 +394,7 @@ RunSummary run_local(const proto::Schedule& schedule, const RunOptions& opt) {
   fs::create_directories(opt.out_dir);
   FolderLock folder_lock(opt.out_dir);
   std::atomic<bool> stop{false};
-  const StopSignals signals(stop, "unfinished races are abandoned and will run again on the next run");
+  const StopSignals signals(stop, kOnStop);
   end_leftovers(fs::absolute(opt.out_dir + "/races").lexically_normal().string());
   RunSummary summary;
   std::vector<const proto::ScheduledRace*> pending;
@@ -424,7 +427,7 @@ RunSummary run_local(const proto::Schedule& schedule, const RunOptions& opt) {
 RunSummary run_task(const proto::Schedule& schedule, uint32_t task, const RunOptions& opt) {
   const auto start = Clock::now();
   std::atomic<bool> stop{false};
-  const StopSignals signals(stop, "unfinished races are abandoned and will run again on the next run");
+  const StopSignals signals(stop, kOnStop);
   const auto& spec = schedule.spec();
   const auto [begin, end] = task_range(task, spec.batch(), static_cast<uint32_t>(schedule.races_size()));
   if (begin >= end)
