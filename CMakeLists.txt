@@ -34,6 +34,12 @@ set(PITWALL_WARNINGS -Wall -Wextra -Werror)
 # Floating point exactly as written: no fused multiply-add contraction, so a
 # race replays byte for byte whatever instructions the compiler may use.
 add_compile_options(-ffp-contract=off)
+# Debug sections zlib-compressed in objects and programs (gdb, valgrind and
+# the sanitizers' symbolizers read them as they are): a build folder's
+# programs are a third of the size (docs/testing.md, Disk), and the tests'
+# tournaments copy pitwall-server and pitwall-agent beside their records.
+add_compile_options(-gz)
+add_link_options(-gz)
 
 # Sanitizers on all project code, e.g. -DPITWALL_SANITIZE=address,undefined or
 # thread (tools/test.sh runs the tests once more in such builds). Any report
