@@ -20,6 +20,7 @@
 #include "common/textproto.h"
 #include "race_harness.h"
 #include "tools/lib/process.h"
+#include "tools/lib/stop_signals.h"
 #include "tools/tournament/report.h"
 #include "tools/tournament/runner.h"
 #include "tools/tournament/slurm.h"
@@ -174,12 +175,12 @@ ChildProcess runner_after(const std::string& spec, const std::string& out, const
   return runner;
 }
 
-// Processes whose command line names a race folder of `out`.
+// Processes whose command line names a race folder of `out` (read_proc: a
+// process may exit while it is read).
 int running_races(const std::string& out) {
   int n = 0;
   for (const auto& e : fs::directory_iterator("/proc")) {
-    std::ifstream f(e.path() / "cmdline");
-    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const std::string cmd = pitwall::read_proc(e.path().filename().string(), "cmdline");
     n += cmd.find(out + "/races/") != std::string::npos ? 1 : 0;
   }
   return n;
