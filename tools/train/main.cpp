@@ -4,6 +4,7 @@
 //   pitwall-train --config configs/train-fixed-rl.train --out runs/fixed-rl
 //   pitwall-train --config ... --out runs/fixed-rl --resume      # continue a run
 //   pitwall-train --config ... --out runs/b --init-from runs/a     # a new run from run a's networks
+//   pitwall-train --config ... --out runs/c --init-from policies/mcts-rl.policy  # from a committed actor
 //   pitwall-train --plot runs/a/log.jsonl runs/b/log.jsonl --svg curves.svg
 //   pitwall-train --describe policies/*.policy                   # provenance table
 //   pitwall-train --add-driver-spec policies/old.policy          # a spec from its provenance
@@ -124,6 +125,35 @@ proto::PolicyProvenance policy_provenance_in(const std::string& run_dir) {
   return p.provenance();
 }
 
+// --init-from: an earlier run's folder (its checkpoint's actor, critic and
+// normaliser) or an exported .policy file (its actor and normaliser; a fresh
+// critic, trained alone first). Returns the provenance the new run keeps.
+proto::PolicyProvenance init_networks(train::poca::Trainer& trainer, const std::string& from,
+                                      const proto::TrainConfig& config) {
+  if (fs::is_regular_file(from)) {
+    proto::Policy p;
+    if (!p.ParseFromString(pitwall::read_file(from))) throw ConfigError("--init-from: " + from + ": not a policy file");
+    const proto::DriverSpec want = policy::to_proto(train::driver_spec(config));
+    if (p.driver().SerializeAsString() != want.SerializeAsString())
+      throw ConfigError("--init-from: " + from + " drives with " + p.driver().ShortDebugString() +
+                        ", this config with " + want.ShortDebugString());
+    try {
+      trainer.load_policy(p, static_cast<double>(std::max<uint64_t>(p.provenance().steps(), 1000)));
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError("--init-from: " + from + ": " + e.what());
+    }
+    spdlog::info("initialised the actor from {} ({} steps, git {}); a new critic trains alone for {} iterations", from,
+                 p.provenance().steps(), p.provenance().git_revision(), config.poca().critic_warmup());
+    return p.provenance();
+  }
+  const std::string ckpt = (fs::path(from) / "checkpoint.pt").string();
+  if (!fs::exists(ckpt)) throw ConfigError("--init-from: " + ckpt + " does not exist");
+  trainer.load_weights(ckpt);
+  proto::PolicyProvenance prov = policy_provenance_in(from);
+  spdlog::info("initialised from {} ({} steps, git {})", ckpt, prov.steps(), prov.git_revision());
+  return prov;
+}
+
 int plot(const std::vector<std::string>& logs, const std::string& svg_path) {
   std::vector<train::Run> runs;
   for (const auto& l : logs) runs.push_back({train::run_name(l), train::read_log(l)});
@@ -180,9 +210,9 @@ int main(int argc, char** argv) try {
   app.add_option("--config", config_path, "training config (text proto::TrainConfig)");
   app.add_option("--out", out_dir, "output folder: checkpoint, log, policy, curves");
   app.add_flag("--resume", resume, "continue from OUT/checkpoint.pt");
-  app.add_option(
-      "--init-from", init_from,
-      "start a new run from this earlier run's networks (RUN/checkpoint.pt; its policy file's provenance is kept)");
+  app.add_option("--init-from", init_from,
+                 "start a new run from an earlier run's networks (RUN/checkpoint.pt) or a .policy file's actor (a new "
+                 "critic); its provenance is kept");
   app.add_option("--iterations", iterations,
                  "stop after this many iterations of this invocation (default: until max_steps)");
   app.add_option("--plot", plot_logs, "only plot these log.jsonl files")->expected(1, -1);
@@ -253,12 +283,7 @@ int main(int argc, char** argv) try {
   // (kept in this run's policy file, so a resumed run still knows it).
   std::optional<proto::PolicyProvenance> initialised_from;
   if (!init_from.empty() && !(resume && trainer.iteration() > 0)) {
-    const std::string from_ckpt = (fs::path(init_from) / "checkpoint.pt").string();
-    if (!fs::exists(from_ckpt)) throw ConfigError("--init-from: " + from_ckpt + " does not exist");
-    trainer.load_weights(from_ckpt);
-    initialised_from = policy_provenance_in(init_from);
-    spdlog::info("initialised from {} ({} steps, git {})", from_ckpt, initialised_from->steps(),
-                 initialised_from->git_revision());
+    initialised_from = init_networks(trainer, init_from, config);
   } else if (resume && trainer.iteration() > 0 && fs::exists(policy_path)) {
     proto::Policy mine;
     if (mine.ParseFromString(pitwall::read_file(policy_path)) && mine.provenance().has_initialised_from())

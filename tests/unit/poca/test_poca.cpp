@@ -1,6 +1,7 @@
 // MA-POCA on libtorch: the exported actor runs identically in Eigen, the
 // critic's sets (who is in V, who is in each baseline), hand-computed
-// advantages, learning a toy problem to near its optimum, exact resume.
+// advantages, learning a toy problem to near its optimum, exact resume, and
+// runs started from another run or from an exported policy.
 // libtorch first: its c10 logging header defines a CHECK macro (abort on
 // failure) that would otherwise silently replace doctest's.
 #include "tools/train/poca/trainer.h"
@@ -31,6 +32,13 @@ TrainerOptions toy_options() {
   o.seed = 11;
   o.max_steps = 200000;
   return o;
+}
+
+// An exported policy's layers (without its normaliser), for comparisons.
+std::string layers(const proto::Policy& p) {
+  std::string s;
+  for (const auto& l : p.layers()) s += l.SerializeAsString();
+  return s;
 }
 
 }  // namespace
@@ -181,4 +189,66 @@ TEST_CASE("--init-from: a new run takes an earlier run's networks, not its count
           test::ToyEnv::kOptimum, ")");
   CHECK(from_scratch < 0.75 * test::ToyEnv::kOptimum);
   CHECK(initialised > 0.85 * test::ToyEnv::kOptimum);
+}
+
+TEST_CASE("--init-from a policy file: its actor and normaliser, a new critic trained alone for critic_warmup") {
+  auto opt = toy_options();
+  test::ToyEnv env(8);
+  Trainer first(env, opt);
+  for (int i = 0; i < 40; ++i) first.iterate();
+  const proto::Policy exported = first.export_policy();
+  opt.seed = opt.seed + 1;
+  opt.poca.set_critic_warmup(3);
+  Trainer second(env, opt);
+  second.load_policy(exported, 1e6);
+  CHECK(second.iteration() == 0);
+  // The actor and normaliser are the policy's, bit for bit; the critic is not the first run's.
+  CHECK(second.export_policy().SerializeAsString() == exported.SerializeAsString());
+  CHECK(second.state_vector() != first.state_vector());
+  // The first critic_warmup iterations leave the actor as it is (the
+  // normaliser, learnt from 1e6 rows, hardly moves); the next one trains it.
+  double initialised = 0.0;
+  for (int i = 0; i < 3; ++i) initialised = second.iterate().mean_return();
+  CHECK(layers(second.export_policy()) == layers(exported));
+  second.iterate();
+  CHECK(layers(second.export_policy()) != layers(exported));
+  MESSAGE("return while the critic warms up: ", initialised, " (optimum ", test::ToyEnv::kOptimum, ")");
+  CHECK(initialised > 0.85 * test::ToyEnv::kOptimum);
+}
+
+TEST_CASE("--init-from a policy file of another shape is refused, naming the layer") {
+  auto opt = toy_options();
+  test::ToyEnv env(8);
+  Trainer trainer(env, opt);
+  proto::Policy other = trainer.export_policy();
+  other.mutable_layers(1)->set_outputs(other.layers(1).outputs() + 1);
+  CHECK_THROWS_WITH_AS(trainer.load_policy(other, 1e6), doctest::Contains("layer 1"), std::invalid_argument);
+  proto::Policy fewer = trainer.export_policy();
+  fewer.mutable_layers()->RemoveLast();
+  CHECK_THROWS_AS(trainer.load_policy(fewer, 1e6), std::invalid_argument);
+  proto::Policy narrow = trainer.export_policy();
+  narrow.mutable_input_normalizer()->mutable_mean()->RemoveLast();
+  CHECK_THROWS_WITH_AS(trainer.load_policy(narrow, 1e6), doctest::Contains("normaliser"), std::invalid_argument);
+}
+
+TEST_CASE("a run from a policy file resumed within the critic's warm-up keeps warming up") {
+  const auto dir = std::filesystem::temp_directory_path() / ("pitwall-poca-warm-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string ckpt = (dir / "checkpoint.pt").string();
+  auto opt = toy_options();
+  opt.poca.set_critic_warmup(3);
+  test::ToyEnv env(8);
+  Trainer first(env, opt);
+  const proto::Policy exported = first.export_policy();
+  Trainer run(env, opt);
+  run.load_policy(exported, 1e6);
+  run.iterate();
+  run.save(ckpt);
+  Trainer resumed(env, opt);
+  resumed.load(ckpt);
+  std::filesystem::remove_all(dir);
+  for (int i = 0; i < 2; ++i) resumed.iterate();  // the warm-up's second and third iterations
+  CHECK(layers(resumed.export_policy()) == layers(exported));
+  resumed.iterate();
+  CHECK(layers(resumed.export_policy()) != layers(exported));
 }

@@ -1,6 +1,11 @@
 #include "tools/train/poca/networks.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace pitwall::train::poca {
 
@@ -79,6 +84,18 @@ void Normalizer::to_proto(proto::Normalizer& out) const {
   out.set_clip(static_cast<float>(clip_));
 }
 
+void Normalizer::from_proto(const proto::Normalizer& in, double count) {
+  if (in.mean_size() != size() || in.variance_size() != size())
+    throw std::invalid_argument("policy: its normaliser has " + std::to_string(in.mean_size()) + " inputs, the actor " +
+                                std::to_string(size()));
+  count_ = std::max(count, 2.0);
+  for (size_t j = 0; j < mean_.size(); ++j) {
+    mean_[j] = in.mean(static_cast<int>(j));
+    m2_[j] = static_cast<double>(in.variance(static_cast<int>(j))) * count_;
+  }
+  refresh();
+}
+
 ActorImpl::ActorImpl(int inputs, int hidden, int layers, double init_log_std, double init_last_logit_bias) {
   body = torch::nn::Sequential();
   int in = inputs;
@@ -115,6 +132,47 @@ void export_actor(Actor& actor, const Normalizer& normalizer, proto::Policy& out
     l->mutable_bias()->Add(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
     const bool relu = c + 1 < children.size() && children[c + 1]->as<torch::nn::ReLUImpl>() != nullptr;
     l->set_activation(relu ? proto::DenseLayer::RELU : proto::DenseLayer::IDENTITY);
+  }
+}
+
+namespace {
+
+// The actor's linear layers in order, each with whether a ReLU follows it.
+std::vector<std::pair<torch::nn::LinearImpl*, bool>> linear_layers(Actor& actor) {
+  std::vector<std::pair<torch::nn::LinearImpl*, bool>> out;
+  const auto& children = actor->body->children();
+  for (size_t c = 0; c < children.size(); ++c)
+    if (auto* lin = children[c]->as<torch::nn::LinearImpl>())
+      out.emplace_back(lin, c + 1 < children.size() && children[c + 1]->as<torch::nn::ReLUImpl>() != nullptr);
+  return out;
+}
+
+void check_layer(const proto::DenseLayer& l, size_t k, const torch::nn::LinearImpl& lin, bool relu) {
+  const auto want = relu ? proto::DenseLayer::RELU : proto::DenseLayer::IDENTITY;
+  if (static_cast<int64_t>(l.outputs()) != lin.weight.size(0) ||
+      static_cast<int64_t>(l.inputs()) != lin.weight.size(1) || l.weights_size() != lin.weight.numel() ||
+      l.bias_size() != lin.bias.numel() || l.activation() != want)
+    throw std::invalid_argument("policy: layer " + std::to_string(k) + " is " + std::to_string(l.inputs()) + " -> " +
+                                std::to_string(l.outputs()) + ", the actor's " + std::to_string(lin.weight.size(1)) +
+                                " -> " + std::to_string(lin.weight.size(0)) + " (or its activation differs)");
+}
+
+}  // namespace
+
+void import_actor(const proto::Policy& in, double count, Actor& actor, Normalizer& normalizer) {
+  const auto layers = linear_layers(actor);
+  if (in.layers_size() != static_cast<int>(layers.size()))
+    throw std::invalid_argument("policy: " + std::to_string(in.layers_size()) + " layers, the actor has " +
+                                std::to_string(layers.size()));
+  for (size_t k = 0; k < layers.size(); ++k)
+    check_layer(in.layers(static_cast<int>(k)), k, *layers[k].first, layers[k].second);
+  normalizer.from_proto(in.input_normalizer(), count);  // checks its size before it changes anything
+  torch::NoGradGuard guard;
+  for (size_t k = 0; k < layers.size(); ++k) {
+    const proto::DenseLayer& l = in.layers(static_cast<int>(k));
+    auto& w = layers[k].first->weight;
+    w.copy_(torch::tensor(std::vector<float>(l.weights().begin(), l.weights().end())).view_as(w));
+    layers[k].first->bias.copy_(torch::tensor(std::vector<float>(l.bias().begin(), l.bias().end())));
   }
 }
 

@@ -21,6 +21,9 @@ class Normalizer {
   void save(torch::serialize::OutputArchive& a, const std::string& key) const;
   void load(torch::serialize::InputArchive& a, const std::string& key);
   void to_proto(proto::Normalizer& out) const;
+  // The running statistics of an exported normaliser, as if learnt from
+  // `count` rows (a large count keeps them where they are).
+  void from_proto(const proto::Normalizer& in, double count);
   static constexpr double kEpsilon = 1e-5;
 
  private:
@@ -42,6 +45,11 @@ TORCH_MODULE(Actor);
 
 // Layers of an actor in export order (for proto::Policy).
 void export_actor(Actor& actor, const Normalizer& normalizer, proto::Policy& out);
+// The inverse: an exported policy's layers into `actor` and its normaliser
+// into `normalizer` (as if learnt from `count` rows). The steer's log_std is
+// not exported and stays as it is. Throws std::invalid_argument when the
+// shapes or activations differ from the actor's.
+void import_actor(const proto::Policy& in, double count, Actor& actor, Normalizer& normalizer);
 
 // Actions as the critic sees them: clipped steer and the pedal one-hot.
 constexpr int kActionFeatures = 4;

@@ -175,6 +175,7 @@ proto::TrainRecord Trainer::iterate() {
   for (uint8_t a : ro.active) new_steps += a;
   const LossSums sums = update(ro);
   learn_normalizer(ro);
+  if (critic_only_ > 0) --critic_only_;
 
   steps_ += new_steps;
   ++iteration_;
@@ -300,7 +301,9 @@ Trainer::LossSums Trainer::update(Rollout& ro) {
       in.mask = m;
       in.value = critic_->value(co, m);
       in.baseline = critic_->baseline(co, acts_t.index_select(0, idx), m);
-      step(poca_loss(in, weights), sums);
+      Losses l = poca_loss(in, weights);
+      if (critic_only_ > 0) l.total = weights.value_coef * (l.value + l.baseline);
+      step(l, sums);
     }
   }
   return sums;
@@ -379,7 +382,9 @@ void Trainer::save(const std::string& path) const {
   a.write("critic", critic);
   a.write("optimizer", optim);
   normalizer_->save(a, "normalizer");
-  a.write("counters", torch::tensor({static_cast<int64_t>(iteration_), static_cast<int64_t>(steps_)}, torch::kInt64));
+  a.write("counters", torch::tensor({static_cast<int64_t>(iteration_), static_cast<int64_t>(steps_),
+                                     static_cast<int64_t>(critic_only_)},
+                                    torch::kInt64));
   a.write("wall", torch::tensor({wall_seconds()}, torch::kFloat64));
   std::ostringstream rs;
   rs << rng_;
@@ -411,6 +416,8 @@ void Trainer::load(const std::string& path) {
   a.read("pool", pool);
   iteration_ = static_cast<uint64_t>(counters[0].item<int64_t>());
   steps_ = static_cast<uint64_t>(counters[1].item<int64_t>());
+  // Checkpoints written before the critic's warm-up existed hold two counters.
+  critic_only_ = counters.numel() > 2 ? static_cast<uint32_t>(counters[2].item<int64_t>()) : 0;
   wall_before_ = wall[0].item<double>();
   elapsed_ = 0.0;
   rng = rng.contiguous();
@@ -445,6 +452,12 @@ void Trainer::load_weights(const std::string& checkpoint) {
   a.load_from(checkpoint);
   read_networks(a);
   pool_.clear();
+}
+
+void Trainer::load_policy(const proto::Policy& policy, double count) {
+  import_actor(policy, count, actor_, *normalizer_);
+  pool_.clear();
+  critic_only_ = options_.poca.critic_warmup();
 }
 
 proto::Policy Trainer::export_policy() const {

@@ -102,6 +102,11 @@ class Trainer {
   // critic and input normaliser): a fresh optimiser, learning-rate schedule,
   // step count and self-play pool. The networks must have the same shapes.
   void load_weights(const std::string& checkpoint);
+  // Starts this run from an exported policy (a committed .policy file): its
+  // actor and input normaliser (as if learnt from `count` rows); the critic
+  // starts fresh, so the first poca.critic_warmup iterations train the
+  // critic only. The actor must have the policy's shapes.
+  void load_policy(const proto::Policy& policy, double count);
 
   proto::Policy export_policy() const;
   // Every parameter and optimiser value, flattened (for bit-for-bit comparisons).
@@ -155,6 +160,7 @@ class Trainer {
   std::vector<float> rows_;    // workspace: observations gathered for one actor
   Sampled sampled_opponents_;  // workspace: the opponents' actions
   uint64_t iteration_ = 0, steps_ = 0;
+  uint32_t critic_only_ = 0;  // iterations left that train the critic only (load_policy)
   double wall_before_ = 0.0;  // wall seconds of earlier runs (resume)
   mutable double elapsed_ = 0.0;
 };
