@@ -216,19 +216,24 @@ TEST_CASE("--init-from a policy file: its actor and normaliser, a new critic tra
   CHECK(initialised > 0.85 * test::ToyEnv::kOptimum);
 }
 
-TEST_CASE("--init-from a policy file of another shape is refused, naming the layer") {
+TEST_CASE("--init-from a policy file of another shape is refused, naming the layer, and changes nothing") {
   auto opt = toy_options();
   test::ToyEnv env(8);
   Trainer trainer(env, opt);
-  proto::Policy other = trainer.export_policy();
+  const std::string before = trainer.export_policy().SerializeAsString();
+  opt.seed = opt.seed + 5;  // other weights, so that a half-done load would show
+  const proto::Policy theirs = Trainer(env, opt).export_policy();
+  REQUIRE(theirs.SerializeAsString() != before);
+  proto::Policy other = theirs;
   other.mutable_layers(1)->set_outputs(other.layers(1).outputs() + 1);
   CHECK_THROWS_WITH_AS(trainer.load_policy(other, 1e6), doctest::Contains("layer 1"), std::invalid_argument);
-  proto::Policy fewer = trainer.export_policy();
+  proto::Policy fewer = theirs;
   fewer.mutable_layers()->RemoveLast();
   CHECK_THROWS_AS(trainer.load_policy(fewer, 1e6), std::invalid_argument);
-  proto::Policy narrow = trainer.export_policy();
+  proto::Policy narrow = theirs;
   narrow.mutable_input_normalizer()->mutable_mean()->RemoveLast();
   CHECK_THROWS_WITH_AS(trainer.load_policy(narrow, 1e6), doctest::Contains("normaliser"), std::invalid_argument);
+  CHECK(trainer.export_policy().SerializeAsString() == before);  // nothing was half loaded
 }
 
 TEST_CASE("a run from a policy file resumed within the critic's warm-up keeps warming up") {
