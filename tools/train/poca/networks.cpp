@@ -116,25 +116,6 @@ ActorImpl::ActorImpl(int inputs, int hidden, int layers, double init_log_std, do
 
 torch::Tensor ActorImpl::forward(const torch::Tensor& x) { return body->forward(x); }
 
-void export_actor(Actor& actor, const Normalizer& normalizer, proto::Policy& out) {
-  normalizer.to_proto(*out.mutable_input_normalizer());
-  out.clear_layers();
-  const auto& children = actor->body->children();
-  for (size_t c = 0; c < children.size(); ++c) {
-    auto* lin = children[c]->as<torch::nn::LinearImpl>();
-    if (lin == nullptr) continue;
-    auto w = lin->weight.detach().contiguous();
-    auto b = lin->bias.detach().contiguous();
-    auto* l = out.add_layers();
-    l->set_outputs(static_cast<uint32_t>(w.size(0)));
-    l->set_inputs(static_cast<uint32_t>(w.size(1)));
-    l->mutable_weights()->Add(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
-    l->mutable_bias()->Add(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
-    const bool relu = c + 1 < children.size() && children[c + 1]->as<torch::nn::ReLUImpl>() != nullptr;
-    l->set_activation(relu ? proto::DenseLayer::RELU : proto::DenseLayer::IDENTITY);
-  }
-}
-
 namespace {
 
 // The actor's linear layers in order, each with whether a ReLU follows it.
@@ -147,17 +128,35 @@ std::vector<std::pair<torch::nn::LinearImpl*, bool>> linear_layers(Actor& actor)
   return out;
 }
 
+proto::DenseLayer::Activation activation(bool relu) {
+  return relu ? proto::DenseLayer::RELU : proto::DenseLayer::IDENTITY;
+}
+
 void check_layer(const proto::DenseLayer& l, size_t k, const torch::nn::LinearImpl& lin, bool relu) {
-  const auto want = relu ? proto::DenseLayer::RELU : proto::DenseLayer::IDENTITY;
   if (static_cast<int64_t>(l.outputs()) != lin.weight.size(0) ||
       static_cast<int64_t>(l.inputs()) != lin.weight.size(1) || l.weights_size() != lin.weight.numel() ||
-      l.bias_size() != lin.bias.numel() || l.activation() != want)
+      l.bias_size() != lin.bias.numel() || l.activation() != activation(relu))
     throw std::invalid_argument("policy: layer " + std::to_string(k) + " is " + std::to_string(l.inputs()) + " -> " +
                                 std::to_string(l.outputs()) + ", the actor's " + std::to_string(lin.weight.size(1)) +
                                 " -> " + std::to_string(lin.weight.size(0)) + " (or its activation differs)");
 }
 
 }  // namespace
+
+void export_actor(Actor& actor, const Normalizer& normalizer, proto::Policy& out) {
+  normalizer.to_proto(*out.mutable_input_normalizer());
+  out.clear_layers();
+  for (const auto& [lin, relu] : linear_layers(actor)) {
+    auto w = lin->weight.detach().contiguous();
+    auto b = lin->bias.detach().contiguous();
+    auto* l = out.add_layers();
+    l->set_outputs(static_cast<uint32_t>(w.size(0)));
+    l->set_inputs(static_cast<uint32_t>(w.size(1)));
+    l->mutable_weights()->Add(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+    l->mutable_bias()->Add(b.data_ptr<float>(), b.data_ptr<float>() + b.numel());
+    l->set_activation(activation(relu));
+  }
+}
 
 void import_actor(const proto::Policy& in, double count, Actor& actor, Normalizer& normalizer) {
   const auto layers = linear_layers(actor);
