@@ -44,7 +44,8 @@ PartSpec planner_spec(const racing::GameParams& g, const racing::SearchParams& s
            {"entry_limit", "1", "1: a checkpoint's speed is at most the v* of the section after it too"},
            {"plan_grip_margin", "tracker's grip_margin, else 1", "fraction of the lateral limit the game's v* uses"},
            {"plan_brake_margin", "tracker's brake_margin, else 1", "fraction of the braking limit the game uses"},
-           {"lane_change_margin_s", "0.1", "a change of lateral choice must gain more than this, s (hysteresis)"}}};
+           {"lane_change_margin_s", "0.1", "a change of lateral choice must gain more than this, s (hysteresis)"},
+           {"section_time_rate", "0", "learn the ego's section times from its passages at this rate (0: off)"}}};
 }
 
 }  // namespace
@@ -62,6 +63,9 @@ MctsPlanner::MctsPlanner(ControllerContext& ctx, std::string name)
   if (ctx.params.integer("racing_line_choice") != 0 && ctx.params.declares("raceline"))
     line_ = racing_line_for(ctx, name_);
   period_s_ = 1.0 / ctx.config.timing().planner_hz();
+  const double rate = ctx.params.number("section_time_rate");
+  if (!(rate >= 0.0 && rate <= 1.0)) throw ConfigError(name_ + ": section_time_rate must be in [0, 1]");
+  if (rate > 0.0) times_.emplace(ctx.track.num_checkpoints(), rate);
 }
 
 racing::EgoStart MctsPlanner::ego_start(const proto::WorldState& state) const {
@@ -89,11 +93,17 @@ proto::Plan MctsPlanner::plan(const proto::WorldState& state) {
   const auto& me = state.karts(index_);
   if (me.finished() || me.dnf()) return proto::Plan{};
   const RacingLine* line = line_ ? &*line_ : nullptr;
-  const racing::RacingGame game = racing::make_game(state, track_, config_, index_, game_, line, ego_start(state));
+  racing::EgoStart start = ego_start(state);
+  if (times_) {
+    times_->observe(me);
+    start.correction_s = times_->correction();
+  }
+  const racing::RacingGame game = racing::make_game(state, track_, config_, index_, game_, line, start);
   if (game.terminal()) return proto::Plan{};
   uint64_t mix = seed_ ^ (state.tick() * 0x9e3779b97f4a7c15ULL) ^ (static_cast<uint64_t>(index_) << 56);
   const racing::TacticalPlan tp = planner_.plan(game, mcts::splitmix64(mix));
   last_ = racing::to_proto(tp, game, track_, state, name_.c_str(), line);
+  if (times_) times_->planned(last_);
   return last_;
 }
 

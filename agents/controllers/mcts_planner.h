@@ -13,6 +13,7 @@
 #include "agents/controller.h"
 #include "agents/racing_game/from_state.h"
 #include "agents/racing_game/planner.h"
+#include "agents/racing_game/section_times.h"
 
 namespace pitwall {
 
@@ -41,6 +42,8 @@ class MctsPlanner : public Planner {
   proto::Plan last_;                // the previous plan (in force until this one takes over)
   uint64_t seed_ = 1;
   racing::TacticalPlanner planner_;
+  // Learned section times (section_time_rate > 0; racing_game/section_times.h).
+  std::optional<racing::SectionTimes> times_;
 };
 
 }  // namespace pitwall

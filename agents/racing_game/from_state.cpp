@@ -225,11 +225,17 @@ void set_sections(Model& m, const Track& track, const RacingLine* line) {
   }
 }
 
-// The ego's commitments: its starting choice and the forced moves.
+// The ego's commitments (its starting choice and the forced moves) and its
+// section time corrections.
 void set_ego_start(Model& m, PlayerState& ego, const EgoStart& start) {
   if (start.choice >= 0 && start.choice < m.choices) ego.choice = static_cast<int8_t>(start.choice);
   for (size_t i = 0; i < start.forced.size() && i < static_cast<size_t>(kMaxSteps); ++i)
     if (start.forced[i] >= 0 && start.forced[i] < m.choices) m.committed[i] = static_cast<int8_t>(start.forced[i] + 1);
+  for (int step = m.first_step; step < m.final_step; ++step) {
+    Section& s = m.sections[step - m.first_step];
+    if (static_cast<size_t>(s.checkpoint) < start.correction_s.size())
+      s.ego_correction_s = start.correction_s[static_cast<size_t>(s.checkpoint)];
+  }
 }
 
 }  // namespace

@@ -29,10 +29,13 @@ namespace pitwall::racing {
 // each checkpoint, length and tightest radius per section come from the line.
 // `start` holds what the plan in force commits the ego to before this plan
 // takes over: its choice at its last checkpoint (-1: the measured lane) and,
-// per step from it, the choice of the ego's move there (-1: free).
+// per step from it, the choice of the ego's move there (-1: free); and, per
+// track checkpoint k, the correction of the ego's time of section k
+// (Section::ego_correction_s; empty: none).
 struct EgoStart {
   int choice = -1;
   std::vector<int> forced;
+  std::vector<double> correction_s;
 };
 RacingGame make_game(const proto::WorldState& state, const Track& track, const proto::RaceConfig& config, int ego,
                      const GameParams& params = {}, const RacingLine* line = nullptr, const EgoStart& start = {});

@@ -175,6 +175,12 @@ static PlayerState moved(const PlayerState& p, const Section& s, int c, double d
   return n;
 }
 
+// The equations' section time dt with the ego's learned correction, never
+// below a tenth of dt.
+static double corrected(int player, const Section& s, double dt) {
+  return player == 0 ? std::max(0.1 * dt, dt + s.ego_correction_s) : dt;
+}
+
 Outcome RacingGame::evaluate_lane(int player, int c, int band, const Limits& lim, int8_t l_next) const {
   const Model& m = *model_;
   const PlayerState& p = players_[static_cast<size_t>(player)];
@@ -192,8 +198,8 @@ Outcome RacingGame::evaluate_lane(int player, int c, int band, const Limits& lim
                                                    : Verdict::NoRoom;
     return o;
   }
-  o.dt = tu.dt;
-  const int32_t t_next = p.time_cs + static_cast<int32_t>(std::lround(tu.dt * 100.0));
+  o.dt = corrected(player, s, tu.dt);
+  const int32_t t_next = p.time_cs + static_cast<int32_t>(std::lround(o.dt * 100.0));
   const int step_next = p.step + 1;
   const int lane = s.end_lane[c];
   for (int j = 0; j < n_; ++j) {
@@ -205,7 +211,7 @@ Outcome RacingGame::evaluate_lane(int player, int c, int band, const Limits& lim
     }
   }
   o.wear_delta = s.wear_fixed[p.choice][c] + s.wear_per_v2[p.choice][c] * v1 * v1;
-  o.next = moved(p, s, c, tu.dt, m.band_cms[band], o.wear_delta, l_next);
+  o.next = moved(p, s, c, o.dt, m.band_cms[band], o.wear_delta, l_next);
   return o;
 }
 
@@ -224,7 +230,7 @@ Outcome RacingGame::fallback(int player, int32_t action) const {
   const double d = s.distance[p.choice][c];
   Outcome o;
   o.verdict = Verdict::Legal;
-  o.dt = d / v;
+  o.dt = corrected(player, s, d / v);
   o.wear_delta = s.wear_fixed[p.choice][c] + s.wear_per_v2[p.choice][c] * v * v;
   o.next = moved(p, s, c, o.dt, static_cast<int16_t>(std::lround(v * 100.0)), o.wear_delta, l_next);
   return o;

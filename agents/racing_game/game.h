@@ -141,6 +141,10 @@ struct Section {
   double distance[kMaxChoices][kMaxChoices] = {};     // d from choice a to choice b
   double wear_per_v2[kMaxChoices][kMaxChoices] = {};  // curve: 2 d L_curve / (r_k + r_{k+1}); straight: 0
   double wear_fixed[kMaxChoices][kMaxChoices] = {};   // straight: d L_straight; curve: 0
+  // Added to the ego's (player 0's) time of this section, whatever its move:
+  // what its own low level took here beyond the equations, learned from its
+  // passages (racing_game/section_times.h); 0 is the paper's model.
+  double ego_correction_s = 0.0;
 };
 
 struct Model {

@@ -5,7 +5,9 @@
 // the schedule lockstep's (a plan made at tick T is in force from T + P).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -197,4 +199,37 @@ TEST_CASE("a plan made at count L - 1 never schedules two more changes on that s
       }
     }
   }
+}
+
+// Learned section times (section_time_rate, racing_game/section_times.h):
+// mcts-lqng alone over 3 laps of the complex track, the planner's predicted
+// arrival 8 checkpoints ahead against the referee's time there. Learning
+// from its own passages (rate 0.35) brings the median error down by more
+// than a tenth (here 0.12 s against 0.15 s; seed 7, the bench's figures in
+// docs/mcts.md).
+TEST_CASE("learned section times bring mcts-lqng's arrival error on the complex track down") {
+  const std::string path = track_path("complex");
+  const Track track = Track::load(path);
+  const auto median_error = [&](const char* rate) {
+    std::multimap<uint32_t, double> predicted;  // passage -> predicted race time
+    std::vector<double> errors;
+    drive(track, solo(path, "mcts-lqng", 3, {{"section_time_rate", rate}}),
+          [&](const proto::WorldState& s, const proto::Plan* plan) {
+            const auto& me = s.karts(0);
+            for (auto it = predicted.begin(); it != predicted.end() && it->first <= me.passed();) {
+              if (it->first == me.passed())  // states come every 20 ms: each passage is seen
+                errors.push_back(std::abs(me.checkpoint_times(static_cast<int>(me.checkpoint())) - it->second));
+              it = predicted.erase(it);
+            }
+            if (plan == nullptr) return;
+            if (const proto::Waypoint* w = plan::waypoint_at(plan->waypoints(), me.passed() + 8))
+              predicted.emplace(w->passed(), w->time());
+          });
+    REQUIRE(errors.size() > 100);
+    std::sort(errors.begin(), errors.end());
+    return errors[errors.size() / 2];
+  };
+  const double equations = median_error("0"), learned = median_error("0.35");
+  MESSAGE("median |error|: equations " << equations << " s, learned " << learned << " s");
+  CHECK(learned < 0.9 * equations);
 }

@@ -234,6 +234,36 @@ TEST_CASE("the game applies the equations: time in centiseconds, wear x 10000") 
   }
 }
 
+TEST_CASE("the ego's learned section correction adds to its own time only, floored at a tenth") {
+  // The first case above: ego at checkpoint 0, lane 1, 10.2 m/s, to lane 2
+  // at 12.5 takes 0.796633 s by the equations. Section 0's correction
+  // +0.2 s: 0.996633 s -> 100 cs. Another kart in the same place
+  // keeps the equations' time. A correction of -0.75 s: a tenth of
+  // 0.796633 = 0.079663 s -> 8 cs.
+  const Track oval = load("oval");
+  const auto cfg = config_for(oval);
+  const proto::WorldState w = world(oval, {{.checkpoint = 0, .lane = 1, .speed = 10.2, .team = 1},
+                                           {.checkpoint = 0, .lane = 1, .speed = 10.2, .team = 2}});
+  const auto with = [&](double correction) {
+    EgoStart start;
+    start.correction_s.assign(static_cast<size_t>(oval.num_checkpoints()), 0.0);
+    start.correction_s[0] = correction;
+    return make_game(w, oval, cfg, 0, {}, nullptr, start);
+  };
+  const RacingGame g = with(0.2);
+  CHECK(g.model().section(0).ego_correction_s == 0.2);
+  const Outcome ego = g.evaluate(0, action(g, 2, 12.5));
+  REQUIRE(ego.legal());
+  CHECK(ego.dt == doctest::Approx(0.796632682 + 0.2));
+  CHECK(ego.next.time_cs == 100);
+  const Outcome other = g.evaluate(1, action(g, 2, 12.5));
+  REQUIRE(other.legal());
+  CHECK(other.dt == doctest::Approx(0.796632682));
+  const Outcome floored = with(-0.75).evaluate(0, action(g, 2, 12.5));
+  CHECK(floored.dt == doctest::Approx(0.0796632682));
+  CHECK(floored.next.time_cs == 8);
+}
+
 TEST_CASE("bands: 1 m/s gives 36 actions, 2 m/s gives 20") {
   const Track oval = load("oval");
   const auto w = world(oval, {{}});
@@ -331,7 +361,7 @@ TEST_CASE("lane-change reserve: staying on the racing line counts against L, joi
   p.lane_change_reserve = 1;
   const auto at = [&](int changes, int choice) {
     const proto::WorldState w = world(oval, {{.checkpoint = k, .lane = lane, .lane_changes = changes, .speed = 10.2}});
-    return make_game(w, oval, cfg, 0, p, &line, EgoStart{choice, {}});
+    return make_game(w, oval, cfg, 0, p, &line, EgoStart{choice, {}, {}});
   };
   RacingGame on = at(2, oval.num_lanes());
   REQUIRE(on.model().racing_line == oval.num_lanes());
