@@ -1,6 +1,6 @@
 // The ego's section times as its own low level drives them: the part of a
 // hierarchical agent's time model that the paper's equations leave out
-// (docs/mcts.md, "Learned section times").
+// (docs/mcts.md, "Calibration against the server's physics").
 //
 // After each plan the planner hands over the plan's predicted passage times;
 // at each state it plans from, the passages since the last one are scored.
