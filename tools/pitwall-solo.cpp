@@ -54,14 +54,15 @@ int main(int argc, char** argv) try {
      << " --seeds " << seeds << "`\n\nInitial tyre wear drawn from U(" << wear_min << ", " << wear_max
      << ") with the seed.\n\n| seed | initial wear | finished | time (s) | checkpoints | wall contacts "
         "|\n|---|---|---|---|---|---|\n";
-  SoloRace race;
-  race.controller = controller;
-  race.track = track;
-  race.laps = laps;
-  race.time_limit_s = time_limit;
-  race.domain = domain;
-  race.wear_min = wear_min;
-  race.wear_max = wear_max;
+  SoloRace race{.controller = controller,
+                .params = {},
+                .track = track,
+                .laps = laps,
+                .time_limit_s = time_limit,
+                .seed = 1,  // each race's below
+                .domain = domain,
+                .wear_min = wear_min,
+                .wear_max = wear_max};
   for (const auto& kv : params) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos) {

@@ -25,6 +25,7 @@
 #include "common/config.h"
 #include "server/race_sim.h"
 #include "tools/bench/bench.h"
+#include "tools/lib/launch.h"
 
 namespace pitwall::bench {
 namespace {
@@ -35,22 +36,23 @@ constexpr uint32_t kAhead = 8;
 // bench's own.
 proto::RaceConfig solo(const std::string& track_path, const std::string& controller, int laps,
                        const cli::ControllerParams& params) {
-  proto::RaceConfig c;
-  c.set_track(track_path);
-  c.set_laps(static_cast<uint32_t>(laps));
-  c.set_time_limit_s(300);
-  c.set_mode(proto::MODE_LOCKSTEP);
-  c.set_seed(1);
+  const double wear0 = proto::RaceConfig().physics().initial_wear();  // the physics' default
+  SoloRace race{.controller = controller,
+                .params = {},
+                .track = track_path,
+                .laps = laps,
+                .time_limit_s = 300,
+                .seed = 1,
+                .domain = 0,
+                .wear_min = wear0,
+                .wear_max = wear0};
+  if (const auto it = params.find(controller); it != params.end()) race.params = it->second;
+  double wear = 0.0;
+  proto::RaceConfig c = solo_config(race, wear);
   c.mutable_timing()->set_planner_hz(2.0);
-  auto* k = c.add_karts();
-  k->set_id(1);
-  k->set_team(1);
-  k->set_controller(controller);
   // The plan model is measured on plans the kart drives: alone, mcts-lqng's
   // plan gate would hand it none (agents/controllers/plan_gate.h).
-  if (controller == "mcts-lqng") k->mutable_params()->insert({"plan_gap", "0"});
-  if (const auto it = params.find(controller); it != params.end())
-    for (const auto& [key, value] : it->second) (*k->mutable_params())[key] = value;
+  if (controller == "mcts-lqng") c.mutable_karts(0)->mutable_params()->insert({"plan_gap", "0"});
   return c;
 }
 
